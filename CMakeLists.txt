@@ -50,6 +50,7 @@ include(EmbedKernels)
 add_subdirectory(kernels)
 add_subdirectory(libpbf)
 add_subdirectory(apps)
+add_subdirectory(validation)
 
 if(PBF_BUILD_TESTS)
   enable_testing()

@@ -1,4 +1,5 @@
 #include <iostream>
+#include <sstream>
 
 #include "commands.hpp"
 #include "pbf/cl.hpp"
@@ -8,6 +9,21 @@
 namespace pbf::app {
 
 namespace {
+
+std::string substeps_text(const SolverSettings& s) {
+  if (s.substeps > 0) return std::to_string(s.substeps) + " substeps per frame (fixed)";
+  std::ostringstream t;
+  t << "substeps per frame from the flow: max speed x dt <= " << s.cfl << " x spacing, at most " << s.max_substeps;
+  return t.str();
+}
+
+std::string iterations_text(const SolverSettings& s) {
+  if (s.iterations > 0) return std::to_string(s.iterations) + " iterations per step (fixed)";
+  std::ostringstream t;
+  t << "iterate until the mean compression is <= " << 100 * s.max_density_error << "% (" << s.min_iterations << " to "
+    << s.max_iterations << " iterations)";
+  return t.str();
+}
 
 int validate(const std::string& path, const std::string& device_id) {
   const Scene scene = resolve_solver_defaults(load_scene(path));
@@ -19,8 +35,9 @@ int validate(const std::string& path, const std::string& device_id) {
             << "  particles:   " << particles << "\n"
             << "  grid:        " << c.grid_dims[0] << " x " << c.grid_dims[1] << " x " << c.grid_dims[2]
             << " cells of " << scene.solver.kernel_radius << " m\n"
-            << "  frames:      0.." << scene.output.frames << " at " << scene.output.fps << " fps, "
-            << scene.solver.substeps << " substeps, " << scene.solver.iterations << " iterations\n"
+            << "  frames:      0.." << scene.output.frames << " at " << scene.output.fps << " fps\n"
+            << "  time step:   " << substeps_text(scene.solver) << "\n"
+            << "  solve:       " << iterations_text(scene.solver) << "\n"
             << "  memory:      about " << ((memory + (1u << 20) - 1) >> 20) << " MiB of device memory\n";
   std::cout << "  device:      " << device.id << " " << device.name << " (" << (device.global_memory >> 20)
             << " MiB): fits\n";

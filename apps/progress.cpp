@@ -30,21 +30,26 @@ void Progress::frame(const FrameReport& r) {
     std::snprintf(line, sizeof line,
                   "{\"frame\": %d, \"last_frame\": %d, \"time\": %.6f, \"steps_per_second\": %.3f, "
                   "\"seconds\": %.4f, \"elapsed\": %.3f, \"eta\": %.3f, \"particles\": %zu, "
-                  "\"density_error\": %.5f, \"max_speed\": %.5f, \"kinetic_energy\": %.6g}\n",
+                  "\"density_error\": %.5f, \"max_speed\": %.5f, \"kinetic_energy\": %.6g, "
+                  "\"substeps\": %d, \"iterations_mean\": %.3f, \"iterations_max\": %d, \"solve_error\": %.5f}\n",
                   r.frame, r.last_frame, r.sim_time, r.steps_per_second, r.seconds, r.elapsed, eta,
-                  r.stats.particles, r.stats.density_error, r.stats.max_speed, r.stats.kinetic_energy);
+                  r.stats.particles, r.stats.density_error, r.stats.max_speed, r.stats.kinetic_energy,
+                  r.stats.substeps, r.stats.iterations_mean, r.stats.iterations_max, r.stats.solve_error);
   } else if (terminal_) {
     const int width = 30;
     const int filled = total > 0 ? width * done / total : width;
     std::string bar(filled, '#');
     bar.resize(width, '.');
-    std::snprintf(line, sizeof line, "\r[%s] frame %d/%d  t=%.3fs  %.1f steps/s  ETA %s ", bar.c_str(), r.frame,
-                  r.last_frame, r.sim_time, r.steps_per_second, clock_text(eta).c_str());
+    std::snprintf(line, sizeof line, "\r[%s] frame %d/%d  t=%.3fs  %.1f steps/s  %d x %.1f it  ETA %s ", bar.c_str(),
+                  r.frame, r.last_frame, r.sim_time, r.steps_per_second, r.stats.substeps, r.stats.iterations_mean,
+                  clock_text(eta).c_str());
     bar_open_ = true;
   } else {
-    std::snprintf(line, sizeof line, "frame %d/%d t=%.4f s  %.1f steps/s  %.3f s  density error %.2f%%  max speed %.3f m/s\n",
-                  r.frame, r.last_frame, r.sim_time, r.steps_per_second, r.seconds, r.stats.density_error,
-                  r.stats.max_speed);
+    std::snprintf(line, sizeof line,
+                  "frame %d/%d t=%.4f s  %.1f steps/s  %.3f s  %d substeps x %.1f iterations (max %d)  "
+                  "density error %.2f%%  max speed %.3f m/s\n",
+                  r.frame, r.last_frame, r.sim_time, r.steps_per_second, r.seconds, r.stats.substeps,
+                  r.stats.iterations_mean, r.stats.iterations_max, r.stats.density_error, r.stats.max_speed);
   }
   std::cerr << line << std::flush;
 }

@@ -18,6 +18,14 @@ typedef uint32_t pbf_uint;
 #endif
 
 #define PBF_MAX_COLLIDERS 32
+#define PBF_MAX_NEIGHBORS 4096  /* neighbor lists grow up to this many slots per particle */
+
+/* Solids' density and its gradient are tabulated against the distance to the solid, at
+ * PBF_WALL_SAMPLES + 1 points over [0, h]. */
+#define PBF_WALL_SAMPLES 256
+/* Two walls meeting at an edge: what lies beyond both, on a grid of (PBF_WALL_PAIR_SAMPLES + 1)^2
+ * distance pairs over [0, h]^2, subtracted so edges and corners are not counted twice. */
+#define PBF_WALL_PAIR_SAMPLES 64
 
 #define PBF_COLLIDER_BOX 0
 #define PBF_COLLIDER_SPHERE 1
@@ -52,13 +60,24 @@ typedef struct PbfParams {
   pbf_float inv_rest_density;
   pbf_float poly6;            /* 315 / (64 pi h^9) */
   pbf_float spiky_grad;       /* -45 / (pi h^6) */
-  pbf_float wall_density;     /* rest density x lattice correction: density a half-space of fluid adds */
+  /* A solid is fluid at rest continuing the particle lattice beyond its surface: at distance d
+   * it adds wall_density_table(d) and a gradient of magnitude wall_gradient_table(d) (spiky,
+   * along the surface normal), so the rest lattice next to a wall is exactly at rest density. */
+  pbf_float wall_density_table[PBF_WALL_SAMPLES + 1];
+  pbf_float wall_gradient_table[PBF_WALL_SAMPLES + 1];
+  /* [i][j]: beyond two perpendicular walls at distances (i, j) h / PBF_WALL_PAIR_SAMPLES: density,
+   * and the gradient's component along the first wall's normal (the second's: swap i and j). */
+  pbf_float wall_pair_density_table[(PBF_WALL_PAIR_SAMPLES + 1) * (PBF_WALL_PAIR_SAMPLES + 1)];
+  pbf_float wall_pair_gradient_table[(PBF_WALL_PAIR_SAMPLES + 1) * (PBF_WALL_PAIR_SAMPLES + 1)];
   pbf_float relaxation;       /* epsilon of the lambda denominator, 1/m^2 */
   pbf_float scorr_k;          /* artificial pressure strength, already scaled by the constraint scale */
   pbf_int scorr_n;            /* integer exponent: pown is far cheaper than pow */
-  pbf_float scorr_inv_w_dq;   /* 1 / W(dq) */
+  pbf_float scorr_w_rest;     /* W(s): pairs at or beyond the rest spacing get no s_corr */
+  pbf_float scorr_inv_w_dq;   /* 1 / (W(dq h) - W(s)) */
   pbf_float vorticity;        /* confinement epsilon */
   pbf_float viscosity;        /* XSPH c */
+  pbf_float contact_margin;   /* particles keep this distance (half a spacing) from every solid */
+  pbf_float coincident_r2;    /* below this squared distance a pair's direction comes from ids */
   pbf_float dt;
   pbf_float inv_dt;
   pbf_float gravity[4];
@@ -75,7 +94,7 @@ typedef struct PbfCounters {
 #define PBF_PARAMS_FIELDS(X) \
   X(num_particles) X(max_neighbors) X(neighbor_stride_i) X(neighbor_stride_k) X(num_cells) X(num_colliders) X(grid_dims) X(grid_origin) \
   X(cell_size) X(h) X(h2) X(mass) X(rest_density) X(inv_rest_density) X(poly6) X(spiky_grad) \
-  X(wall_density) X(relaxation) X(scorr_k) X(scorr_n) X(scorr_inv_w_dq) X(vorticity) \
-  X(viscosity) X(dt) X(inv_dt) X(gravity) X(colliders)
+  X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
+  X(viscosity) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(gravity) X(colliders)
 
 #endif /* PBF_SHARED_H */

@@ -34,8 +34,8 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  * kernel needs (spiky gradient, s_corr) are computed here once and stored beside the neighbor
  * list, and the solids' gradient per particle: delta p then needs no positions and no sqrt. */
 __kernel void compute_lambda(Params p, __global const float4* predicted, __global const uint* neighbor_count,
-                             __global const uint* neighbors, __global float* density, __global float* lambda,
-                             __global float4* pair_terms, __global float4* boundary_gradient,
+                             __global const uint* neighbors, __global const uint* ids, __global float* density,
+                             __global float* lambda, __global float4* pair_terms, __global float4* boundary_gradient,
                              float4 box_min, float4 box_max) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
@@ -49,20 +49,24 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
     const float3 r = xi - predicted[NEIGHBOR(k)].xyz;
     const float r2 = dot(r, r);
     const float w = poly6(p, r2);  /* 0 beyond h */
-    const float3 gradient = spiky_gradient(p, r, r2);
+    /* Two particles on one point have no direction between them: the ids give one. */
+    const float3 gradient = r2 > p->coincident_r2 ? spiky_gradient(p, r, r2)
+                                                  : coincident_gradient(p, ids[i], ids[NEIGHBOR(k)]);
     rho += p->mass * w;
     const float3 grad_j = grad_scale * gradient;
     grad_i += grad_j;
     sum_grad2 += dot(grad_j, grad_j);
-    /* s_corr = -k (W(r) / W(dq))^n */
-    PAIR_TERM(k) = (float4)(gradient, -p->scorr_k * power(w * p->scorr_inv_w_dq, p->scorr_n));
+    /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
+     * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
+     * it pushes the free surface of a pool at rest upward every iteration). */
+    PAIR_TERM(k) = (float4)(gradient, -p->scorr_k * power(fmax(w - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n));
   }
   float3 wall_gradient;
   rho += boundary_density(p, xi, box_min, box_max, &wall_gradient);
   boundary_gradient[i] = (float4)(wall_gradient, 0.0f);
   grad_i += p->inv_rest_density * wall_gradient;
-  const float c = fmax(rho * p->inv_rest_density - 1.0f, 0.0f);
   density[i] = rho;
+  const float c = fmax(rho * p->inv_rest_density - 1.0f, 0.0f);
   lambda[i] = -c / (sum_grad2 + dot(grad_i, grad_i) + p->relaxation);
 }
 
@@ -159,3 +163,28 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
   if (p->vorticity > 0.0f && eta_len > 1e-9f) v += p->dt * p->vorticity * cross(eta / eta_len, omega_i);
   velocity_out[i] = (float4)(v, 0.0f);
 }
+
+/* The solve's error and the flow's top speed, as per work-group partials the host finishes:
+ * x = sum of compression max(rho / rho_0 - 1, 0), y = max speed^2. A fixed tree order, so the
+ * sums are the same in every run. The work-group size must be a power of two. */
+__kernel void reduce_solver_error(Params p, __global const float* density, __global const float4* velocity,
+                                  __global float2* partial, __local float2* scratch) {
+  const uint i = get_global_id(0), l = get_local_id(0);
+  float2 mine = (float2)(0.0f);
+  if (i < p->num_particles) {
+    mine.x = fmax(density[i] * p->inv_rest_density - 1.0f, 0.0f);
+    const float3 v = velocity[i].xyz;
+    mine.y = dot(v, v);
+  }
+  scratch[l] = mine;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (uint half_size = get_local_size(0) / 2; half_size > 0; half_size /= 2) {
+    if (l < half_size) {
+      scratch[l].x += scratch[l + half_size].x;
+      scratch[l].y = fmax(scratch[l].y, scratch[l + half_size].y);
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l == 0) partial[get_group_id(0)] = scratch[0];
+}
+

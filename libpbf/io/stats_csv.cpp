@@ -14,9 +14,38 @@
 namespace pbf {
 namespace {
 
-const char* const kHeader = "frame,time,particles,density_error,max_speed,kinetic_energy,seconds";
-constexpr int kColumns = 7;
 constexpr int kDigits = 9;
+
+/// The columns in file order: a name and the row's field. `seconds` (wall clock) stays last, so
+/// tools comparing runs can drop it.
+struct Column {
+  const char* name;
+  double FrameStats::*real = nullptr;
+  int FrameStats::*integer = nullptr;
+  std::size_t FrameStats::*count = nullptr;
+};
+const Column kColumns[] = {
+    {"frame", nullptr, &FrameStats::frame},
+    {"time", &FrameStats::time},
+    {"particles", nullptr, nullptr, &FrameStats::particles},
+    {"density_error", &FrameStats::density_error},
+    {"max_speed", &FrameStats::max_speed},
+    {"kinetic_energy", &FrameStats::kinetic_energy},
+    {"potential_energy", &FrameStats::potential_energy},
+    {"substeps", nullptr, &FrameStats::substeps},
+    {"iterations_mean", &FrameStats::iterations_mean},
+    {"iterations_max", nullptr, &FrameStats::iterations_max},
+    {"solve_error", &FrameStats::solve_error},
+    {"seconds", &FrameStats::seconds},
+};
+constexpr std::size_t kColumnCount = sizeof kColumns / sizeof kColumns[0];
+
+std::string header() {
+  std::string text;
+  for (const Column& c : kColumns) (text += c.name) += ',';
+  text.back() = '\n';
+  return text;
+}
 
 /// Appends value and a comma.
 void append_field(std::string& line, double value) {
@@ -34,13 +63,11 @@ void append_field(std::string& line, Integer value) {
 
 std::string csv_line(const FrameStats& row) {
   std::string line;
-  append_field(line, row.frame);
-  append_field(line, row.time);
-  append_field(line, row.particles);
-  append_field(line, row.density_error);
-  append_field(line, row.max_speed);
-  append_field(line, row.kinetic_energy);
-  append_field(line, row.seconds);
+  for (const Column& c : kColumns) {
+    if (c.real) append_field(line, row.*c.real);
+    else if (c.integer) append_field(line, row.*c.integer);
+    else append_field(line, row.*c.count);
+  }
   line.back() = '\n';
   return line;
 }
@@ -64,10 +91,14 @@ bool parse_field(const std::string& field, T& value) {
 
 bool parse_row(const std::string& line, FrameStats& row) {
   const std::vector<std::string> f = split_commas(line);
-  return f.size() == kColumns && parse_field(f[0], row.frame) && parse_field(f[1], row.time) &&
-         parse_field(f[2], row.particles) && parse_field(f[3], row.density_error) &&
-         parse_field(f[4], row.max_speed) && parse_field(f[5], row.kinetic_energy) &&
-         parse_field(f[6], row.seconds);
+  if (f.size() != kColumnCount) return false;
+  for (std::size_t k = 0; k < kColumnCount; ++k) {
+    const Column& c = kColumns[k];
+    const bool ok = c.real ? parse_field(f[k], row.*c.real)
+                           : c.integer ? parse_field(f[k], row.*c.integer) : parse_field(f[k], row.*c.count);
+    if (!ok) return false;
+  }
+  return true;
 }
 
 [[noreturn]] void throw_malformed(const fs::path& path, int line_number, const std::string& what) {
@@ -89,13 +120,14 @@ StatsTable StatsTable::load(const fs::path& path) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.pop_back();  // edited on Windows
     if (line_number == 1) {
-      if (line != kHeader) throw_malformed(path, 1, std::string("expected the header \"") + kHeader + "\"");
+      const std::string expected = header().substr(0, header().size() - 1);
+      if (line != expected) throw_malformed(path, 1, "expected the header \"" + expected + "\"");
       continue;
     }
     if (line.empty()) continue;
     FrameStats row;
     if (!parse_row(line, row)) {
-      throw_malformed(path, line_number, "expected " + std::to_string(kColumns) + " numbers: \"" + line + "\"");
+      throw_malformed(path, line_number, "expected " + std::to_string(kColumnCount) + " numbers: \"" + line + "\"");
     }
     table.upsert(row);
   }
@@ -117,7 +149,7 @@ void StatsTable::erase_after(int frame) {
 }
 
 void StatsTable::write(const fs::path& path) const {
-  std::string text = std::string(kHeader) + "\n";
+  std::string text = header();
   for (const FrameStats& row : rows_) text += csv_line(row);
   write_text_atomically(path, text);
 }

@@ -58,22 +58,27 @@ void write_frame_outputs(const Scene& scene, const ParticleFrame& frame, const f
 
 }  // namespace
 
-FrameStats compute_stats(const ParticleFrame& frame, double rest_density, double particle_mass) {
+FrameStats compute_stats(const ParticleFrame& frame, double rest_density, double particle_mass, const Vec3& gravity,
+                         const Vec3& origin) {
   FrameStats s;
   s.frame = frame.frame;
   s.time = frame.time;
   s.particles = frame.size();
-  double compression = 0, max_speed2 = 0, sum_speed2 = 0;
+  double compression = 0, max_speed2 = 0, sum_speed2 = 0, depth = 0;
   for (std::size_t i = 0; i < frame.size(); ++i) {
     compression += std::max(0.0, frame.densities[i] / rest_density - 1.0);
     double speed2 = 0;
-    for (int a = 0; a < 3; ++a) speed2 += double(frame.velocities[3 * i + a]) * frame.velocities[3 * i + a];
+    for (int a = 0; a < 3; ++a) {
+      speed2 += double(frame.velocities[3 * i + a]) * frame.velocities[3 * i + a];
+      depth -= gravity[a] * (frame.positions[3 * i + a] - origin[a]);
+    }
     max_speed2 = std::max(max_speed2, speed2);
     sum_speed2 += speed2;
   }
   s.density_error = frame.size() ? 100.0 * compression / frame.size() : 0;
   s.max_speed = std::sqrt(max_speed2);
   s.kinetic_energy = 0.5 * particle_mass * sum_speed2;
+  s.potential_energy = particle_mass * depth;
   return s;
 }
 
@@ -190,7 +195,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
         summary.last_frame = span.last;
         return summary;
       }
-      solver.load_state(c->state);
+      solver.load_state(c->state, c->frame);
       current = c->frame;
       summary.resumed_from = c->frame;
       if (options.on_note) options.on_note("resuming from the checkpoint at frame " + std::to_string(c->frame));
@@ -210,7 +215,8 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   for (; current < span.first; ++current) solver.advance_frame();  // frames before the range: not written
   ParticleFrame frame = solver.read_frame(current);
   const double tolerance = 1e-3 * scene.solver.particle_spacing;
-  std::uint32_t overflow_warned = 0;
+  std::uint32_t capacity_noted = solver.neighbor_capacity();
+  FrameSolveStats solve = current > 0 ? solver.last_frame_stats() : FrameSolveStats{};  // how `frame` was reached
   auto frame_started = Clock::now();
   for (int f = span.first; f <= span.last; ++f) {
     check_frame_is_sane(frame, scene.domain.box, tolerance);
@@ -225,17 +231,25 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
     if (more) solver.advance_frame();
 
     write_frame_outputs(scene, frame, paths.dir);
-    FrameStats row = compute_stats(frame, scene.solver.rest_density, solver.constants().mass);
+    FrameStats row = compute_stats(frame, scene.solver.rest_density, solver.constants().mass, scene.solver.gravity,
+                                   scene.domain.box.min);
+    row.substeps = solve.substeps;
+    row.iterations_mean = solve.mean_iterations();
+    row.iterations_max = solve.max_iterations;
+    row.solve_error = 100 * solve.max_density_error;
     if (state) {
       write_checkpoint(paths.checkpoint(scene, f), Checkpoint{f, hash, std::move(*state)});
       prune_checkpoints(scene, paths, f);
     }
     const double sim_time = frame.time;
-    if (more) frame = solver.read_frame(f + 1);
-    if (solver.neighbor_overflow() > overflow_warned && options.on_note) {
-      overflow_warned = solver.neighbor_overflow();
-      options.on_note("frame " + std::to_string(f + 1) + ": " + std::to_string(overflow_warned) +
-                      " neighbor lists were truncated (fluid strongly compressed); results may be less accurate");
+    if (more) {
+      frame = solver.read_frame(f + 1);
+      solve = solver.last_frame_stats();
+    }
+    if (solver.neighbor_capacity() > capacity_noted && options.on_note) {
+      capacity_noted = solver.neighbor_capacity();
+      options.on_note("frame " + std::to_string(f + 1) + ": neighbor lists grew to " + std::to_string(capacity_noted) +
+                      " slots per particle (the frame was redone; nothing was truncated)");
     }
     row.seconds = seconds_since(frame_started);
     stats.upsert(row);

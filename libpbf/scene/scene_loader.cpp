@@ -358,6 +358,21 @@ void opt_integer(const MapReader& m, const std::string& key, int& value, const R
   if (auto f = m.get(key)) value = to_integer(*f, range);
 }
 
+/// An integer, or `auto` (stored as 0: the solver chooses).
+void opt_auto_integer(const MapReader& m, const std::string& key, int& value, const Range& range) {
+  if (auto f = m.get(key)) {
+    if (is_plain_scalar(f->node) && f->node.Scalar() == "auto") {
+      value = 0;
+      return;
+    }
+    try {
+      value = to_integer(*f, range);
+    } catch (const SceneError&) {
+      f->expected("auto or an integer" + range.text());
+    }
+  }
+}
+
 void opt_bool(const MapReader& m, const std::string& key, bool& value) {
   if (auto f = m.get(key)) value = to_bool(*f);
 }
@@ -527,8 +542,14 @@ double smallest_extent(const Box& b) {
 
 SolverSettings read_solver(const MapReader& m, const Box& domain) {
   SolverSettings s;
-  opt_integer(m, "substeps", s.substeps, interval(1, 100, "[]"));
-  opt_integer(m, "iterations", s.iterations, interval(1, 100, "[]"));
+  opt_auto_integer(m, "substeps", s.substeps, interval(1, 100, "[]"));
+  opt_auto_integer(m, "iterations", s.iterations, interval(1, 100, "[]"));
+  opt_number(m, "cfl", s.cfl, interval(0, 2, "(]"));
+  opt_integer(m, "max_substeps", s.max_substeps, interval(1, 1000, "[]"));
+  opt_number(m, "max_density_error", s.max_density_error, interval(0, 0.5, "()"));
+  opt_integer(m, "max_iterations", s.max_iterations, interval(1, 1000, "[]"));
+  opt_integer(m, "min_iterations", s.min_iterations,
+              interval(0, s.max_iterations, "[]", "at most solver.max_iterations"));
   opt_vec3(m, "gravity", s.gravity);
   opt_number(m, "particle_spacing", s.particle_spacing,
              interval(0, smallest_extent(domain), "()", "less than the smallest domain extent"));
@@ -610,7 +631,9 @@ Scene read_scene(const Field& root) {
   }
   if (auto n = top.get("name")) scene.name = to_name(*n);
   scene.domain = read_domain(top.require("domain"));
-  scene.solver = read_solver(top.map("solver", {"substeps", "iterations", "gravity", "particle_spacing",
+  scene.solver = read_solver(top.map("solver", {"substeps", "iterations", "cfl", "max_substeps",
+                                                "max_density_error", "min_iterations", "max_iterations",
+                                                "gravity", "particle_spacing",
                                                 "kernel_radius", "rest_density", "relaxation",
                                                 "artificial_pressure", "vorticity", "viscosity"}),
                              scene.domain.box);

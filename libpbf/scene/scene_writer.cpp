@@ -89,8 +89,17 @@ void write_output(YAML::Emitter& out, const OutputSettings& o) {
 
 void write_solver(YAML::Emitter& out, const SolverSettings& s) {
   out << YAML::Key << "solver" << YAML::Value << YAML::BeginMap;
-  put(out, "substeps", s.substeps);
-  put(out, "iterations", s.iterations);
+  auto put_auto = [&](const char* key, int v) {
+    if (v > 0) put(out, key, v);
+    else put(out, key, std::string("auto"));
+  };
+  put_auto("substeps", s.substeps);
+  put(out, "cfl", s.cfl);
+  put(out, "max_substeps", s.max_substeps);
+  put_auto("iterations", s.iterations);
+  put(out, "max_density_error", s.max_density_error);
+  put(out, "min_iterations", s.min_iterations);
+  put(out, "max_iterations", s.max_iterations);
   put(out, "gravity", s.gravity);
   put(out, "particle_spacing", s.particle_spacing);
   if (s.kernel_radius > 0) put(out, "kernel_radius", s.kernel_radius);

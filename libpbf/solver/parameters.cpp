@@ -35,6 +35,44 @@ void for_lattice_neighbors(double s, double h, F&& f) {
       }
 }
 
+}  // namespace
+
+WallSample wall_lattice_sum(double s, double h, double mass, double d) {
+  // Wall particles at heights -(k + 1/2) s below the surface, laterally on the particle's own
+  // lattice: at d = s/2 they are exactly the rest lattice's missing neighbors.
+  WallSample w;
+  const int reach = static_cast<int>(std::ceil(h / s));
+  for (int k = 0; (k + 0.5) * s + d < h; ++k) {
+    const double dy = d + (k + 0.5) * s;
+    for (int j = -reach; j <= reach; ++j)
+      for (int i = -reach; i <= reach; ++i) {
+        const double r = std::sqrt(s * s * (i * i + j * j) + dy * dy);
+        if (r >= h) continue;
+        w.density += mass * poly6(r, h);
+        w.gradient += mass * spiky_gradient_length(r, h) * dy / r;  // its component along the normal
+      }
+  }
+  return w;
+}
+
+WallSample wall_pair_lattice_sum(double s, double h, double mass, double d1, double d2) {
+  WallSample w;
+  const int reach = static_cast<int>(std::ceil(h / s));
+  for (int i = 0; (i + 0.5) * s + d1 < h; ++i)
+    for (int j = 0; (j + 0.5) * s + d2 < h; ++j) {
+      const double a = d1 + (i + 0.5) * s, b = d2 + (j + 0.5) * s;
+      for (int k = -reach; k <= reach; ++k) {
+        const double r = std::sqrt(a * a + b * b + s * s * k * k);
+        if (r >= h) continue;
+        w.density += mass * poly6(r, h);
+        w.gradient += mass * spiky_gradient_length(r, h) * a / r;
+      }
+    }
+  return w;
+}
+
+namespace {
+
 int cells_along(double extent, double h) { return std::max(1, static_cast<int>(std::ceil(extent / h))); }
 
 }  // namespace
@@ -68,7 +106,6 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   const double h = scene.solver.kernel_radius;
   const double s = scene.solver.particle_spacing;
   const double rho0 = scene.solver.rest_density;
-  const double dt = 1.0 / (scene.output.fps * scene.solver.substeps);
   PbfParams p{};
   p.num_particles = num_particles;
   p.max_neighbors = c.max_neighbors;
@@ -90,18 +127,34 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   p.poly6 = static_cast<float>(315.0 / (64.0 * kPi * std::pow(h, 9)));
   p.spiky_grad = static_cast<float>(-45.0 / (kPi * std::pow(h, 6)));
   // A half-space of fluid at rest holds mass / s^3 per unit volume (one particle per lattice cell).
-  p.wall_density = static_cast<float>(c.mass / (s * s * s));
+  for (int k = 0; k <= PBF_WALL_SAMPLES; ++k) {
+    const WallSample w = wall_lattice_sum(s, h, c.mass, k * h / PBF_WALL_SAMPLES);
+    p.wall_density_table[k] = static_cast<float>(w.density);
+    p.wall_gradient_table[k] = static_cast<float>(w.gradient);
+  }
+  constexpr int row = PBF_WALL_PAIR_SAMPLES + 1;
+  for (int i = 0; i < row; ++i)
+    for (int j = 0; j < row; ++j) {
+      const WallSample w = wall_pair_lattice_sum(s, h, c.mass, i * h / PBF_WALL_PAIR_SAMPLES, j * h / PBF_WALL_PAIR_SAMPLES);
+      p.wall_pair_density_table[i * row + j] = static_cast<float>(w.density);
+      p.wall_pair_gradient_table[i * row + j] = static_cast<float>(w.gradient);
+    }
+  p.contact_margin = static_cast<float>(0.5 * s);
   p.relaxation = static_cast<float>(c.relaxation);
   // s_corr is added to lambdas, which scale as 1 / constraint_scale: scaling k the same way makes
   // the scene's k mean the same at every particle spacing.
   const ArtificialPressure& ap = scene.solver.artificial_pressure;
   p.scorr_k = static_cast<float>(ap.k / c.constraint_scale);
   p.scorr_n = static_cast<std::int32_t>(std::lround(ap.n));
-  p.scorr_inv_w_dq = static_cast<float>(1.0 / poly6(ap.dq * h, h));
+  // Shifted by W(s) so the rest lattice feels none; unshifted where dq h is not closer than s.
+  const double w_dq = poly6(ap.dq * h, h), w_rest = poly6(s, h) < w_dq ? poly6(s, h) : 0.0;
+  p.scorr_w_rest = static_cast<float>(w_rest);
+  p.scorr_inv_w_dq = static_cast<float>(1.0 / (w_dq - w_rest));
   p.vorticity = static_cast<float>(scene.solver.vorticity);
   p.viscosity = static_cast<float>(scene.solver.viscosity);
-  p.dt = static_cast<float>(dt);
-  p.inv_dt = static_cast<float>(1.0 / dt);
+  p.coincident_r2 = static_cast<float>(1e-8 * h * h);
+  p.dt = 0;  // set per step by the solver (the substeps of a frame may change)
+  p.inv_dt = 0;
   for (std::size_t i = 0; i < scene.colliders.size() && i < PBF_MAX_COLLIDERS; ++i) {
     const Collider& col = scene.colliders[i];
     PbfCollider& out = p.colliders[i];
@@ -120,18 +173,21 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   return p;
 }
 
-std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particles) {
+std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particles, std::uint32_t max_neighbors) {
   const SolverConstants c = derive_constants(scene);
+  const std::uint64_t slots = max_neighbors ? max_neighbors : c.max_neighbors;
   const std::uint64_t n = num_particles;
   const std::uint64_t cells = static_cast<std::uint64_t>(c.grid_dims[0]) * c.grid_dims[1] * c.grid_dims[2] + 1;
   const std::uint64_t float4 = 16, word = 4;
   const std::uint64_t per_particle =
       6 * float4                 // position, velocity, predicted, and their reorder targets
+      + 2 * float4 + word        // the frame's start (position, velocity, ids), to redo a frame
       + 4 * float4               // delta p, vorticity, velocity after viscosity, solids' gradient
       + 2 * word                 // density, lambda
       + 2 * word                 // ids and their reorder target
       + 3 * word                 // particle cell, sorted index, neighbor count
-      + c.max_neighbors * (word + float4);  // neighbor lists and their pair terms
+      + 2 * word / 256 + 1       // error partials per work-group
+      + slots * (word + float4);  // neighbor lists and their pair terms
   const std::uint64_t per_cell = 2 * word + word / 128 + 1;  // start table, fill counters, scan sums
   return n * per_particle + cells * per_cell + sizeof(PbfParams) + 4096;
 }

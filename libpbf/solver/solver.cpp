@@ -26,24 +26,30 @@ struct Solver::Impl {
   PbfParams params{};
   std::uint32_t n = 0;
   std::uint64_t steps = 0;
-  double dt = 0;
+  int frame = 0;       // frames advanced: simulated time = frame / fps
+  double frame_dt = 0;  // 1 / fps; a step is frame_dt / substeps
   std::size_t work_group = 64;
   KernelProfile profile;
   std::uint32_t overflow_seen = 0;
+  FrameSolveStats frame_stats;  // of the frame advanced last
+  SolverTotals totals;
 
   // Particle arrays, in cell order after each grid build; *_next are the reorder targets.
   cl::Buffer params_buffer, counters;
   cl::Buffer position, velocity, predicted, ids;
   cl::Buffer position_next, velocity_next, predicted_next, ids_next;
+  cl::Buffer frame_position, frame_velocity, frame_ids;  // the frame's start, to redo it after growing lists
   cl::Buffer delta, vorticity, velocity_smoothed, density, lambda;
   cl::Buffer particle_cell, sorted_index, neighbor_count, neighbors;
   cl::Buffer pair_terms, boundary_gradient;  // per neighbor slot / per particle, from compute_lambda
   cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
+  cl::Buffer error_partials;         // per work-group (compression sum, max speed^2)
+  std::vector<cl_float2> partials_host;
   std::unique_ptr<PrefixSum> prefix_sum;
 
   cl::Kernel predict_positions, count_particles_per_cell, scatter_particles_to_cells, sort_cells_by_id,
       reorder_particles, find_neighbors, compute_lambda, compute_delta_p, apply_delta_p, update_velocity,
-      compute_vorticity, apply_vorticity_and_viscosity;
+      compute_vorticity, apply_vorticity_and_viscosity, reduce_solver_error;
 
   Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
 
@@ -70,29 +76,48 @@ struct Solver::Impl {
     if (cl.profiling()) profile.record("fill_buffer", event);
   }
 
+  void copy(const cl::Buffer& from, cl::Buffer& to, std::size_t bytes) {
+    cl::Event event;
+    cl.queue().enqueueCopyBuffer(from, to, 0, 0, bytes, nullptr, cl.profiling() ? &event : nullptr);
+    if (cl.profiling()) profile.record("copy_buffer", event);
+  }
+
   void allocate();
+  void allocate_neighbor_lists();
+  void compute_initial_density();
   void upload_initial_particles(const LatticeFill& fill);
   void build_neighbor_grid();
-  void step();
+  void step(double step_dt, double t_end);
+  void set_dt(double step_dt);
+  struct Reduced {
+    double mean_compression = 0, max_speed = 0;
+  };
+  Reduced reduce();
+  int choose_substeps();
+  void run_frame(int substeps);
+  std::uint32_t read_overflow();
+  void grow_neighbor_lists();
 };
 
 void Solver::Impl::allocate() {
   const std::size_t cells = params.num_cells + 1;
   params_buffer = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfParams), &params);
   counters = buffer(sizeof(PbfCounters));
-  for (cl::Buffer* b : {&position, &velocity, &predicted, &position_next, &velocity_next, &predicted_next, &delta,
-                        &vorticity, &velocity_smoothed})
+  for (cl::Buffer* b : {&position, &velocity, &predicted, &position_next, &velocity_next, &predicted_next,
+                        &frame_position, &frame_velocity, &delta, &vorticity, &velocity_smoothed, &boundary_gradient})
     *b = buffer(kFloat4 * n);
-  for (cl::Buffer* b : {&ids, &ids_next, &density, &lambda, &particle_cell, &sorted_index, &neighbor_count})
+  for (cl::Buffer* b : {&ids, &ids_next, &frame_ids, &density, &lambda, &particle_cell, &sorted_index, &neighbor_count})
     *b = buffer(sizeof(std::uint32_t) * n);
-  neighbors = buffer(sizeof(std::uint32_t) * n * params.max_neighbors);
-  pair_terms = buffer(kFloat4 * n * params.max_neighbors);
-  boundary_gradient = buffer(kFloat4 * n);
+  allocate_neighbor_lists();
   cell_start = buffer(sizeof(std::uint32_t) * cells);
   cell_fill = buffer(sizeof(std::uint32_t) * cells);
+  const std::size_t groups = (n + work_group - 1) / work_group;
+  error_partials = buffer(sizeof(cl_float2) * groups);
+  partials_host.resize(groups);
   prefix_sum = std::make_unique<PrefixSum>(cl, static_cast<std::uint32_t>(cells));
   fill_zero(counters, sizeof(PbfCounters));
   fill_zero(vorticity, kFloat4 * n);
+  fill_zero(density, sizeof(float) * n);
 
   predict_positions = kernel("predict_positions");
   count_particles_per_cell = kernel("count_particles_per_cell");
@@ -106,6 +131,12 @@ void Solver::Impl::allocate() {
   update_velocity = kernel("update_velocity");
   compute_vorticity = kernel("compute_vorticity");
   apply_vorticity_and_viscosity = kernel("apply_vorticity_and_viscosity");
+  reduce_solver_error = kernel("reduce_solver_error");
+}
+
+void Solver::Impl::allocate_neighbor_lists() {
+  neighbors = buffer(sizeof(std::uint32_t) * n * params.max_neighbors);
+  pair_terms = buffer(kFloat4 * n * params.max_neighbors);
 }
 
 void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
@@ -121,6 +152,50 @@ void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
   cl.queue().enqueueWriteBuffer(position, CL_TRUE, 0, kFloat4 * n, x.data());
   cl.queue().enqueueWriteBuffer(velocity, CL_TRUE, 0, kFloat4 * n, v.data());
   cl.queue().enqueueWriteBuffer(ids, CL_TRUE, 0, sizeof(std::uint32_t) * n, id.data());
+}
+
+// Frame 0's densities, as every later frame's: from the neighbor grid of the initial positions.
+void Solver::Impl::compute_initial_density() {
+  const Box walls = domain_box_at(scene, 0);
+  copy(position, predicted, kFloat4 * n);
+  build_neighbor_grid();
+  launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
+         boundary_gradient, to_float4(walls.min), to_float4(walls.max));
+  fill_zero(counters, sizeof(PbfCounters));
+}
+
+// Mean compression of the last density evaluation and the top speed, finished on the host in
+// work-group order (deterministic). One small blocking read: the solve's only host round trip.
+Solver::Impl::Reduced Solver::Impl::reduce() {
+  launch(reduce_solver_error, n, params_buffer, density, velocity, error_partials,
+         cl::Local(sizeof(cl_float2) * work_group));
+  cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float2) * partials_host.size(),
+                               partials_host.data());
+  double sum = 0, speed2 = 0;
+  for (const cl_float2& g : partials_host) {
+    sum += g.s[0];
+    speed2 = std::max(speed2, static_cast<double>(g.s[1]));
+  }
+  return {n ? sum / n : 0, std::sqrt(speed2)};
+}
+
+// Substeps of the next frame, from the state at its start: the fastest particle, plus what
+// gravity can add over the frame, crosses at most `cfl` particle spacings per step.
+int Solver::Impl::choose_substeps() {
+  const SolverSettings& s = scene.solver;
+  if (s.substeps > 0) return s.substeps;
+  const double g = std::sqrt(s.gravity[0] * s.gravity[0] + s.gravity[1] * s.gravity[1] + s.gravity[2] * s.gravity[2]);
+  const double speed = reduce().max_speed + g * frame_dt;
+  const double wanted = std::ceil(frame_dt * speed / (s.cfl * s.particle_spacing) - 1e-9);
+  return static_cast<int>(std::clamp(wanted, 1.0, static_cast<double>(s.max_substeps)));
+}
+
+void Solver::Impl::set_dt(double step_dt) {
+  const float dt = static_cast<float>(step_dt);
+  if (dt == params.dt) return;
+  params.dt = dt;
+  params.inv_dt = static_cast<float>(1.0 / step_dt);
+  cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, 0, sizeof(PbfParams), &params);
 }
 
 // Line 6 of Algorithm 1, by counting sort: histogram -> prefix sum -> scatter -> canonical
@@ -142,18 +217,35 @@ void Solver::Impl::build_neighbor_grid() {
   launch(find_neighbors, n, params_buffer, cell_start, predicted, neighbor_count, neighbors, counters);
 }
 
-// One step of Algorithm 1 (Macklin & Mueller 2013).
-void Solver::Impl::step() {
-  const Box walls = domain_box_at(scene, static_cast<double>(steps + 1) * dt);
+// One step of Algorithm 1 (Macklin & Mueller 2013), ending at simulated time t_end. The density
+// loop runs a fixed solver.iterations, or until the mean compression meets
+// solver.max_density_error (checked on the device's density of the current positions, so the
+// check costs one small read and no extra neighbor pass).
+void Solver::Impl::step(double step_dt, double t_end) {
+  const Box walls = domain_box_at(scene, t_end);
   const cl_float4 box_min = to_float4(walls.min), box_max = to_float4(walls.max);
+  set_dt(step_dt);
+  const SolverSettings& settings = scene.solver;
+  const bool adaptive = settings.iterations == 0;
+  const int max_iterations = adaptive ? settings.max_iterations : settings.iterations;
 
   launch(predict_positions, n, params_buffer, position, velocity, predicted, box_min, box_max);
   build_neighbor_grid();
-  for (int iteration = 0; iteration < scene.solver.iterations; ++iteration) {
-    launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, density, lambda, pair_terms,
+  int iterations = 0;
+  double error = 0;
+  for (;;) {
+    launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
            boundary_gradient, box_min, box_max);
+    if (adaptive && iterations >= settings.min_iterations) {
+      error = reduce().mean_compression;
+      if (error <= settings.max_density_error) break;
+    }
+    if (iterations == max_iterations) break;
     launch(compute_delta_p, n, params_buffer, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda, delta);
     launch(apply_delta_p, n, params_buffer, predicted, delta, box_min, box_max);
+    ++iterations;
+    // A fixed count ends on a correction; its density is the last iteration's (as in the paper).
+    if (!adaptive && iterations == max_iterations) break;
   }
   launch(update_velocity, n, params_buffer, position, predicted, velocity);
   if (params.vorticity > 0 || params.viscosity > 0) {
@@ -164,6 +256,40 @@ void Solver::Impl::step() {
     std::swap(velocity, velocity_smoothed);
   }
   ++steps;
+  frame_stats.iterations += iterations;
+  frame_stats.max_iterations = std::max(frame_stats.max_iterations, iterations);
+  frame_stats.max_density_error = std::max(frame_stats.max_density_error, error);
+}
+
+void Solver::Impl::run_frame(int substeps) {
+  frame_stats = FrameSolveStats{};
+  frame_stats.substeps = substeps;
+  const double frame_start = frame * frame_dt, step_dt = frame_dt / substeps;
+  for (int k = 1; k <= substeps; ++k) step(step_dt, frame_start + k * step_dt);
+}
+
+std::uint32_t Solver::Impl::read_overflow() {
+  PbfCounters c{};
+  cl.queue().enqueueReadBuffer(counters, CL_TRUE, 0, sizeof(PbfCounters), &c);
+  return c.neighbor_overflow;
+}
+
+// Half as many slots again. Lists hold the same neighbors in the same order at any capacity
+// that does not truncate, so a frame redone with more room gives the result an unbounded list
+// would have: growing keeps runs reproducible.
+void Solver::Impl::grow_neighbor_lists() {
+  const std::uint32_t grown = (params.max_neighbors * 3 / 2 + 7) / 8 * 8;
+  const std::uint64_t bytes = static_cast<std::uint64_t>(n) * grown * kFloat4;
+  if (grown > PBF_MAX_NEIGHBORS || bytes > cl.info().max_allocation ||
+      estimate_device_memory(scene, n, grown) > cl.info().global_memory * 9 / 10)
+    throw DivergenceError("frame " + std::to_string(frame + 1) + ": particles have more than " +
+                          std::to_string(params.max_neighbors) + " neighbors (the fluid is compressed far beyond " +
+                          "rest density) and the lists cannot grow on " + cl.info().name +
+                          ": use a smaller time step (solver.cfl) or a tighter solver.max_density_error");
+  params.max_neighbors = grown;
+  if (params.neighbor_stride_k == 1) params.neighbor_stride_i = grown;  // particle-major (CPUs)
+  cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, 0, sizeof(PbfParams), &params);
+  allocate_neighbor_lists();
 }
 
 Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>(scene, cl)) {
@@ -172,10 +298,11 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   s.n = static_cast<std::uint32_t>(fill.positions.size());
   s.constants = derive_constants(scene);
   s.params = make_params(scene, s.constants, s.n);
-  s.dt = 1.0 / (scene.output.fps * scene.solver.substeps);
-  // CPUs (PoCL) amortise per-group overhead over larger groups; GPUs like 64-256.
+  s.frame_dt = 1.0 / scene.output.fps;
+  // CPUs (PoCL) amortise per-group overhead over larger groups; GPUs like 64-256. A power of
+  // two: the error reduction halves it.
   s.work_group = cl.info().is_gpu ? 128 : 256;
-  s.work_group = std::min(s.work_group, cl.info().max_work_group);
+  while (s.work_group > cl.info().max_work_group) s.work_group /= 2;
   if (cl.info().is_gpu) {
     s.params.neighbor_stride_i = 1;
     s.params.neighbor_stride_k = s.n;
@@ -183,6 +310,7 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   try {
     s.allocate();
     s.upload_initial_particles(fill);
+    s.compute_initial_density();
   } catch (const cl::Error& e) {
     throw_device_error(e, "allocating the solver's device buffers");
   }
@@ -190,42 +318,59 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
 
 Solver::~Solver() = default;
 
-void Solver::step() {
+// The frame's substeps; when a neighbor list overflowed, the lists grow and the frame is redone
+// from its start, so no list is ever truncated in the result.
+void Solver::advance_frame() {
+  Impl& s = *impl_;
   try {
-    impl_->step();
+    const int substeps = s.choose_substeps();
+    const std::uint64_t steps_at_start = s.steps;
+    s.copy(s.position, s.frame_position, kFloat4 * s.n);
+    s.copy(s.velocity, s.frame_velocity, kFloat4 * s.n);
+    s.copy(s.ids, s.frame_ids, sizeof(std::uint32_t) * s.n);
+    for (;;) {
+      s.run_frame(substeps);
+      const std::uint32_t overflow = s.read_overflow();
+      if (overflow == 0) break;
+      s.overflow_seen += overflow;
+      s.grow_neighbor_lists();
+      s.fill_zero(s.counters, sizeof(PbfCounters));
+      s.copy(s.frame_position, s.position, kFloat4 * s.n);
+      s.copy(s.frame_velocity, s.velocity, kFloat4 * s.n);
+      s.copy(s.frame_ids, s.ids, sizeof(std::uint32_t) * s.n);
+      s.steps = steps_at_start;
+    }
+    ++s.frame;
+    ++s.totals.frames;
+    s.totals.steps += s.frame_stats.substeps;
+    s.totals.iterations += s.frame_stats.iterations;
+    s.totals.max_iterations = std::max<std::uint32_t>(s.totals.max_iterations, s.frame_stats.max_iterations);
+    s.cl.queue().flush();
   } catch (const cl::Error& e) {
-    throw_device_error(e, "enqueueing a solver step");
+    throw_device_error(e, "running a frame's solver steps");
   }
 }
 
-void Solver::advance_frame() {
-  for (int i = 0; i < impl_->scene.solver.substeps; ++i) step();
-  try {
-    impl_->cl.queue().flush();
-  } catch (const cl::Error& e) {
-    throw_device_error(e, "flushing the queue");
-  }
-}
+const FrameSolveStats& Solver::last_frame_stats() const { return impl_->frame_stats; }
+SolverTotals Solver::totals() const { return impl_->totals; }
+std::uint32_t Solver::neighbor_capacity() const { return impl_->params.max_neighbors; }
 
 ParticleFrame Solver::read_frame(int frame_index) {
   Impl& s = *impl_;
   const std::uint32_t n = s.n;
   std::vector<float> x(4 * n), v(4 * n), rho(n);
   std::vector<std::uint32_t> id(n);
-  PbfCounters counters{};
   try {
     cl::CommandQueue& q = s.cl.queue();
     q.enqueueReadBuffer(s.position, CL_FALSE, 0, kFloat4 * n, x.data());
     q.enqueueReadBuffer(s.velocity, CL_FALSE, 0, kFloat4 * n, v.data());
     q.enqueueReadBuffer(s.density, CL_FALSE, 0, sizeof(float) * n, rho.data());
     q.enqueueReadBuffer(s.ids, CL_FALSE, 0, sizeof(std::uint32_t) * n, id.data());
-    q.enqueueReadBuffer(s.counters, CL_FALSE, 0, sizeof(PbfCounters), &counters);
     q.finish();
     if (s.cl.profiling()) s.profile.collect();
   } catch (const cl::Error& e) {
     throw_device_error(e, "reading particles back");
   }
-  s.overflow_seen = counters.neighbor_overflow;
 
   ParticleFrame frame;
   frame.frame = frame_index;
@@ -234,15 +379,13 @@ ParticleFrame Solver::read_frame(int frame_index) {
   frame.velocities.resize(3 * n);
   frame.densities.resize(n);
   frame.ids.resize(n);
-  // Before the first step no density has been computed: report rest density.
-  const bool has_density = s.steps > 0;
   for (std::uint32_t k = 0; k < n; ++k) {
     const std::uint32_t i = id[k];  // ids are 0..n-1: place each particle at its id
     for (int a = 0; a < 3; ++a) {
       frame.positions[3 * i + a] = x[4 * k + a];
       frame.velocities[3 * i + a] = v[4 * k + a];
     }
-    frame.densities[i] = has_density ? rho[k] : static_cast<float>(s.scene.solver.rest_density);
+    frame.densities[i] = rho[k];
     frame.ids[i] = i;
   }
   return frame;
@@ -250,9 +393,9 @@ ParticleFrame Solver::read_frame(int frame_index) {
 
 std::size_t Solver::num_particles() const { return impl_->n; }
 std::uint64_t Solver::steps_taken() const { return impl_->steps; }
-double Solver::time() const { return static_cast<double>(impl_->steps) * impl_->dt; }
+double Solver::time() const { return impl_->frame * impl_->frame_dt; }
 const SolverConstants& Solver::constants() const { return impl_->constants; }
-std::uint32_t Solver::neighbor_overflow() const { return impl_->overflow_seen; }
+std::uint32_t Solver::neighbor_lists_grown() const { return impl_->overflow_seen; }
 KernelProfile& Solver::profile() { return impl_->profile; }
 
 SolverState Solver::save_state() {
@@ -276,7 +419,7 @@ SolverState Solver::save_state() {
   return state;
 }
 
-void Solver::load_state(const SolverState& state) {
+void Solver::load_state(const SolverState& state, int frame) {
   Impl& s = *impl_;
   if (state.ids.size() != s.n || state.positions.size() != 4 * s.n || state.velocities.size() != 4 * s.n ||
       state.densities.size() != s.n)
@@ -292,6 +435,7 @@ void Solver::load_state(const SolverState& state) {
     throw_device_error(e, "restoring the solver state");
   }
   s.steps = state.steps;
+  s.frame = frame;
 }
 
 }  // namespace pbf

@@ -100,7 +100,11 @@ TEST_CASE("a run split into chunks equals the uninterrupted run", "[farm]") {
   std::vector<std::string> notes;
   const RunSummary second = run(scene, chunks, FrameSpan{10, 20}, true, &notes);
   CHECK(second.resumed_from == 10);
-  CHECK(second.steps == 10u * scene.solver.substeps);  // nothing simulated twice
+  std::uint64_t steps_after_10 = 0;  // what the whole run took for frames 11..20
+  for (const FrameStats& r : StatsTable::load(whole / "stats.csv").rows())
+    if (r.frame > 10) steps_after_10 += static_cast<std::uint64_t>(r.substeps);
+  CHECK(steps_after_10 > 0);
+  CHECK(second.steps == steps_after_10);  // nothing simulated twice
   require_same_frames(whole, chunks, "chunked", 0, 20);
   CHECK(stats_without_seconds(whole) == stats_without_seconds(chunks));  // no duplicated or missing rows
   CHECK(read_file(whole / "particles/chunked.pvd") == read_file(chunks / "particles/chunked.pvd"));

@@ -16,31 +16,31 @@ V3 cross(const V3& a, const V3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 
-// Share of the poly6 integral beyond a plane at q*h, by direct numerical integration of
-// (315/256) (1 - z^2)^4 from q to 1: independent of the closed form in kernels/sph.h.
-double wall_share(double q) {
-  const int steps = 2000;
-  double sum = 0;
-  for (int k = 0; k < steps; ++k) {
-    const double z = q + (1 - q) * (k + 0.5) / steps;
-    sum += std::pow(1 - z * z, 4);
-  }
-  return 315.0 / 256.0 * sum * (1 - q) / steps;
+// Calls f(r) for every rest-lattice point within h of a lattice point, itself excluded.
+template <class F>
+void for_each_lattice_neighbor(double spacing, double h, F&& f) {
+  const int reach = static_cast<int>(h / spacing) + 1;
+  for (int k = -reach; k <= reach; ++k)
+    for (int j = -reach; j <= reach; ++j)
+      for (int i = -reach; i <= reach; ++i) {
+        const V3 r{i * spacing, j * spacing, k * spacing};
+        if ((i || j || k) && len(r) < h) f(r);
+      }
 }
 
-// Solids combine as independent half-spaces: the uncovered kernel share is the product of each
-// solid's uncovered share. Collects the shares; boundary_density differentiates the product.
+// Solids combine as independent half-spaces: the uncovered share of the rest neighborhood is
+// the product of each solid's uncovered share. Collects the shares; boundary_density
+// differentiates the product.
 struct Share {
   double share;
-  V3 gradient;  // d share / d x
+  V3 gradient;  // d density / d x of this solid alone
 };
 
-void add_half_space(const PbfParams& p, double d, const V3& n, std::vector<Share>& shares) {
-  const double h = p.h;
-  if (d >= h) return;
-  const double q = std::max(d, 0.0) / h;
-  const double slope = -315.0 / 256.0 * std::pow(1 - q * q, 4);
-  shares.push_back({wall_share(q), mul(slope / h, n)});
+void add_half_space(const Constants& c, double d, const V3& n, std::vector<Share>& shares) {
+  if (d >= c.h) return;
+  double g = 0;
+  const double b = wall_density(c, std::max(d, 0.0), &g);
+  shares.push_back({b / c.rest_density, mul(-g, n)});
 }
 
 V3 col_a(const PbfCollider& c) { return {c.a[0], c.a[1], c.a[2]}; }
@@ -73,137 +73,211 @@ Neighbors brute_force_neighbors(const PbfParams& p, const std::vector<V3>& x) {
   return nb;
 }
 
-double poly6(const PbfParams& p, double r) {
-  const double h = p.h;
+double poly6(double h, double r) {
   if (r >= h) return 0;
   return 315.0 / (64.0 * M_PI * std::pow(h, 9)) * std::pow(h * h - r * r, 3);
 }
 
-V3 spiky_gradient(const PbfParams& p, const V3& r) {
-  const double h = p.h, l = len(r);
+V3 spiky_gradient(double h, const V3& r) {
+  const double l = len(r);
   if (l <= 0 || l >= h) return {0, 0, 0};
   return mul(-45.0 / (M_PI * std::pow(h, 6)) * (h - l) * (h - l) / l, r);
 }
 
-double boundary_density(const PbfParams& p, const V3& x, const Walls& w, V3& gradient) {
-  std::vector<Share> shares;
+Constants make_constants(double spacing, double h, double rest_density, double scorr_k, int scorr_n, double scorr_dq,
+                         double relaxation, double viscosity, double vorticity, double dt) {
+  Constants c;
+  c.spacing = spacing, c.h = h, c.rest_density = rest_density;
+  double kernel_sum = poly6(h, 0);
+  for_each_lattice_neighbor(spacing, h, [&](const V3& r) { kernel_sum += poly6(h, len(r)); });
+  c.mass = rest_density / kernel_sum;
+  for_each_lattice_neighbor(spacing, h, [&](const V3& r) {
+    const V3 g = mul(c.mass / rest_density, spiky_gradient(h, r));
+    c.constraint_scale += dot(g, g);
+  });
+  c.relaxation = relaxation > 0 ? relaxation : 0.01 * c.constraint_scale;
+  c.scorr_k = scorr_k / c.constraint_scale;
+  c.scorr_n = scorr_n;
+  c.scorr_dq = scorr_dq;
+  c.viscosity = viscosity, c.vorticity = vorticity, c.dt = dt;
+  return c;
+}
+
+double wall_density(const Constants& c, double d, double* normal_gradient) {
+  // Rest-lattice particles beyond the surface, at depths (k + 1/2) spacing, laterally aligned
+  // with the particle; at d = spacing / 2 they are its missing lattice neighbors.
+  const double s = c.spacing;
+  const int reach = static_cast<int>(c.h / s) + 1;
+  double rho = 0, g = 0;
+  for (int k = 0; k <= 2 * reach; ++k)
+    for (int j = -reach; j <= reach; ++j)
+      for (int i = -reach; i <= reach; ++i) {
+        const V3 r{i * s, d + (k + 0.5) * s, j * s};  // from the wall particle to x, along +y
+        rho += c.mass * poly6(c.h, len(r));
+        g -= c.mass * spiky_gradient(c.h, r)[1];
+      }
+  if (normal_gradient) *normal_gradient = g;
+  return rho;
+}
+
+double wall_pair_density(const Constants& c, double d1, double d2, double* gradient_1) {
+  // Rest-lattice particles beyond two perpendicular walls, on the walls' own lattice.
+  const double s = c.spacing;
+  const int reach = static_cast<int>(c.h / s) + 1;
+  double rho = 0, g = 0;
+  for (int i = 0; i <= 2 * reach; ++i)
+    for (int j = 0; j <= 2 * reach; ++j)
+      for (int k = -reach; k <= reach; ++k) {
+        const V3 r{d1 + (i + 0.5) * s, d2 + (j + 0.5) * s, k * s};
+        rho += c.mass * poly6(c.h, len(r));
+        g -= c.mass * spiky_gradient(c.h, r)[0];
+      }
+  if (gradient_1) *gradient_1 = g;
+  return rho;
+}
+
+double boundary_density(const PbfParams& p, const Constants& c, const V3& x, const Walls& w, V3& gradient) {
+  // Domain walls: each wall's lattice, minus what two perpendicular walls both count.
+  std::vector<std::pair<double, V3>> walls;  // distance, normal into the fluid
   for (int a = 0; a < 3; ++a) {
     V3 n{0, 0, 0};
     n[a] = 1;
-    add_half_space(p, x[a] - w.min[a], n, shares);
+    walls.push_back({x[a] - w.min[a], n});
     n[a] = -1;
-    add_half_space(p, w.max[a] - x[a], n, shares);
+    walls.push_back({w.max[a] - x[a], n});
   }
-  for (std::uint32_t c = 0; c < p.num_colliders; ++c) {
-    const PbfCollider& col = p.colliders[c];
+  double wall_rho = 0;
+  V3 wall_gradient{0, 0, 0};
+  for (std::size_t a = 0; a < walls.size(); ++a) {
+    double g = 0;
+    wall_rho += wall_density(c, std::max(walls[a].first, 0.0), &g);
+    wall_gradient = add(wall_gradient, mul(-g, walls[a].second));
+    for (std::size_t b = a + 1; b < walls.size(); ++b) {
+      if (dot(walls[a].second, walls[b].second) != 0) continue;  // only perpendicular walls meet
+      const double da = std::max(walls[a].first, 0.0), db = std::max(walls[b].first, 0.0);
+      double ga = 0, gb = 0;
+      wall_rho -= wall_pair_density(c, da, db, &ga);
+      wall_pair_density(c, db, da, &gb);
+      wall_gradient = add(wall_gradient, add(mul(ga, walls[a].second), mul(gb, walls[b].second)));
+    }
+  }
+  std::vector<Share> shares;
+  for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
+    const PbfCollider& col = p.colliders[k];
     if (col.type == PBF_COLLIDER_SPHERE) {
       const V3 r = sub(x, col_a(col));
       const double l = len(r);
-      add_half_space(p, l - col.b[0], l > 0 ? mul(1 / l, r) : V3{0, 1, 0}, shares);
+      add_half_space(c, l - col.b[0], l > 0 ? mul(1 / l, r) : V3{0, 1, 0}, shares);
     } else {
       V3 closest;
       for (int a = 0; a < 3; ++a) closest[a] = std::clamp(x[a], double(col.a[a]), double(col.b[a]));
       const V3 away = sub(x, closest);
       const double d = len(away);
-      if (d > 0) add_half_space(p, d, mul(1 / d, away), shares);
+      if (d > 0) add_half_space(c, d, mul(1 / d, away), shares);
     }
   }
-  // open = prod (1 - s_k); d open / dx = sum_k (-ds_k/dx) prod_{l != k} (1 - s_l)
+  // Colliders fold in as independent half-spaces: with W = 1 - walls / rho_0 and
+  // open = prod (1 - s_k), density = rho_0 (1 - W open); differentiate the product.
+  const double wall_open = 1 - wall_rho / c.rest_density;
   double open = 1;
-  for (const Share& s : shares) open *= 1 - s.share;
-  gradient = {0, 0, 0};
+  for (const Share& sh : shares) open *= 1 - sh.share;
+  gradient = mul(open, wall_gradient);
   for (std::size_t k = 0; k < shares.size(); ++k) {
-    double others = 1;
+    double others = wall_open;
     for (std::size_t l = 0; l < shares.size(); ++l)
       if (l != k) others *= 1 - shares[l].share;
-    gradient = add(gradient, mul(p.wall_density * others, shares[k].gradient));
+    gradient = add(gradient, mul(others, shares[k].gradient));
   }
-  return p.wall_density * (1 - open);
+  return c.rest_density * (1 - wall_open * open);
 }
 
-V3 collide(const PbfParams& p, V3 x, const Walls& w) {
-  for (std::uint32_t c = 0; c < p.num_colliders; ++c) {
-    const PbfCollider& col = p.colliders[c];
-    const V3 a = col_a(col), b = col_b(col);
+V3 collide(const PbfParams& p, const Constants& c, V3 x, const Walls& w) {
+  const double m = 0.5 * c.spacing;
+  for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
+    const PbfCollider& col = p.colliders[k];
+    V3 a = col_a(col), b = col_b(col);
     if (col.type == PBF_COLLIDER_SPHERE) {
       const V3 r = sub(x, a);
-      const double l = len(r);
-      if (l < col.b[0]) x = add(a, mul(col.b[0], l > 0 ? mul(1 / l, r) : V3{0, 1, 0}));
+      const double l = len(r), reach = col.b[0] + m;
+      if (l < reach) x = add(a, mul(reach, l > 0 ? mul(1 / l, r) : V3{0, 1, 0}));
       continue;
     }
+    for (int q = 0; q < 3; ++q) a[q] -= m, b[q] += m;
     bool in = true;
-    for (int k = 0; k < 3; ++k) in = in && x[k] > a[k] && x[k] < b[k];
+    for (int q = 0; q < 3; ++q) in = in && x[q] > a[q] && x[q] < b[q];
     if (!in) continue;
     int best_axis = 0;
     bool to_max = false;
     double best = 1e300;
-    for (int k = 0; k < 3; ++k) {
-      if (x[k] - a[k] < best) best = x[k] - a[k], best_axis = k, to_max = false;
-      if (b[k] - x[k] < best) best = b[k] - x[k], best_axis = k, to_max = true;
+    for (int q = 0; q < 3; ++q) {
+      if (x[q] - a[q] < best) best = x[q] - a[q], best_axis = q, to_max = false;
+      if (b[q] - x[q] < best) best = b[q] - x[q], best_axis = q, to_max = true;
     }
     x[best_axis] = to_max ? b[best_axis] : a[best_axis];
   }
-  for (int k = 0; k < 3; ++k) x[k] = std::clamp(x[k], w.min[k], w.max[k]);
+  for (int q = 0; q < 3; ++q) x[q] = std::clamp(x[q], w.min[q] + m, w.max[q] - m);
   return x;
 }
 
-void density_and_lambda(const PbfParams& p, const std::vector<V3>& x, const Neighbors& nb, const Walls& w,
-                        std::vector<double>& density, std::vector<double>& lambda) {
-  const double m = p.mass, rho0 = p.rest_density;
+void density_and_lambda(const PbfParams& p, const Constants& c, const std::vector<V3>& x, const Neighbors& nb,
+                        const Walls& w, std::vector<double>& density, std::vector<double>& lambda) {
+  const double m = c.mass, rho0 = c.rest_density, h = c.h;
   density.assign(x.size(), 0);
   lambda.assign(x.size(), 0);
   for (std::size_t i = 0; i < x.size(); ++i) {
-    double rho = m * poly6(p, 0);
+    double rho = m * poly6(h, 0);
     V3 grad_i{0, 0, 0};
     double sum_grad2 = 0;
     for (std::uint32_t j : nb[i]) {
       const V3 r = sub(x[i], x[j]);
-      rho += m * poly6(p, len(r));
-      const V3 g = mul(m / rho0, spiky_gradient(p, r));  // grad_{x_j} C_i = -g, same square
+      rho += m * poly6(h, len(r));
+      const V3 g = mul(m / rho0, spiky_gradient(h, r));  // grad_{x_j} C_i = -g, same square
       grad_i = add(grad_i, g);
       sum_grad2 += dot(g, g);
     }
     V3 wall_gradient;
-    rho += boundary_density(p, x[i], w, wall_gradient);
+    rho += boundary_density(p, c, x[i], w, wall_gradient);
     grad_i = add(grad_i, mul(1 / rho0, wall_gradient));
-    const double c = std::max(rho / rho0 - 1, 0.0);
+    const double constraint = std::max(rho / rho0 - 1, 0.0);
     density[i] = rho;
-    lambda[i] = -c / (sum_grad2 + dot(grad_i, grad_i) + p.relaxation);
+    lambda[i] = -constraint / (sum_grad2 + dot(grad_i, grad_i) + c.relaxation);
   }
 }
 
-std::vector<V3> delta_p(const PbfParams& p, const std::vector<V3>& x, const Neighbors& nb,
+std::vector<V3> delta_p(const PbfParams& p, const Constants& c, const std::vector<V3>& x, const Neighbors& nb,
                         const std::vector<double>& lambda, const Walls& w) {
-  const double m = p.mass, rho0 = p.rest_density;
+  const double m = c.mass, rho0 = c.rest_density, h = c.h;
+  // s_corr = -k ((W(r) - W(s)) / (W(dq h) - W(s)))^n, zero at and beyond the rest spacing s
+  const double w_rest = poly6(h, c.spacing), w_dq = poly6(h, c.scorr_dq * h);
   std::vector<V3> dp(x.size(), V3{0, 0, 0});
   for (std::size_t i = 0; i < x.size(); ++i) {
     V3 sum{0, 0, 0};
     for (std::uint32_t j : nb[i]) {
       const V3 r = sub(x[i], x[j]);
-      const double s_corr = -p.scorr_k * std::pow(poly6(p, len(r)) * p.scorr_inv_w_dq, p.scorr_n);
-      sum = add(sum, mul(lambda[i] + lambda[j] + s_corr, spiky_gradient(p, r)));
+      const double s_corr = -c.scorr_k * std::pow(std::max(poly6(h, len(r)) - w_rest, 0.0) / (w_dq - w_rest), c.scorr_n);
+      sum = add(sum, mul(lambda[i] + lambda[j] + s_corr, spiky_gradient(h, r)));
     }
     V3 wall_gradient;
-    boundary_density(p, x[i], w, wall_gradient);
+    boundary_density(p, c, x[i], w, wall_gradient);
     dp[i] = add(mul(m / rho0, sum), mul(lambda[i] / rho0, wall_gradient));
-    const double limit = 0.5 * p.h;  // at most half a kernel radius per iteration
+    const double limit = 0.5 * h;  // at most half a kernel radius per iteration
     if (len(dp[i]) > limit) dp[i] = mul(limit / len(dp[i]), dp[i]);
   }
   return dp;
 }
 
-std::vector<V3> vorticity(const PbfParams& p, const std::vector<V3>& x, const std::vector<V3>& v, const Neighbors& nb,
+std::vector<V3> vorticity(const Constants& c, const std::vector<V3>& x, const std::vector<V3>& v, const Neighbors& nb,
                           const std::vector<double>& density) {
   std::vector<V3> omega(x.size(), V3{0, 0, 0});
   for (std::size_t i = 0; i < x.size(); ++i)
     for (std::uint32_t j : nb[i]) {
-      const V3 grad_j = mul(-1, spiky_gradient(p, sub(x[i], x[j])));
-      omega[i] = add(omega[i], mul(p.mass / density[j], cross(sub(v[j], v[i]), grad_j)));
+      const V3 grad_j = mul(-1, spiky_gradient(c.h, sub(x[i], x[j])));
+      omega[i] = add(omega[i], mul(c.mass / density[j], cross(sub(v[j], v[i]), grad_j)));
     }
   return omega;
 }
 
-std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const std::vector<V3>& x, const std::vector<V3>& v,
+std::vector<V3> vorticity_and_viscosity(const Constants& c, const std::vector<V3>& x, const std::vector<V3>& v,
                                         const std::vector<V3>& omega, const Neighbors& nb,
                                         const std::vector<double>& density) {
   std::vector<V3> out(x.size());
@@ -211,12 +285,12 @@ std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const std::vector<V3
     V3 eta{0, 0, 0}, smoothing{0, 0, 0};
     for (std::uint32_t j : nb[i]) {
       const V3 r = sub(x[i], x[j]);
-      const double volume = p.mass / density[j];
-      eta = add(eta, mul(volume * (len(omega[j]) - len(omega[i])), spiky_gradient(p, r)));
-      smoothing = add(smoothing, mul(volume * poly6(p, len(r)), sub(v[j], v[i])));
+      const double volume = c.mass / density[j];
+      eta = add(eta, mul(volume * (len(omega[j]) - len(omega[i])), spiky_gradient(c.h, r)));
+      smoothing = add(smoothing, mul(volume * poly6(c.h, len(r)), sub(v[j], v[i])));
     }
-    V3 vi = add(v[i], mul(p.viscosity, smoothing));
-    if (p.vorticity > 0 && len(eta) > 1e-9) vi = add(vi, mul(p.dt * p.vorticity, cross(mul(1 / len(eta), eta), omega[i])));
+    V3 vi = add(v[i], mul(c.viscosity, smoothing));
+    if (c.vorticity > 0 && len(eta) > 1e-9) vi = add(vi, mul(c.dt * c.vorticity, cross(mul(1 / len(eta), eta), omega[i])));
     out[i] = vi;
   }
   return out;

@@ -16,24 +16,49 @@ struct Walls {
   V3 min, max;
 };
 
+/// What the kernels' constants must be, derived here from the scene's settings by brute-force
+/// lattice sums, independently of solver/parameters.cpp: the tests compare the device against
+/// these, so a wrong host constant (mass, wall density, s_corr scale) fails them.
+struct Constants {
+  double spacing = 0, h = 0, rest_density = 0;
+  double mass = 0;              ///< makes the rest lattice exactly rest density
+  double constraint_scale = 0;  ///< sum of |grad C|^2 over a rest particle's lattice neighbors
+  double relaxation = 0;
+  double scorr_k = 0, scorr_dq = 0;
+  int scorr_n = 0;
+  double viscosity = 0, vorticity = 0, dt = 0;
+};
+/// relaxation <= 0: 1% of the constraint scale, the solver's documented default.
+Constants make_constants(double spacing, double h, double rest_density, double scorr_k, int scorr_n, double scorr_dq,
+                         double relaxation, double viscosity, double vorticity, double dt);
+
 std::vector<std::uint32_t> exclusive_scan(const std::vector<std::uint32_t>& in);
 std::uint32_t cell_index(const PbfParams& p, const V3& x);
 Neighbors brute_force_neighbors(const PbfParams& p, const std::vector<V3>& x);
 
-double poly6(const PbfParams& p, double r);
-V3 spiky_gradient(const PbfParams& p, const V3& r);
+double poly6(double h, double r);
+V3 spiky_gradient(double h, const V3& r);
 
-/// Density the walls and colliders add at x (half-space approximation) and its gradient.
-double boundary_density(const PbfParams& p, const V3& x, const Walls& w, V3& gradient);
-V3 collide(const PbfParams& p, V3 x, const Walls& w);
+/// Density a plane solid adds to a particle at distance d: the explicit sum over the lattice of
+/// fluid at rest continuing beyond the surface (normal component of its spiky gradient too).
+double wall_density(const Constants& c, double d, double* normal_gradient = nullptr);
+/// What lies beyond two perpendicular walls at distances d1, d2; the gradient's component along
+/// the first wall's normal.
+double wall_pair_density(const Constants& c, double d1, double d2, double* gradient_1 = nullptr);
 
-void density_and_lambda(const PbfParams& p, const std::vector<V3>& x, const Neighbors& nb, const Walls& w,
-                        std::vector<double>& density, std::vector<double>& lambda);
-std::vector<V3> delta_p(const PbfParams& p, const std::vector<V3>& x, const Neighbors& nb,
+/// Density the walls and colliders (p.colliders) add at x and its gradient; solids combine as
+/// independent half-spaces.
+double boundary_density(const PbfParams& p, const Constants& c, const V3& x, const Walls& w, V3& gradient);
+/// Out of colliders, inside the walls, half a spacing from every solid surface.
+V3 collide(const PbfParams& p, const Constants& c, V3 x, const Walls& w);
+
+void density_and_lambda(const PbfParams& p, const Constants& c, const std::vector<V3>& x, const Neighbors& nb,
+                        const Walls& w, std::vector<double>& density, std::vector<double>& lambda);
+std::vector<V3> delta_p(const PbfParams& p, const Constants& c, const std::vector<V3>& x, const Neighbors& nb,
                         const std::vector<double>& lambda, const Walls& w);
-std::vector<V3> vorticity(const PbfParams& p, const std::vector<V3>& x, const std::vector<V3>& v, const Neighbors& nb,
+std::vector<V3> vorticity(const Constants& c, const std::vector<V3>& x, const std::vector<V3>& v, const Neighbors& nb,
                           const std::vector<double>& density);
-std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const std::vector<V3>& x, const std::vector<V3>& v,
+std::vector<V3> vorticity_and_viscosity(const Constants& c, const std::vector<V3>& x, const std::vector<V3>& v,
                                         const std::vector<V3>& omega, const Neighbors& nb,
                                         const std::vector<double>& density);
 

@@ -522,6 +522,11 @@ FrameStats stats_row(int frame, double scale = 1.0) {
   row.density_error = 0.123456789 * scale;
   row.max_speed = 3.25 * scale;
   row.kinetic_energy = 1.0e-7 * scale;
+  row.potential_energy = -2.5;
+  row.substeps = 6;
+  row.iterations_mean = 3.5;
+  row.iterations_max = 9;
+  row.solve_error = 0.75;
   row.seconds = 12.5;
   return row;
 }
@@ -540,8 +545,8 @@ TEST_CASE("StatsTable round trips through stats.csv", "[io][stats]") {
   table.write(path);
 
   const std::string text = read_text(path);
-  CHECK(text.substr(0, text.find('\n')) == "frame,time,particles,density_error,max_speed,kinetic_energy,seconds");
-  CHECK_THAT(text, Catch::Contains("\n1,0.0416666667,123456789012,0.123456789,3.25,1e-07,12.5\n"));
+  CHECK(text.substr(0, text.find('\n')) == "frame,time,particles,density_error,max_speed,kinetic_energy,potential_energy,substeps,iterations_mean,iterations_max,solve_error,seconds");
+  CHECK_THAT(text, Catch::Contains("\n1,0.0416666667,123456789012,0.123456789,3.25,1e-07,-2.5,6,3.5,9,0.75,12.5\n"));
 
   const StatsTable back = StatsTable::load(path);
   REQUIRE(back.rows().size() == 3);
@@ -553,6 +558,11 @@ TEST_CASE("StatsTable round trips through stats.csv", "[io][stats]") {
     CHECK(row.density_error == 0.123456789);
     CHECK(row.max_speed == 3.25);
     CHECK(row.kinetic_energy == 1.0e-7);
+    CHECK(row.potential_energy == -2.5);
+    CHECK(row.substeps == 6);
+    CHECK(row.iterations_mean == 3.5);
+    CHECK(row.iterations_max == 9);
+    CHECK(row.solve_error == 0.75);
     CHECK(row.seconds == 12.5);
   }
   back.write(dir / "again.csv");
@@ -581,15 +591,15 @@ TEST_CASE("StatsTable upsert keeps frames ordered and replaces, erase_after drop
 TEST_CASE("StatsTable::load names the line of a malformed file", "[io][stats]") {
   TempDir dir;
   const fs::path path = dir / "stats.csv";
-  const std::string header = "frame,time,particles,density_error,max_speed,kinetic_energy,seconds\n";
-  const std::string good = "0,0,10,0.5,1,2,3\n";
+  const std::string header = "frame,time,particles,density_error,max_speed,kinetic_energy,potential_energy,substeps,iterations_mean,iterations_max,solve_error,seconds\n";
+  const std::string good = "0,0,10,0.5,1,2,-4,3,5.5,7,0.9,3\n";
 
   SECTION("a short row") {
     write_text(path, header + good + "1,0.04,10,0.5,1\n");
     CHECK_THROWS_WITH(StatsTable::load(path), Catch::StartsWith(path.string() + ":3: "));
   }
   SECTION("a word where a number belongs") {
-    write_text(path, header + good + good + "3,0.1,ten,0.5,1,2,3\n");
+    write_text(path, header + good + good + "3,0.1,ten,0.5,1,2,-4,3,5.5,7,0.9,3\n");
     CHECK_THROWS_WITH(StatsTable::load(path), Catch::StartsWith(path.string() + ":4: "));
   }
   SECTION("another header") {
@@ -597,7 +607,7 @@ TEST_CASE("StatsTable::load names the line of a malformed file", "[io][stats]") 
     CHECK_THROWS_WITH(StatsTable::load(path), Catch::StartsWith(path.string() + ":1: "));
   }
   SECTION("CRLF line ends and blank lines are fine") {
-    write_text(path, "frame,time,particles,density_error,max_speed,kinetic_energy,seconds\r\n0,0,10,0.5,1,2,3\r\n\n");
+    write_text(path, "frame,time,particles,density_error,max_speed,kinetic_energy,potential_energy,substeps,iterations_mean,iterations_max,solve_error,seconds\r\n0,0,10,0.5,1,2,-4,3,5.5,7,0.9,3\r\n\n");
     CHECK(StatsTable::load(path).rows().size() == 1);
   }
 }

@@ -16,7 +16,7 @@ using reference::V3;
 
 namespace {
 
-Scene test_scene() {
+Scene unresolved_test_scene() {
   Scene s;
   s.name = "kernels";
   s.domain.box = {{0, 0, 0}, {0.6, 0.5, 0.4}};
@@ -30,12 +30,24 @@ Scene test_scene() {
   ball.shape = Collider::Shape::Sphere;
   ball.sphere = {{0.15, 0.35, 0.2}, 0.06};
   s.colliders = {box, ball};
-  return resolve_solver_defaults(s);
+  return s;
+}
+
+constexpr double kTestDt = 1.0 / 120;
+
+// The reference's own constants, from the scene's settings as a user writes them (relaxation
+// unset): nothing is taken from the host's make_params.
+reference::Constants reference_constants(const Scene& s) {
+  const SolverSettings& v = s.solver;
+  return reference::make_constants(v.particle_spacing, v.kernel_radius, v.rest_density, v.artificial_pressure.k,
+                                   static_cast<int>(v.artificial_pressure.n), v.artificial_pressure.dq, v.relaxation,
+                                   v.viscosity, v.vorticity, kTestDt);
 }
 
 struct Fixture {
-  Scene scene = test_scene();
+  Scene scene = resolve_solver_defaults(unresolved_test_scene());
   SolverConstants constants = derive_constants(scene);
+  reference::Constants ref = reference_constants(unresolved_test_scene());
   std::vector<V3> x;
   PbfParams params;
   reference::Walls walls{{0, 0, 0}, {0.6, 0.5, 0.4}};
@@ -43,7 +55,10 @@ struct Fixture {
 
   explicit Fixture(std::size_t n, unsigned seed = 7)
       : x(random_points(n, {0, 0, 0}, {0.6, 0.5, 0.4}, seed)),
-        params(make_params(scene, constants, static_cast<std::uint32_t>(n))) {}
+        params(make_params(scene, constants, static_cast<std::uint32_t>(n))) {
+    params.dt = static_cast<float>(kTestDt);
+    params.inv_dt = static_cast<float>(1 / kTestDt);
+  }
 };
 
 // |a - b| <= rel * |b| + abs_scale * 1e-4: relative, with an absolute floor tied to the data's scale.
@@ -81,15 +96,21 @@ void check_vectors(const std::vector<V3>& got, const std::vector<V3>& want, doub
     }
 }
 
+std::vector<std::uint32_t> identity_ids(std::size_t n) {
+  std::vector<std::uint32_t> ids(n);
+  for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<std::uint32_t>(i);
+  return ids;
+}
+
 std::vector<double> lambdas_on_device(Fixture& f, const reference::Neighbors& nb, std::vector<float>* density_out = nullptr) {
   const std::size_t n = f.x.size();
   std::vector<std::uint32_t> counts(n);
   for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
-             lists = upload(device_neighbor_lists(nb, f.params)), density = upload(std::vector<float>(n)),
-             lambda = upload(std::vector<float>(n)), pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
-             solids = upload(std::vector<float>(4 * n));
-  run_kernel("compute_lambda", n, params, pos, cnt, lists, density, lambda, pairs, solids, f.box_min, f.box_max);
+             lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
+             density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
+             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)), solids = upload(std::vector<float>(4 * n));
+  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max);
   if (density_out) *density_out = download<float>(density, n);
   return as_double(download<float>(lambda, n));
 }
@@ -202,13 +223,14 @@ TEST_CASE("density and lambda match the reference, walls and colliders included"
   std::vector<float> density;
   const std::vector<double> lambda = lambdas_on_device(f, nb, &density);
   std::vector<double> ref_density, ref_lambda;
-  reference::density_and_lambda(f.params, f.x, nb, f.walls, ref_density, ref_lambda);
+  reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, ref_density, ref_lambda);
   const double lambda_scale = max_abs(ref_lambda);
   REQUIRE(lambda_scale > 0);
   std::size_t compressed = 0;
   for (std::size_t i = 0; i < f.x.size(); ++i) {
     INFO("particle " << i);
-    REQUIRE(close(density[i], ref_density[i], f.params.rest_density, 1e-5));
+    INFO("density " << density[i] << " want " << ref_density[i]);
+    REQUIRE(close(density[i], ref_density[i], f.ref.rest_density, 1e-5));
     REQUIRE(close(lambda[i], ref_lambda[i], lambda_scale, 1e-3));
     compressed += ref_lambda[i] < 0;
   }
@@ -223,22 +245,23 @@ TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]")
   }
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   std::vector<double> ref_density, ref_lambda;
-  reference::density_and_lambda(f.params, f.x, nb, f.walls, ref_density, ref_lambda);
+  reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, ref_density, ref_lambda);
   const std::size_t n = f.x.size();
   std::vector<float> lambda_f(ref_lambda.begin(), ref_lambda.end());
   std::vector<double> lambda_d(lambda_f.begin(), lambda_f.end());
   std::vector<std::uint32_t> counts(n);
   for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
-             lists = upload(device_neighbor_lists(nb, f.params)), lambda = upload(lambda_f),
+             lists = upload(device_neighbor_lists(nb, f.params)), lambda = upload(lambda_f), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
              solids = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
   // compute_lambda leaves the pair terms and solids' gradients delta p reads; then the reference's
   // lambdas replace the device's, so this test sees delta p alone.
   cl::Buffer scratch = upload(std::vector<float>(n));
-  run_kernel("compute_lambda", n, params, pos, cnt, lists, density, scratch, pairs, solids, f.box_min, f.box_max);
+  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, scratch, pairs, solids, f.box_min, f.box_max);
   run_kernel("compute_delta_p", n, params, cnt, lists, pairs, solids, lambda, delta);
-  check_vectors(from_float4(download<float>(delta, 4 * n)), reference::delta_p(f.params, f.x, nb, lambda_d, f.walls), 1e-3);
+  check_vectors(from_float4(download<float>(delta, 4 * n)), reference::delta_p(f.params, f.ref, f.x, nb, lambda_d, f.walls),
+                1e-3);
 }
 
 TEST_CASE("collision keeps particles in the domain and out of colliders", "[collide]") {
@@ -252,10 +275,10 @@ TEST_CASE("collision keeps particles in the domain and out of colliders", "[coll
   for (std::size_t i = 0; i < n; ++i) {
     const V3 moved{float(f.x[i][0] + float(delta[i][0])), float(f.x[i][1] + float(delta[i][1])),
                    float(f.x[i][2] + float(delta[i][2]))};
-    want[i] = reference::collide(f.params, moved, f.walls);
-    for (int a = 0; a < 3; ++a) {
-      REQUIRE(got[i][a] >= float(f.walls.min[a]));
-      REQUIRE(got[i][a] <= float(f.walls.max[a]));
+    want[i] = reference::collide(f.params, f.ref, moved, f.walls);
+    for (int a = 0; a < 3; ++a) {  // half a spacing from every wall
+      REQUIRE(got[i][a] >= float(f.walls.min[a] + 0.5 * f.ref.spacing) - 1e-6f);
+      REQUIRE(got[i][a] <= float(f.walls.max[a] - 0.5 * f.ref.spacing) + 1e-6f);
     }
   }
   check_vectors(got, want, 1e-5);
@@ -267,7 +290,7 @@ TEST_CASE("vorticity and XSPH viscosity match the reference", "[vorticity][xsph]
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   const std::vector<V3> v = random_points(n, {-1, -1, -1}, {1, 1, 1}, 22);
   std::vector<double> density, lambda;
-  reference::density_and_lambda(f.params, f.x, nb, f.walls, density, lambda);
+  reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, density, lambda);
   std::vector<float> density_f(density.begin(), density.end());
   density.assign(density_f.begin(), density_f.end());
   std::vector<std::uint32_t> counts(n);
@@ -278,27 +301,74 @@ TEST_CASE("vorticity and XSPH viscosity match the reference", "[vorticity][xsph]
 
   run_kernel("compute_vorticity", n, params, pos, vel, cnt, lists, rho, omega);
   const std::vector<V3> omega_device = from_float4(download<float>(omega, 4 * n));
-  check_vectors(omega_device, reference::vorticity(f.params, f.x, v, nb, density), 1e-3);
+  check_vectors(omega_device, reference::vorticity(f.ref, f.x, v, nb, density), 1e-3);
 
   // Feed the reference the device's omega so the second pass is tested on its own.
   run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, rho, out);
   check_vectors(from_float4(download<float>(out, 4 * n)),
-                reference::vorticity_and_viscosity(f.params, f.x, v, as_float(omega_device), nb, density), 1e-3);
+                reference::vorticity_and_viscosity(f.ref, f.x, v, as_float(omega_device), nb, density), 1e-3);
 }
 
-TEST_CASE("wall density: a particle on the lattice next to a wall sees the missing half", "[walls]") {
-  // Analytic check, independent of both implementations: a particle exactly on a wall gets half
-  // the density of a half-space of fluid, one h away nothing.
-  const reference::Neighbors none(3);
-  const std::vector<V3> x{{0.0, 0.25, 0.2}, {0.1, 0.25, 0.2}, {0.05, 0.25, 0.2}};
+TEST_CASE("walls are fluid at rest: the rest lattice beside walls, edges and a corner is at rest density",
+          "[walls]") {
+  // A block of rest lattice filling a box corner: every particle's density must be rest density,
+  // the walls standing in exactly for the missing neighbors (the reference's constants are its own
+  // brute-force lattice sums). Interior, face, edge and corner particles are all there.
+  Fixture f(1);
+  f.params.num_colliders = 0;
+  const double s = f.ref.spacing;
+  std::vector<V3> x;
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) x.push_back({(i + 0.5) * s, (j + 0.5) * s, (k + 0.5) * s});
+  f.x = x;
+  f.params.num_particles = static_cast<std::uint32_t>(x.size());
+  const reference::Neighbors nb = reference::brute_force_neighbors(f.params, x);
   std::vector<float> rho_device;
-  Fixture g(3);
-  g.x = x;
-  g.params.num_colliders = 0;
-  lambdas_on_device(g, none, &rho_device);
-  const double self = g.params.mass * reference::poly6(g.params, 0);
-  CHECK(rho_device[0] - self == Approx(0.5 * g.params.wall_density).epsilon(1e-4));
-  CHECK(rho_device[1] - self == Approx(0.0).margin(1e-3));
-  CHECK(rho_device[2] - self > 0.0);
-  CHECK(rho_device[2] - self < 0.5 * g.params.wall_density);
+  lambdas_on_device(f, nb, &rho_device);
+  std::vector<double> rho_ref, lambda_ref;
+  reference::density_and_lambda(f.params, f.ref, x, nb, f.walls, rho_ref, lambda_ref);
+  const double rho0 = f.ref.rest_density;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    // Only particles whose whole neighborhood is lattice or wall (the block's far faces are a
+    // free surface).
+    if (x[i][0] > 3 * s || x[i][1] > 3 * s || x[i][2] > 3 * s) continue;
+    INFO("particle " << i << " at " << x[i][0] / s << ", " << x[i][1] / s << ", " << x[i][2] / s << " spacings");
+    CHECK(rho_device[i] == Approx(rho_ref[i]).epsilon(2e-4));
+    const int walls_touched = (x[i][0] < s) + (x[i][1] < s) + (x[i][2] < s);
+    // Faces and edges: exact. Corners leave out what lies beyond all three walls at once.
+    const double tolerance = walls_touched <= 2 ? 1e-3 : 0.01;
+    CHECK(rho_device[i] / rho0 == Approx(1.0).margin(tolerance));
+  }
+  // One spacing away from the nearest lattice position the wall adds less, one h away nothing.
+  CHECK(reference::wall_density(f.ref, 0.5 * s) > reference::wall_density(f.ref, 1.0 * s));
+  CHECK(reference::wall_density(f.ref, f.ref.h) == 0.0);
+}
+
+TEST_CASE("particles on one point are pushed apart, opposite ways, the same way every run", "[coincident]") {
+  // Two particles exactly on one point have no direction between them: the spiky gradient is
+  // zero, and before this rule nothing ever separated them again.
+  Fixture f(3);
+  f.params.num_colliders = 0;
+  f.x = {{0.3, 0.25, 0.2}, {0.3, 0.25, 0.2}, {0.3 + 0.4 * f.ref.spacing, 0.25, 0.2}};
+  const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
+  const std::size_t n = f.x.size();
+  std::vector<std::uint32_t> counts(n);
+  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
+  auto run = [&] {
+    cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
+               lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
+               density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
+               pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
+               solids = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
+    run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max);
+    run_kernel("compute_delta_p", n, params, cnt, lists, pairs, solids, lambda, delta);
+    return from_float4(download<float>(delta, 4 * n));
+  };
+  const std::vector<V3> dp = run();
+  const V3 apart{dp[0][0] - dp[1][0], dp[0][1] - dp[1][1], dp[0][2] - dp[1][2]};
+  CHECK(std::sqrt(apart[0] * apart[0] + apart[1] * apart[1] + apart[2] * apart[2]) > 1e-3 * f.ref.spacing);
+  const std::vector<V3> again = run();
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) CHECK(again[i][a] == dp[i][a]);
 }

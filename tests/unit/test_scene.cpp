@@ -84,7 +84,12 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
 
   const auto &sa = a.solver, &sb = b.solver;
   CHECK(sa.substeps == sb.substeps);
+  CHECK(sa.cfl == sb.cfl);
+  CHECK(sa.max_substeps == sb.max_substeps);
   CHECK(sa.iterations == sb.iterations);
+  CHECK(sa.max_density_error == sb.max_density_error);
+  CHECK(sa.min_iterations == sb.min_iterations);
+  CHECK(sa.max_iterations == sb.max_iterations);
   check_vec(sa.gravity, sb.gravity);
   CHECK(sa.particle_spacing == sb.particle_spacing);
   CHECK(sa.kernel_radius == sb.kernel_radius);
@@ -195,7 +200,12 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   CHECK(s.output.checkpoint_keep == 5);
 
   CHECK(s.solver.substeps == 3);
+  CHECK(s.solver.cfl == 0.3);
+  CHECK(s.solver.max_substeps == 12);
   CHECK(s.solver.iterations == 6);
+  CHECK(s.solver.max_density_error == 0.005);
+  CHECK(s.solver.min_iterations == 1);
+  CHECK(s.solver.max_iterations == 40);
   check_vec(s.solver.gravity, {0, 0, -9.81});
   CHECK(s.solver.particle_spacing == 0.025);
   CHECK(s.solver.kernel_radius == 0.0625);
@@ -246,8 +256,13 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK_FALSE(s.output.preview.camera);
   CHECK(s.output.checkpoint_every == 0);
   CHECK(s.output.checkpoint_keep == 3);
-  CHECK(s.solver.substeps == 4);
-  CHECK(s.solver.iterations == 4);
+  CHECK(s.solver.substeps == 0);  // auto: from solver.cfl
+  CHECK(s.solver.cfl == 0.4);
+  CHECK(s.solver.max_substeps == 32);
+  CHECK(s.solver.iterations == 0);  // auto: until solver.max_density_error
+  CHECK(s.solver.max_density_error == 0.01);
+  CHECK(s.solver.min_iterations == 2);
+  CHECK(s.solver.max_iterations == 100);
   check_vec(s.solver.gravity, {0, -9.81, 0});
   CHECK(s.solver.particle_spacing == 0.02);
   CHECK(s.solver.kernel_radius == 0.04);  // 2 x particle_spacing
@@ -341,12 +356,12 @@ TEST_CASE("messages carry the exact file:line:col, key path, expected and found"
   SECTION("the design's example") {
     const SceneError e = error_of("solver:\n  iterations: four\n" + kMinimal, "scenes/broken.yaml");
     CHECK(std::string(e.what()) ==
-          R"(scenes/broken.yaml:2:15: solver.iterations: expected an integer in [1, 100], got "four")");
+          R"(scenes/broken.yaml:2:15: solver.iterations: expected auto or an integer in [1, 100], got "four")");
     CHECK(e.loc().file == "scenes/broken.yaml");
     CHECK(e.loc().line == 2);
     CHECK(e.loc().column == 15);
     CHECK(e.key_path() == "solver.iterations");
-    CHECK(e.problem() == R"(expected an integer in [1, 100], got "four")");
+    CHECK(e.problem() == R"(expected auto or an integer in [1, 100], got "four")");
   }
   SECTION("an unknown key points at the key and suggests the nearest") {
     const SceneError e = error_of("solver:\n    substep: 4\n" + kMinimal);
@@ -421,12 +436,14 @@ TEST_CASE("numbers, integers and booleans are read strictly", "[scene]") {
   CHECK(load(kMinimal + "solver: {rest_density: +998.5}\n").solver.rest_density == 998.5);
   CHECK(load(kMinimal + "solver: {viscosity: .5}\n").solver.viscosity == 0.5);
   CHECK(load(kMinimal + "solver: {iterations: 7}\n").solver.iterations == 7);
+  CHECK(load(kMinimal + "solver: {iterations: auto, substeps: auto}\n").solver.iterations == 0);
+  CHECK(load(kMinimal + "solver: {substeps: 3}\n").solver.substeps == 3);
   CHECK(load(kMinimal + "output: {particles: false}\n").output.particles == false);
   CHECK(load("version: 1\n" + kMinimal).fluid.size() == 1);
 
   auto problem = [](const std::string& section) { return error_of(kMinimal + section).problem(); };
-  CHECK(problem("solver: {iterations: 4.0}\n") == "expected an integer in [1, 100], got 4.0");
-  CHECK(problem("solver: {iterations: 0x10}\n") == R"(expected an integer in [1, 100], got "0x10")");
+  CHECK(problem("solver: {iterations: 4.0}\n") == "expected auto or an integer in [1, 100], got 4.0");
+  CHECK(problem("solver: {iterations: 0x10}\n") == R"(expected auto or an integer in [1, 100], got "0x10")");
   CHECK(problem("solver: {viscosity: .nan}\n") == "expected a finite number in [0, 1], got .nan");
   CHECK(problem("solver: {viscosity: 1e999}\n") == "expected a finite number in [0, 1], got 1e999");
   CHECK(problem("output: {particles: 'true'}\n") == R"(expected true or false, got "true")");

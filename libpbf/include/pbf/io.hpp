@@ -45,6 +45,11 @@ struct FrameStats {
   double density_error = 0;   ///< mean compression, percent of rest density
   double max_speed = 0;       ///< m/s
   double kinetic_energy = 0;  ///< J
+  double potential_energy = 0;  ///< J, of gravity, relative to the domain's min corner
+  int substeps = 0;             ///< solver steps that led to this frame (0 for frame 0)
+  double iterations_mean = 0;   ///< density iterations per step
+  int iterations_max = 0;
+  double solve_error = 0;       ///< largest mean compression a step's solve ended with, percent (adaptive solve)
   double seconds = 0;         ///< wall-clock seconds spent on this frame
 };
 

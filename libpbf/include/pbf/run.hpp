@@ -67,7 +67,9 @@ class Interrupted : public std::runtime_error {
 };
 
 /// Mean compression in percent of rest density, max speed, kinetic energy of a frame.
-FrameStats compute_stats(const ParticleFrame& frame, double rest_density, double particle_mass);
+/// Statistics of one frame's particles; potential energy of `gravity` relative to `origin`.
+FrameStats compute_stats(const ParticleFrame& frame, double rest_density, double particle_mass, const Vec3& gravity,
+                         const Vec3& origin);
 
 /// Runs the scene and writes its outputs. Throws InputError (bad range, scene does not fit the
 /// device), DeviceError, DivergenceError (frames already written are kept), IoError, Interrupted.

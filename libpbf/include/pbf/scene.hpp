@@ -86,8 +86,13 @@ struct ArtificialPressure {
 };
 
 struct SolverSettings {
-  int substeps = 4;  // with 4 iterations: a resting pool stays at rest (2 leaves it boiling)
-  int iterations = 4;
+  int substeps = 0;      ///< 0 (auto): chosen per frame from cfl
+  int iterations = 0;    ///< 0 (auto): iterate until max_density_error
+  double cfl = 0.4;      ///< max speed x dt / particle_spacing
+  int max_substeps = 32;
+  double max_density_error = 0.01;  ///< mean compression the adaptive solve drives below
+  int min_iterations = 2;
+  int max_iterations = 100;
   Vec3 gravity{0, -9.81, 0};
   double particle_spacing = 0.02;
   double kernel_radius = 0;  ///< resolved: 2 x particle_spacing when not given

@@ -26,11 +26,22 @@ struct SolverConstants {
 
 SolverConstants derive_constants(const Scene& scene);
 
+/// Density (kg/m^3) and the normal component of its spiky gradient that a solid adds at distance
+/// d from its surface: the solid as fluid at rest, continuing the particle lattice (spacing s).
+struct WallSample {
+  double density = 0, gradient = 0;
+};
+WallSample wall_lattice_sum(double spacing, double h, double mass, double d);
+/// What lies beyond two perpendicular walls at distances d1, d2 (the gradient's component along
+/// the first wall's normal): counted by both walls' sums, it is subtracted once at edges.
+WallSample wall_pair_lattice_sum(double spacing, double h, double mass, double d1, double d2);
+
 /// Fills PbfParams for the kernels (colliders, grid, kernel coefficients).
 PbfParams make_params(const Scene& scene, const SolverConstants& constants, std::uint32_t num_particles);
 
-/// Device memory the solver allocates for a scene with num_particles.
-std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particles);
+/// Device memory the solver allocates for a scene with num_particles (and neighbor lists of
+/// max_neighbors slots; 0: the initial capacity).
+std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particles, std::uint32_t max_neighbors = 0);
 
 /// Refuses (InputError) a scene that would not fit the device, before anything is allocated.
 void check_fits_device(const Scene& scene, std::size_t num_particles, const DeviceInfo& device);
@@ -42,6 +53,21 @@ LatticeFill fill_lattice_for_device(const Scene& scene, const DeviceInfo& device
 /// The scene with solver-chosen values (relaxation) filled in, as the run writes it.
 Scene resolve_solver_defaults(Scene scene);
 
+/// What the solve did over one frame's substeps.
+struct FrameSolveStats {
+  int substeps = 0;
+  int iterations = 0;          ///< summed over the substeps
+  int max_iterations = 0;      ///< of any one substep
+  double max_density_error = 0;  ///< largest mean compression a substep's solve ended with (adaptive solve)
+  double mean_iterations() const { return substeps ? double(iterations) / substeps : 0; }
+};
+
+/// Totals since the solver was made.
+struct SolverTotals {
+  std::uint64_t frames = 0, steps = 0, iterations = 0;
+  std::uint32_t max_iterations = 0;
+};
+
 /// The PBF solver. Owns the device buffers; the host sees particles only through read_frame().
 class Solver {
  public:
@@ -50,26 +76,28 @@ class Solver {
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;
 
-  /// Enqueues one solver step (Algorithm 1) without waiting for it.
-  void step();
-  /// Enqueues the substeps of one output frame back to back, then flushes the queue.
+  /// Runs the substeps of one output frame (their number from solver.cfl unless fixed), each
+  /// iterating to solver.max_density_error unless solver.iterations is fixed.
   void advance_frame();
+  const FrameSolveStats& last_frame_stats() const;
+  SolverTotals totals() const;
   /// Waits for the queue and reads the particles back, in id order.
   ParticleFrame read_frame(int frame_index);
 
   std::size_t num_particles() const;
   std::uint64_t steps_taken() const;
-  double time() const;  ///< simulated seconds: steps_taken x dt
+  double time() const;  ///< simulated seconds: frames advanced / fps
   const SolverConstants& constants() const;
-  /// Particles whose neighbor list was truncated since the last read_frame().
-  std::uint32_t neighbor_overflow() const;
+  /// Neighbor lists that overflowed and made the lists grow (the frame was then redone).
+  std::uint32_t neighbor_lists_grown() const;
+  std::uint32_t neighbor_capacity() const;  ///< slots per particle now
 
   KernelProfile& profile();  ///< filled when the ClContext was created with profiling
 
   /// Complete solver state for checkpoints (waits for the queue).
   SolverState save_state();
   /// Restores a state saved from a solver of the same scene; throws InputError on a mismatch.
-  void load_state(const SolverState& state);
+  void load_state(const SolverState& state, int frame);
 
  private:
   struct Impl;

@@ -1,5 +1,5 @@
 # expect-line: 4:15
-# expect-message: solver.iterations: expected an integer in [1, 100], got true
+# expect-message: solver.iterations: expected auto or an integer in [1, 100], got true
 solver:
   iterations: true
 domain:

@@ -1,5 +1,5 @@
 # expect-line: 4:3
-# expect-message: solver.iterations: expected an integer in [1, 100], got nothing
+# expect-message: solver.iterations: expected auto or an integer in [1, 100], got nothing
 solver:
   iterations:
   substeps: 2

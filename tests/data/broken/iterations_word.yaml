@@ -1,5 +1,5 @@
 # expect-line: 14:16
-# expect-message: solver.iterations: expected an integer in [1, 100], got "four"
+# expect-message: solver.iterations: expected auto or an integer in [1, 100], got "four"
 domain:
   min: [0, 0, 0]
   max: [1.6, 0.8, 0.6]

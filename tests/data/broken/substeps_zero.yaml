@@ -1,5 +1,5 @@
 # expect-line: 4:13
-# expect-message: solver.substeps: expected an integer in [1, 100], got 0
+# expect-message: solver.substeps: expected auto or an integer in [1, 100], got 0
 solver:
   substeps: 0
 domain:

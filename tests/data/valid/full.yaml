@@ -27,7 +27,12 @@ output:
 
 solver:
   substeps: 3
+  cfl: 0.3
+  max_substeps: 12
   iterations: 6
+  max_density_error: 0.005
+  min_iterations: 1
+  max_iterations: 40
   gravity: [0, 0, -9.81]
   particle_spacing: 0.025
   kernel_radius: 0.0625
