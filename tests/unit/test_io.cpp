@@ -28,9 +28,12 @@
 #include <random>
 #include <sstream>
 
+#include "failing_writes.hpp"
+#include "pbf/checkpoint.hpp"
 #include "pbf/io.hpp"
 
 using namespace pbf;
+using pbf::test::check_failed_write_keeps_previous;
 
 namespace {
 
@@ -354,6 +357,65 @@ TEST_CASE("write_vtu reports a file VTK cannot write as IoError naming the final
   CHECK_FALSE(fs::exists(path));
 }
 
+namespace {
+FrameStats stats_row(int frame, double scale = 1.0);
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Every writer: a write that fails part-way keeps the previous file byte for byte
+
+TEST_CASE("a VTU write that fails part-way keeps the previous frame file intact", "[io][vtu][atomic]") {
+  TempDir dir;
+  const fs::path path = dir / "dam.0004.vtu";
+  write_vtu(random_frame(500, 4, 0.25), path);
+  check_failed_write_keeps_previous(path, [&] { write_vtu(random_frame(700, 4, 0.5, 99), path); });
+  CHECK(read_vtu(path).size() == 500);
+}
+
+TEST_CASE("a PVD write that fails part-way keeps the previous series intact", "[io][pvd][atomic]") {
+  TempDir dir;
+  for (int f = 0; f < 2; ++f) write_vtu(random_frame(20, f, f / 30.0), dir / frame_file_name("dam", f, "vtu"));
+  write_pvd(dir.path(), "dam", 30.0);
+  write_vtu(random_frame(20, 2, 2 / 30.0), dir / frame_file_name("dam", 2, "vtu"));
+  check_failed_write_keeps_previous(dir / "dam.pvd", [&] { write_pvd(dir.path(), "dam", 30.0); });
+}
+
+TEST_CASE("a stats.csv write that fails part-way keeps the previous table intact", "[io][stats][atomic]") {
+  TempDir dir;
+  StatsTable table;
+  table.upsert(stats_row(0));
+  table.write(dir / "stats.csv");
+  table.upsert(stats_row(1));
+  check_failed_write_keeps_previous(dir / "stats.csv", [&] { table.write(dir / "stats.csv"); });
+  CHECK(StatsTable::load(dir / "stats.csv").rows().size() == 1);
+}
+
+TEST_CASE("a text file write that fails part-way keeps the previous file intact", "[io][atomic]") {
+  TempDir dir;
+  write_text_atomically(dir / "scene.yaml", "name: old\n# some comment of the earlier version\n");
+  check_failed_write_keeps_previous(dir / "scene.yaml",
+                                    [&] { write_text_atomically(dir / "scene.yaml", std::string(4096, 'x')); });
+}
+
+TEST_CASE("a checkpoint write that fails part-way keeps the previous checkpoint intact", "[io][checkpoint][atomic]") {
+  TempDir dir;
+  auto checkpoint = [](int frame, std::size_t n) {
+    Checkpoint c;
+    c.frame = frame;
+    c.scene_hash = 0x1234;
+    c.state.steps = 4u * frame;
+    c.state.positions.assign(4 * n, 0.5f);
+    c.state.velocities.assign(4 * n, -1.0f);
+    c.state.densities.assign(n, 1000.0f);
+    for (std::uint32_t i = 0; i < n; ++i) c.state.ids.push_back(i);
+    return c;
+  };
+  const fs::path path = dir / "dam.0010.pbfck";
+  write_checkpoint(path, checkpoint(10, 100));
+  check_failed_write_keeps_previous(path, [&] { write_checkpoint(path, checkpoint(10, 300)); });
+  CHECK(read_checkpoint(path).state.ids.size() == 100);
+}
+
 TEST_CASE("write_vtu rejects a frame whose arrays disagree in size", "[io][vtu]") {
   TempDir dir;
   ParticleFrame frame = random_frame(10, 1, 0.1);
@@ -514,7 +576,7 @@ TEST_CASE("write_pvd of a folder without frames is a valid empty collection", "[
 
 namespace {
 
-FrameStats stats_row(int frame, double scale = 1.0) {
+FrameStats stats_row(int frame, double scale) {
   FrameStats row;
   row.frame = frame;
   row.time = frame / 24.0;

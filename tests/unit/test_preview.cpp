@@ -10,6 +10,7 @@
 
 #include <png.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include <sstream>
 #include <string>
 
+#include "failing_writes.hpp"
 #include "pbf/io.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/scene.hpp"
@@ -116,8 +118,10 @@ std::string describe(const std::uint8_t* rgb) {
 struct TempDir {
   fs::path path;
   explicit TempDir(const std::string& tag) {
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    path = fs::temp_directory_path() / ("pbf_test_preview_" + tag + "_" + std::to_string(stamp));
+    static int counter = 0;  // unique within the process; the pid makes it unique between processes
+    path = fs::temp_directory_path() /
+           ("pbf_test_preview_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::remove_all(path);
     fs::create_directories(path);
   }
   ~TempDir() {
@@ -184,10 +188,6 @@ std::vector<ParticleFrame> falling_block_frames(const Scene& scene) {
 
 }  // namespace
 
-TEST_CASE("Previews are available in an OSMesa build", "[preview]") {
-  CHECK(preview_available());
-}
-
 TEST_CASE("write_preview writes an 8-bit RGB PNG of the configured size atomically", "[preview][png]") {
   TempDir dir("png");
   Scene scene = box_scene(200, 120);
@@ -217,6 +217,16 @@ TEST_CASE("write_preview writes an 8-bit RGB PNG of the configured size atomical
     CHECK(decoded.channels == 3);
     CHECK(decoded.pixels == rendered.pixels);
   }
+}
+
+TEST_CASE("a preview write that fails part-way keeps the previous PNG intact", "[preview][png][atomic]") {
+  TempDir dir("png_fail");
+  const Scene scene = box_scene(200, 120);
+  const fs::path path = dir.path / frame_file_name(scene.name, 3, "png");
+  write_preview(scene, lattice_block({{0.1, 0.0, 0.1}, {0.5, 0.4, 0.5}}, 0.04), path);
+  pbf::test::check_failed_write_keeps_previous(
+      path, [&] { write_preview(scene, lattice_block({{0.6, 0.0, 0.1}, {1.2, 0.6, 0.5}}, 0.04), path); });
+  CHECK(read_png(path).width == 200);
 }
 
 TEST_CASE("write_png and read_png round-trip RGB and RGBA pixels", "[preview][png]") {

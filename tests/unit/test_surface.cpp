@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "failing_writes.hpp"
 #include "pbf/io.hpp"
 #include "pbf/surface.hpp"
 
@@ -465,6 +466,16 @@ TEST_CASE("surface files: written atomically, empty frames too, bad input and ba
   std::ofstream(tmp.path / "a_file") << "not a folder";
   CHECK_THROWS_AS(pbf::write_surface(scene, lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1), tmp.path / "a_file" / "x.vdb"),
                   pbf::IoError);
+}
+
+TEST_CASE("a VDB write that fails part-way keeps the previous surface file intact", "[surface][atomic]") {
+  TempDir tmp("atomic_fail");
+  const pbf::Scene scene = surface_scene();
+  const fs::path path = tmp.path / "pool.0003.vdb";
+  pbf::write_surface(scene, lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.06), path);
+  pbf::test::check_failed_write_keeps_previous(
+      path, [&] { pbf::write_surface(scene, lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1), path); });
+  CHECK(find_grid<openvdb::FloatGrid>(read_all(path), "surface"));  // still the whole earlier file
 }
 
 // ------------------------------------------------------------------------------------------
