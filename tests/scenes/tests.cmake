@@ -4,3 +4,4 @@ pbf_add_test(test_cli LABEL cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_cli.cpp L
 add_dependencies(test_cli pbf)
 pbf_add_test(test_resume LABEL farm SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_resume.cpp LIBS pbf_run)
 add_dependencies(test_resume pbf)
+pbf_add_test(test_motion LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_motion.cpp LIBS pbf_run)
