@@ -2,6 +2,7 @@
 
 #include "commands.hpp"
 #include "pbf/cl.hpp"
+#include "pbf/key_location.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
 
@@ -12,7 +13,12 @@ namespace {
 int validate(const std::string& path, const std::string& device_id) {
   const Scene scene = resolve_solver_defaults(load_scene(path));
   const DeviceInfo device = choose_device(device_id);
-  const std::size_t particles = fill_lattice_for_device(scene, device).positions.size();
+  std::size_t particles = 0;
+  try {
+    particles = fill_lattice_for_device(scene, device).positions.size();
+  } catch (const SceneError& e) {
+    throw with_location(scene, e);  // the memory estimate names the key; the file says where it is
+  }
   const SolverConstants c = derive_constants(scene);
   const std::uint64_t memory = estimate_device_memory(scene, particles);
   std::cout << path << ": valid scene \"" << scene.name << "\"\n"

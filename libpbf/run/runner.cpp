@@ -4,10 +4,12 @@
 #include <cmath>
 
 #include <algorithm>
+#include <memory>
 #include <optional>
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
+#include "pbf/key_location.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/solver.hpp"
 #include "pbf/surface.hpp"
@@ -20,9 +22,16 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// A step that produced NaN or moved particles out of the domain cannot be trusted: stop.
-void check_frame_is_sane(const ParticleFrame& frame, const Box& domain, double tolerance) {
+// A step that produced NaN, moved particles out of the domain, or gave a particle a speed that
+// would carry it across the whole domain in one step cannot be trusted: stop. (Positions stay in
+// the box, so the speed the solver derives from them never gets there; vorticity confinement
+// with too large an epsilon does, and its speeds only grow.)
+void check_frame_is_sane(const ParticleFrame& frame, const Box& domain, double tolerance, double dt) {
+  double diagonal2 = 0;
+  for (int a = 0; a < 3; ++a) diagonal2 += (domain.max[a] - domain.min[a]) * (domain.max[a] - domain.min[a]);
+  const double max_speed2 = diagonal2 / (dt * dt);
   for (std::size_t i = 0; i < frame.size(); ++i) {
+    double speed2 = 0;
     for (int a = 0; a < 3; ++a) {
       const float x = frame.positions[3 * i + a];
       const float v = frame.velocities[3 * i + a];
@@ -32,7 +41,12 @@ void check_frame_is_sane(const ParticleFrame& frame, const Box& domain, double t
       if (x < domain.min[a] - tolerance || x > domain.max[a] + tolerance)
         throw DivergenceError("frame " + std::to_string(frame.frame) + ": particle " + std::to_string(frame.ids[i]) +
                               " escaped the domain");
+      speed2 += double(v) * v;
     }
+    if (speed2 > max_speed2)
+      throw DivergenceError("frame " + std::to_string(frame.frame) + ": the simulation diverged (particle " +
+                            std::to_string(frame.ids[i]) + " moves at " + std::to_string(std::sqrt(speed2)) +
+                            " m/s, across the whole domain in one step)");
   }
 }
 
@@ -137,6 +151,16 @@ void remove_stale_frames(const Scene& scene, const OutputPaths& paths, int last,
                     " left by an earlier run in " + paths.dir.string());
 }
 
+// The solver, or the refusal of a scene that does not fit the device at the position of the key
+// to change (the memory estimate names the key; the file says where it is).
+std::unique_ptr<Solver> make_solver(const Scene& scene, ClContext& cl) {
+  try {
+    return std::make_unique<Solver>(scene, cl);
+  } catch (const SceneError& e) {
+    throw with_location(scene, e);
+  }
+}
+
 // The last frame a previous run wrote, from stats.csv (written for every frame).
 int last_frame_written(const StatsTable& stats) { return stats.rows().empty() ? 0 : stats.rows().back().frame; }
 
@@ -160,7 +184,8 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
                      " (output.frames), got " + std::to_string(span.first) + ":" + std::to_string(span.last));
 
   ClContext cl(options.device, options.profile);
-  Solver solver(scene, cl);  // refuses a scene that does not fit before anything is written
+  const std::unique_ptr<Solver> solver_owner = make_solver(scene, cl);  // refuses before anything is written
+  Solver& solver = *solver_owner;
 
   RunSummary summary;
   summary.particles = solver.num_particles();
@@ -213,7 +238,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   std::uint32_t overflow_warned = 0;
   auto frame_started = Clock::now();
   for (int f = span.first; f <= span.last; ++f) {
-    check_frame_is_sane(frame, scene.domain.box, tolerance);
+    check_frame_is_sane(frame, scene.domain.box, tolerance, 1.0 / (scene.output.fps * scene.solver.substeps));
     const bool stopping = options.stop && options.stop->load();
     const int every = scene.output.checkpoint_every;
     const bool checkpoint_due = stopping || f == span.last || (every > 0 && f > 0 && f % every == 0);

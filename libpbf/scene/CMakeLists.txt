@@ -3,6 +3,7 @@ add_library(pbf_scene STATIC
   scene_writer.cpp
   domain.cpp
   lattice.cpp
+  key_location.cpp
 )
 target_include_directories(pbf_scene PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
 target_link_libraries(pbf_scene PUBLIC yaml-cpp)

@@ -1,5 +1,6 @@
 // The pbf binary as a user meets it: exit codes, one-line errors, nothing written on bad input.
 #include <catch2/catch.hpp>
+#include <numeric>
 #include <regex>
 #include <sstream>
 
@@ -36,21 +37,80 @@ TEST_CASE("every broken scene is refused with exit 2, its line, and nothing writ
   std::size_t checked = 0;
   for (const auto& entry : fs::directory_iterator(source_path("tests/data/broken"))) {
     if (entry.path().extension() != ".yaml") continue;
-    const fs::path out = fresh_dir("broken") / "out";
     const std::string position = expected_position(entry.path());
     REQUIRE_FALSE(position.empty());
-    for (const char* command : {"run", "validate"}) {
-      const CommandResult r = run_pbf(std::string(command) + " '" + entry.path().string() + "' " +
-                                      (std::string(command) == "run" ? "-o '" + out.string() + "'" : ""));
-      INFO(command << " " << entry.path().filename() << ":\n" << r.output);
+    const std::string scene = "'" + entry.path().string() + "'";
+    // Run from an empty folder, so that "nothing written" covers the default out/<name> too.
+    for (const std::string& command : {"run " + scene, "validate " + scene}) {  // run: the default out/<name>
+      const fs::path cwd = fresh_dir("broken");
+      const CommandResult r = run_pbf(command, cwd);
+      INFO(command << ":\n" << r.output);
       CHECK(r.status == 2);
       CHECK(r.output.find(entry.path().string() + ":" + position) != std::string::npos);
       CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);  // one line
-      CHECK_FALSE(fs::exists(out));
+      CHECK(fs::is_empty(cwd));
     }
     ++checked;
   }
-  REQUIRE(checked >= 25);
+  REQUIRE(checked > 0);  // the corpus was found; test_scene checks that it covers every rule
+}
+
+TEST_CASE("pbf run exits 1 with one I/O error line when it cannot write its outputs", "[cli]") {
+  const fs::path dir = fresh_dir("io-error");
+  std::ofstream(dir / "tiny.yaml") << kTinyScene;
+  const std::string scene = "'" + (dir / "tiny.yaml").string() + "'";
+  std::ofstream(dir / "a_file") << "not a folder";
+  SECTION("the output folder would be inside a regular file") {
+    const CommandResult r = run_pbf("run " + scene + " -o '" + (dir / "a_file" / "out").string() + "' -q");
+    INFO(r.output);
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Catch::StartsWith("pbf: I/O error: ") && Catch::Contains("a_file"));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+  }
+  SECTION("a regular file stands where the particles folder goes") {
+    fs::create_directories(dir / "out");
+    fs::copy_file(dir / "a_file", dir / "out" / "particles");
+    const CommandResult r = run_pbf("run " + scene + " -o '" + (dir / "out").string() + "' -q");
+    INFO(r.output);
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Catch::StartsWith("pbf: I/O error: ") && Catch::Contains("particles"));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK(read_file(dir / "out" / "particles") == "not a folder");
+  }
+}
+
+TEST_CASE("pbf run exits 1 with a device error when no OpenCL platform is installed", "[cli]") {
+  const fs::path dir = fresh_dir("device-error");
+  std::ofstream(dir / "tiny.yaml") << kTinyScene;
+  fs::create_directories(dir / "no-icds");
+  // The ICD loader reads its vendor list from this folder: empty, so no platform at all.
+  const CommandResult r = run_pbf("run '" + (dir / "tiny.yaml").string() + "' -o '" + (dir / "out").string() + "' -q",
+                                  {}, "OCL_ICD_VENDORS='" + (dir / "no-icds").string() + "'");
+  INFO(r.output);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.output, Catch::StartsWith("pbf: device error: "));
+  CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+}
+
+TEST_CASE("a scene too large for the device is refused at its file:line:col with exit 2, nothing written", "[cli]") {
+  const fs::path dir = fresh_dir("too-large");
+  // About 1e9 particles: fewer than 2^31, far more memory than any device has.
+  std::ofstream(dir / "huge.yaml") << "name: huge\n"
+                                       "domain: { min: [0, 0, 0], max: [1, 1, 1] }\n"
+                                       "solver: { particle_spacing: 0.001 }\n"
+                                       "fluid:\n"
+                                       "  - box: { min: [0, 0, 0], max: [1, 1, 1] }\n";
+  const std::string scene = (dir / "huge.yaml").string();
+  for (const std::string& command : {"run '" + scene + "' -o out -q", "validate '" + scene + "'"}) {
+    const fs::path cwd = fresh_dir("too-large-cwd");
+    const CommandResult r = run_pbf(command, cwd);
+    INFO(command << ":\n" << r.output);
+    CHECK(r.status == 2);
+    // The value of particle_spacing is at line 3, column 29.
+    CHECK_THAT(r.output, Catch::StartsWith(scene + ":3:29: solver.particle_spacing: expected a scene that fits "));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK(fs::is_empty(cwd));
+  }
 }
 
 TEST_CASE("a small run writes the documented folder, readable by VTK", "[cli]") {
@@ -119,4 +179,36 @@ TEST_CASE("JSON progress prints one object per frame, and bad ranges exit 2", "[
     INFO(bad << ": " << b.output);
     CHECK(b.status == 2);
   }
+}
+
+TEST_CASE("a diverging run exits 1 naming the frame, and keeps every frame written before it", "[cli]") {
+  // Vorticity confinement far too strong for the resolution: speeds grow without bound within
+  // a few frames (about 21 m/s at frame 1, 160 m/s at frame 2 in a 0.6 m box).
+  const fs::path dir = fresh_dir("diverge");
+  std::ofstream(dir / "wild.yaml") << R"(name: wild
+output: { fps: 30, frames: 12 }
+solver: { particle_spacing: 0.05, vorticity: 30 }
+domain: { min: [0, 0, 0], max: [0.6, 0.5, 0.4] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.3, 0.3, 0.4] }
+    velocity: [3, 0, 1]
+)";
+  const fs::path out = dir / "out";
+  const CommandResult r = run_pbf("run '" + (dir / "wild.yaml").string() + "' -o '" + out.string() + "' -q");
+  INFO(r.output);
+  CHECK(r.status == 1);
+  std::smatch m;
+  REQUIRE(std::regex_search(r.output, m, std::regex(R"(pbf: frame ([0-9]+): the simulation diverged)")));
+  const int diverged = std::stoi(m[1]);
+  CHECK(diverged >= 1);
+  CHECK(diverged < 12);
+  // Frames 0 .. diverged - 1 are there, whole, and listed; nothing of the diverged frame.
+  std::vector<int> want(diverged);
+  std::iota(want.begin(), want.end(), 0);
+  CHECK(list_frames(out / "particles", "wild", "vtu") == want);
+  for (int f : want) CHECK_NOTHROW(read_vtu(out / "particles" / frame_file_name("wild", f, "vtu")));
+  CHECK(StatsTable::load(out / "stats.csv").rows().size() == static_cast<std::size_t>(diverged));
+  const std::string pvd = read_file(out / "particles/wild.pvd");
+  CHECK(pvd.find(frame_file_name("wild", diverged - 1, "vtu")) != std::string::npos);
+  CHECK(pvd.find(frame_file_name("wild", diverged, "vtu")) == std::string::npos);
 }
