@@ -17,7 +17,7 @@ constexpr double kAutoFovDegrees = 40;
 constexpr double kAutoElevationDegrees = 20;
 constexpr double kFrameMargin = 0.92;  ///< the domain fills at most this fraction of the image
 
-/// Up is against gravity (SCENE-FORMAT: "y is up unless gravity says otherwise").
+/// Up is against gravity (scene format v1: "y is up unless gravity says otherwise").
 Vec3 up_direction(const Scene& scene) {
   const Vec3& g = scene.solver.gravity;
   return length(g) > 0 ? normalize(-1.0 * g) : Vec3{0, 1, 0};

@@ -1,5 +1,5 @@
 /// @file scene_loader.cpp
-/// @brief YAML scene file -> validated pbf::Scene (SCENE-FORMAT.md, version 1).
+/// @brief YAML scene file -> validated pbf::Scene (scene format v1, as the README's Scenes section documents it).
 ///
 /// Every refusal is a SceneError naming file:line:col, the key path, what was expected and
 /// what was found. Unknown and duplicate keys are errors, so a typo never silently falls

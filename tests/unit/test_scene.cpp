@@ -270,7 +270,7 @@ TEST_CASE("resolved defaults follow a given particle_spacing", "[scene]") {
   CHECK(s.output.surface.voxel_size == 0.025);
 }
 
-TEST_CASE("the example of SCENE-FORMAT.md loads", "[scene]") {
+TEST_CASE("the full example of the scene format loads", "[scene]") {
   const pbf::Scene s = pbf::load_scene((kData / "valid" / "dam_break.yaml").string());
   CHECK(s.name == "dam_break");
   CHECK(s.solver.relaxation == 100);
@@ -435,8 +435,52 @@ TEST_CASE("numbers, integers and booleans are read strictly", "[scene]") {
         "expected an integer >= 0 that fits in 32 bits, got 3000000000");
 }
 
-TEST_CASE("the broken corpus is large enough to cover every rule", "[scene]") {
-  CHECK(yaml_files(kData / "broken").size() >= 25);
+TEST_CASE("the broken corpus holds a refused file for every rule of bad input the format states", "[scene]") {
+  // The rules of the scene format's "Rules for bad input", each with the corpus files that show it
+  // and what their message must say: removing a rule's files, or a rule's check, fails here.
+  struct Rule {
+    const char* rule;
+    std::vector<const char*> files;
+    const char* message;
+  };
+  const std::vector<Rule> rules = {
+      {"a file that is not valid YAML", {"invalid_yaml_bad_indent.yaml", "invalid_yaml_unclosed_flow.yaml"}, "invalid YAML"},
+      {"not a single scene map", {"top_level_scalar.yaml", "top_level_sequence.yaml", "two_documents.yaml", "empty_file.yaml"}, ""},
+      {"a missing required key",
+       {"missing_domain.yaml", "missing_fluid.yaml", "missing_domain_max.yaml", "missing_sphere_radius.yaml",
+        "camera_missing_look_at.yaml"},
+       "missing required key"},
+      {"a value of the wrong type",
+       {"iterations_word.yaml", "iterations_bool.yaml", "fps_quoted.yaml", "gravity_map.yaml", "gravity_word.yaml",
+        "particles_yes.yaml", "velocity_scalar.yaml", "domain_not_a_map.yaml", "solver_not_a_map.yaml",
+        "fluid_not_sequence.yaml", "colliders_not_sequence.yaml"},
+       ": expected "},
+      {"a value out of range",
+       {"substeps_zero.yaml", "fps_zero.yaml", "fps_infinite.yaml", "frames_too_many.yaml", "viscosity_above_one.yaml",
+        "vorticity_negative.yaml", "spacing_negative.yaml", "relaxation_zero.yaml", "rest_density_too_large.yaml",
+        "animation_period_zero.yaml", "preview_width_small.yaml", "checkpoint_keep_zero.yaml"},
+       ": expected "},
+      {"an unknown key, the nearest known one suggested",
+       {"unknown_key_top.yaml", "unknown_key_solver.yaml", "unknown_key_surface.yaml", "unknown_key_fluid_entry.yaml"},
+       "unknown key; did you mean"},
+      {"a duplicate key", {"duplicate_key.yaml", "duplicate_key_top.yaml"}, "duplicate key; first given at"},
+      {"a fluid volume outside the domain", {"fluid_box_outside_domain.yaml", "fluid_sphere_outside_domain.yaml"},
+       "expected a volume inside the domain"},
+      {"a kernel radius smaller than the particle spacing", {"kernel_radius_below_spacing.yaml"},
+       "solver.kernel_radius: expected a number in [0.02, 0.08] (1 to 4 x particle_spacing)"},
+  };
+  for (const Rule& rule : rules) {
+    for (const char* name : rule.files) {
+      const fs::path file = kData / "broken" / name;
+      INFO(rule.rule << ": " << file);
+      REQUIRE(fs::exists(file));
+      const Expectation expect = read_expectation(file);
+      CHECK_THAT(expect.message, Catch::Contains(rule.message));
+      CHECK_THROWS_WITH(pbf::load_scene(file.string()),
+                        Catch::StartsWith(file.string() + ":" + std::to_string(expect.line) + ":") &&
+                            Catch::Contains(rule.message) && Catch::Contains(expect.message));
+    }
+  }
 }
 
 TEST_CASE("every broken scene is refused at the stated position with the stated message", "[scene]") {

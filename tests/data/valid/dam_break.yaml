@@ -1,4 +1,4 @@
-# The example of SCENE-FORMAT.md, verbatim.
+# The full example scene of scene format v1 (the README's Scenes section lists every key), verbatim.
 name: dam_break                  # output files are named after it; [A-Za-z0-9_-]+
 
 output:

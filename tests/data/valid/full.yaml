@@ -1,4 +1,4 @@
-# Every key of SCENE-FORMAT v1 set to a value other than its default (test_scene checks each one).
+# Every key of scene format v1 (the README's key table) set to a value other than its default (test_scene checks each one).
 version: 1
 name: full-scene_2
 
