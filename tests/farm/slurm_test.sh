@@ -29,6 +29,21 @@ chmod 0400 "$work/munge/munge.key"
 munged --force --key-file="$work/munge/munge.key" --socket="$work/munge/socket" \
   --pid-file="$work/munged.pid" --log-file="$work/munge/log" --seed-file="$work/munge/seed"
 
+# Two TCP ports nothing on this host uses, so that two runs of this test (or a real Slurm) on one
+# host do not collide.
+used_ports=$(ss -Htan 2>/dev/null | awk '{print $4}' | sed 's/.*://' | sort -u)
+free_port() {  # free_port [PORT_TO_AVOID]
+  local port
+  for _ in $(seq 200); do
+    port=$(( 20000 + RANDOM % 30000 ))
+    [ "$port" != "${1:-}" ] && ! grep -qx "$port" <<<"$used_ports" && { echo "$port"; return 0; }
+  done
+  echo "no free TCP port found" >&2
+  return 1
+}
+ctld_port=$(free_port)
+slurmd_port=$(free_port "$ctld_port")
+
 host=$(hostname -s)
 cpus=$(nproc)
 mkdir -p "$work/state" "$work/spool"
@@ -49,8 +64,8 @@ StateSaveLocation=$work/state
 SlurmdSpoolDir=$work/spool
 SlurmctldPidFile=$work/slurmctld.pid
 SlurmdPidFile=$work/slurmd.pid
-SlurmctldPort=16817
-SlurmdPort=16818
+SlurmctldPort=$ctld_port
+SlurmdPort=$slurmd_port
 SlurmctldLogFile=$work/slurmctld.log
 SlurmdLogFile=$work/slurmd.log
 ReturnToService=2
@@ -78,8 +93,28 @@ post_args=() kinds=()
 if "$pbf" --version | grep -q "surfaces: OpenVDB"; then kinds+=(surface/farm.@.vdb); else post_args+=(--no-surface); fi
 if "$pbf" --version | grep -q "previews: OSMesa"; then kinds+=(preview/farm.@.png); else post_args+=(--no-preview); fi
 "$src/scripts/farm/slurm_submit.sh" "$work/scene.yaml" "$work/out" --chunk 5 --post-chunk 4 --pbf "$pbf" "${post_args[@]}" | tee "$work/jobs.txt"
-for _ in $(seq 300); do [ -z "$(squeue -h 2>/dev/null)" ] && break; sleep 1; done
+# Wait for the jobs; a failed job fails the test at once (its dependants would wait forever).
+jobs=$(sed -n 's/.*: job \([0-9][0-9]*\)$/\1/p' "$work/jobs.txt")
+[ -n "$jobs" ] || { echo "no job ids in the submit script's output"; exit 1; }
+failed() {  # prints "JOB STATE" for each job that ended without success
+  local job state
+  for job in $jobs; do  # an array job gives one line per task
+    for state in $(scontrol show job -o "$job" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' || true); do
+      case "$state" in
+        FAILED|CANCELLED|TIMEOUT|NODE_FAIL|OUT_OF_MEMORY|BOOT_FAIL|DEADLINE|PREEMPTED) echo "$job $state" ;;
+      esac
+    done
+  done
+}
+for _ in $(seq 300); do
+  [ -z "$(squeue -h 2>/dev/null)" ] && break
+  bad=$(failed)
+  [ -z "$bad" ] || { echo "jobs failed: $bad"; tail -n 5 "$work/out/logs/"*.log; exit 1; }
+  sleep 1
+done
 [ -z "$(squeue -h)" ] || { echo "jobs did not finish"; squeue; exit 1; }
+bad=$(failed)
+[ -z "$bad" ] || { echo "jobs failed: $bad"; tail -n 5 "$work/out/logs/"*.log; exit 1; }
 
 "$pbf" run "$work/scene.yaml" -o "$work/whole" -q
 status=0
