@@ -172,7 +172,7 @@ TEST_CASE("SIGTERM checkpoints and exits 1, and the resumed run equals the unint
   const fs::path dir = fresh_dir("sigterm"), whole = fresh_dir("sigterm-whole");
   std::ofstream(dir / "scene.in.yaml") << R"(name: long
 output: { fps: 30, frames: 30 }
-solver: { particle_spacing: 0.025 }
+solver: { particle_spacing: 0.035 }
 domain: { min: [0, 0, 0], max: [1.6, 0.8, 0.5] }
 fluid:
   - box: { min: [0, 0, 0], max: [0.5, 0.6, 0.5] }
