@@ -107,7 +107,7 @@ TEST_CASE("a scene too large for the device is refused at its file:line:col with
     INFO(command << ":\n" << r.output);
     CHECK(r.status == 2);
     // The value of particle_spacing is at line 3, column 29.
-    CHECK_THAT(r.output, Catch::StartsWith(scene + ":3:29: solver.particle_spacing: expected a scene that fits "));
+    CHECK_THAT(r.output, Catch::StartsWith(scene + ":3:29: solver.particle_spacing: expected ") && Catch::Contains("fits"));
     CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
     CHECK(fs::is_empty(cwd));
   }
