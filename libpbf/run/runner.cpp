@@ -25,7 +25,8 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 // A step that produced NaN, moved particles out of the domain, or gave a particle a speed that
 // would carry it across the whole domain in one step cannot be trusted: stop. (Positions stay in
 // the box, so the speed the solver derives from them never gets there; vorticity confinement
-// with too large an epsilon does, and its speeds only grow.)
+// with too large an epsilon does, and its speeds only grow. The initial velocities are the
+// scene's own, so the speed is checked only once the solver has stepped.)
 void check_frame_is_sane(const ParticleFrame& frame, const Box& domain, double tolerance, double dt) {
   double diagonal2 = 0;
   for (int a = 0; a < 3; ++a) diagonal2 += (domain.max[a] - domain.min[a]) * (domain.max[a] - domain.min[a]);
@@ -43,7 +44,7 @@ void check_frame_is_sane(const ParticleFrame& frame, const Box& domain, double t
                               " escaped the domain");
       speed2 += double(v) * v;
     }
-    if (speed2 > max_speed2)
+    if (frame.time > 0 && speed2 > max_speed2)
       throw DivergenceError("frame " + std::to_string(frame.frame) + ": the simulation diverged (particle " +
                             std::to_string(frame.ids[i]) + " moves at " + std::to_string(std::sqrt(speed2)) +
                             " m/s, across the whole domain in one step)");

@@ -125,3 +125,22 @@ TEST_CASE("every wall animation moves the wall the fluid collides with", "[scene
     }
   }
 }
+
+TEST_CASE("initial velocities that would cross the domain in one step are the scene's, not a divergence",
+          "[scene][divergence]") {
+  // 3.2 m/s at one step per second in a 0.6 m box: the walls stop it at once, nothing diverged.
+  const Scene scene = load_scene_from_string(R"(name: fast_start
+output: { fps: 1, frames: 2 }
+solver: { particle_spacing: 0.05, substeps: 1 }
+domain: { min: [0, 0, 0], max: [0.6, 0.5, 0.4] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.3, 0.3, 0.4] }
+    velocity: [3, 0, 1]
+)",
+                                             "fast_start.yaml");
+  const fs::path dir = fresh_dir("fast-start");
+  RunOptions options;
+  options.output_dir = dir;
+  CHECK_NOTHROW(run_scene(scene, options));
+  CHECK(list_frames(dir / "particles", "fast_start", "vtu") == std::vector<int>{0, 1, 2});
+}
