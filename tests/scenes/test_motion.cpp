@@ -69,10 +69,12 @@ fluid:
       CHECK(b.ids[i] == i);
       // Continuity: no particle moves further in a frame than the fastest one can.
       if (distance(a, i, b, i) > v_max * dt + 0.1 * s) ++jumps;
-      // The block's own velocity carries it: x(f + 1) = x(f) + v dt.
-      for (int c = 0; c < 3; ++c)
-        if (std::abs(b.positions[3 * i + c] - a.positions[3 * i + c] - a.velocities[3 * i + c] * dt) > 0.1 * s)
-          ++off_course;
+      // Its own velocity carries it: x(f + 1) = x(f) + dt (v(f) + v(f + 1)) / 2, within a fifth of a
+      // spacing (surface particles are pulled in a little in the first frame).
+      for (int c = 0; c < 3; ++c) {
+        const double mean_v = 0.5 * (double(a.velocities[3 * i + c]) + b.velocities[3 * i + c]);
+        if (std::abs(b.positions[3 * i + c] - a.positions[3 * i + c] - mean_v * dt) > 0.2 * s) ++off_course;
+      }
       // And it stays in its own block: the volume it started in, carried by its initial velocity.
       const double t = (f + 1) * dt;
       const Box start = i < first_block ? Box{{0.2, 0.1, 0.1}, {0.5, 0.3, 0.4}} : Box{{1.3, 0.1, 0.1}, {1.6, 0.3, 0.4}};
