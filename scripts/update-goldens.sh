@@ -5,6 +5,6 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
 cmake -S "$root" -B "$build" -G Ninja >/dev/null
-cmake --build "$build" --target test_run
-PBF_UPDATE_GOLDENS=1 "$build/tests/test_run" "[golden]"
+cmake --build "$build" --target pbf-update-goldens
+"$build/tests/pbf-update-goldens" "$root"
 git -C "$root" status --short tests/golden

@@ -3,11 +3,11 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include "pbf/io.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
+#include "golden.hpp"
 #include "scene_util.hpp"
 
 using namespace pbf;
@@ -15,74 +15,43 @@ using namespace pbf::test;
 
 namespace {
 
-// The scene at half the resolution (1/8 of the particles) and for `frames` frames.
-Scene coarse(Scene s, int frames) {
-  s.solver.particle_spacing *= 2;
-  s.solver.kernel_radius *= 2;
-  s.solver.relaxation = 0;  // the solver's choice at the new resolution
-  s.output.surface.voxel_size *= 2;
-  s.output.frames = frames;
-  s.output.surface.enabled = false;
-  s.output.preview.enabled = false;
-  return s;
+// Kinetic plus potential energy of each frame, from stats.csv.
+std::vector<double> total_energy(const StatsTable& stats) {
+  std::vector<double> e;
+  for (const FrameStats& r : stats.rows()) e.push_back(r.kinetic_energy + r.potential_energy);
+  return e;
 }
 
-RunSummary quiet_run(const Scene& scene, const fs::path& dir) {
-  RunOptions options;
-  options.output_dir = dir;
-  return run_scene(scene, options);
-}
-
-const char* kGoldenHeader = "frame,particles,density_error,max_speed,kinetic_energy";
-
-void write_golden(const fs::path& path, const StatsTable& stats) {
-  std::ofstream out(path);
-  out << kGoldenHeader << "\n";
-  char line[256];
-  for (const FrameStats& r : stats.rows()) {
-    std::snprintf(line, sizeof line, "%d,%zu,%.6g,%.6g,%.6g\n", r.frame, r.particles, r.density_error, r.max_speed,
-                  r.kinetic_energy);
-    out << line;
+bool inside_a_collider(const Scene& s, const float* x, double depth) {
+  for (const Collider& c : s.colliders) {
+    if (c.shape == Collider::Shape::Sphere) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += (x[a] - c.sphere.center[a]) * (x[a] - c.sphere.center[a]);
+      if (std::sqrt(d2) < c.sphere.radius - depth) return true;
+    } else {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) in = in && x[a] > c.box.min[a] + depth && x[a] < c.box.max[a] - depth;
+      if (in) return true;
+    }
   }
-}
-
-std::vector<FrameStats> read_golden(const fs::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  REQUIRE(line == kGoldenHeader);
-  std::vector<FrameStats> rows;
-  while (std::getline(in, line)) {
-    FrameStats r;
-    REQUIRE(std::sscanf(line.c_str(), "%d,%zu,%lf,%lf,%lf", &r.frame, &r.particles, &r.density_error, &r.max_speed,
-                        &r.kinetic_energy) == 5);
-    rows.push_back(r);
-  }
-  return rows;
+  return false;
 }
 
 }  // namespace
 
 TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics", "[scene][golden]") {
-  const bool update = std::getenv("PBF_UPDATE_GOLDENS") != nullptr;
   std::size_t scenes = 0;
   for (const auto& entry : fs::directory_iterator(source_path("scenes"))) {
     if (entry.path().extension() != ".yaml") continue;
     ++scenes;
-    const Scene scene = coarse(load_scene(entry.path().string()), 12);
+    const Scene scene = coarse(load_scene(entry.path().string()), kGoldenFrames);
     const fs::path dir = fresh_dir(scene.name);
     quiet_run(scene, dir);
     const StatsTable stats = StatsTable::load(dir / "stats.csv");
     const fs::path golden = source_path("tests/golden/" + scene.name + ".csv");
-    if (update) {
-      write_golden(golden, stats);
-      WARN("updated " << golden);
-      continue;
-    }
     INFO(scene.name << " against " << golden << " (scripts/update-goldens.sh regenerates it deliberately)");
-    REQUIRE(fs::exists(golden));
     const std::vector<FrameStats> want = read_golden(golden);
-    REQUIRE(stats.rows().size() == want.size());
+    REQUIRE(want.size() == stats.rows().size());
     for (std::size_t i = 0; i < want.size(); ++i) {
       const FrameStats& got = stats.rows()[i];
       INFO("frame " << got.frame);
@@ -93,9 +62,71 @@ TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics
       CHECK(got.max_speed == Approx(want[i].max_speed).epsilon(0.05).margin(0.01));
       CHECK(got.kinetic_energy == Approx(want[i].kinetic_energy).epsilon(0.05).margin(1e-3));
     }
+
+    // Independent of the goldens: what each scene must do whatever the code.
+    const std::vector<double> energy = total_energy(stats);
+    if (!scene.domain.animation) {
+      // A closed, passive scene never gains energy: at most 2% of the potential energy released.
+      double released = 0;
+      for (const FrameStats& r : stats.rows()) released = std::max(released, stats.rows()[0].potential_energy - r.potential_energy);
+      for (std::size_t f = 1; f < energy.size(); ++f) {
+        INFO("frame " << f << ": energy " << energy[f] << " J, initially " << energy[0] << " J, released " << released);
+        CHECK(energy[f] <= energy[0] + 0.02 * released + 1e-9 * std::abs(energy[0]));
+      }
+    }
+    for (int f = 0; f <= kGoldenFrames; ++f) {
+      const ParticleFrame frame = read_vtu(dir / "particles" / frame_file_name(scene.name, f, "vtu"));
+      const Box walls = domain_box_at(scene, frame.time);
+      std::size_t outside = 0, in_solid = 0;
+      for (std::size_t i = 0; i < frame.size(); ++i) {
+        const float* x = &frame.positions[3 * i];
+        for (int a = 0; a < 3; ++a) outside += x[a] < walls.min[a] - 1e-6 || x[a] > walls.max[a] + 1e-6;
+        in_solid += inside_a_collider(scene, x, 0.25 * scene.solver.particle_spacing);
+      }
+      INFO("frame " << f);
+      CHECK(frame.size() == stats.rows()[0].particles);  // particle count conserved
+      CHECK(outside == 0);                              // inside the (moving) walls
+      CHECK(in_solid == 0);                             // and out of every collider
+    }
     fs::remove_all(dir);
   }
   REQUIRE(scenes >= 5);
+}
+
+TEST_CASE("drop_into_pool: the ball falls freely until it meets the pool, when free fall says", "[scene][physics]") {
+  // The ball (bottom at 0.55 m, 1 m/s down) meets the pool surface (0.25 m) at
+  // t = (-v + sqrt(v^2 + 2 g d)) / g = 0.166 s. Before that it must follow free fall exactly;
+  // after it, the pool must have slowed it.
+  const Scene scene = coarse(load_scene(source_path("scenes/drop_into_pool.yaml")), 9);
+  const fs::path dir = fresh_dir("drop");
+  quiet_run(scene, dir);
+  const ParticleFrame start = read_vtu(dir / "particles" / frame_file_name(scene.name, 0, "vtu"));
+  std::vector<std::size_t> ball;
+  for (std::size_t i = 0; i < start.size(); ++i)
+    if (start.positions[3 * i + 1] > 0.4) ball.push_back(i);
+  REQUIRE(ball.size() > 50);
+  auto lowest = [&](const ParticleFrame& f) {
+    double y = 1e9;
+    for (std::size_t i : ball) y = std::min(y, double(f.positions[3 * i + 1]));
+    return y;
+  };
+  const double y0 = lowest(start), g = 9.81, v = 1.0, s = scene.solver.particle_spacing;
+  const double impact = (-v + std::sqrt(v * v + 2 * g * (y0 - 0.25))) / g;
+  // Free fall as the integrator takes it (velocity first, then position, each substep), over
+  // the substeps the run chose: exact for a particle nothing else acts on.
+  const StatsTable stats = StatsTable::load(dir / "stats.csv");
+  double y = y0, vy = -v;
+  for (int f = 1; f <= 9; ++f) {
+    const int substeps = stats.rows()[f].substeps;
+    const double dt = 1.0 / (scene.output.fps * substeps);
+    for (int k = 0; k < substeps; ++k) vy -= g * dt, y += dt * vy;
+    const ParticleFrame frame = read_vtu(dir / "particles" / frame_file_name(scene.name, f, "vtu"));
+    const double t = frame.time, free_fall = y;
+    INFO("frame " << f << " t = " << t << ": lowest ball particle at " << lowest(frame) << ", free fall " << free_fall
+                  << ", impact at " << impact);
+    if (t < impact - 2 * s / (v + g * impact)) CHECK(lowest(frame) == Approx(free_fall).margin(1e-3 * s));
+    if (t > impact + 0.1) CHECK(lowest(frame) > free_fall + s);
+  }
 }
 
 TEST_CASE("a block of water settles at rest density and stays in its box", "[scene][physics]") {

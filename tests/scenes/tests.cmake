@@ -5,3 +5,6 @@ add_dependencies(test_cli pbf)
 pbf_add_test(test_resume LABEL farm SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_resume.cpp LIBS pbf_run)
 add_dependencies(test_resume pbf)
 pbf_add_test(test_motion LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_motion.cpp LIBS pbf_run)
+# Writes tests/golden/ deliberately (scripts/update-goldens.sh); not a test.
+add_executable(pbf-update-goldens ${CMAKE_CURRENT_LIST_DIR}/update_goldens.cpp)
+target_link_libraries(pbf-update-goldens PRIVATE pbf_run)

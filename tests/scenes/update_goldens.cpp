@@ -1,0 +1,32 @@
+// pbf-update-goldens SOURCE_DIR: rewrites SOURCE_DIR/tests/golden/<scene>.csv for every scene in
+// SOURCE_DIR/scenes, from this build. Run by scripts/update-goldens.sh; never by the tests.
+#include <cstdio>
+#include <exception>
+
+#include "golden.hpp"
+
+int main(int argc, char** argv) {
+  using namespace pbf;
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: pbf-update-goldens SOURCE_DIR\n");
+    return 2;
+  }
+  const fs::path root = argv[1];
+  try {
+    for (const auto& entry : fs::directory_iterator(root / "scenes")) {
+      if (entry.path().extension() != ".yaml") continue;
+      const Scene scene = test::coarse(load_scene(entry.path().string()), test::kGoldenFrames);
+      const fs::path dir = fs::temp_directory_path() / ("pbf-goldens-" + scene.name);
+      fs::remove_all(dir);
+      test::quiet_run(scene, dir);
+      const fs::path golden = root / "tests/golden" / (scene.name + ".csv");
+      test::write_golden(golden, StatsTable::load(dir / "stats.csv"));
+      fs::remove_all(dir);
+      std::printf("wrote %s\n", golden.string().c_str());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pbf-update-goldens: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
