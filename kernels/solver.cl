@@ -134,12 +134,15 @@ __kernel void compute_vorticity(Params p, __global const float4* position, __glo
 }
 
 /* Line 22, second half: vorticity confinement f = epsilon (N x omega), N = eta / |eta|,
- * eta = grad |omega|, and XSPH viscosity v_i += c sum_j (m / rho_j) (v_j - v_i) W_ij.
+ * eta = grad |omega|, and XSPH viscosity v_i += c sum_j (m / rho_j) (v_j - v_i) W_ij, the
+ * solids taking part as the fluid at rest they stand for: their share of the sum is
+ * (rho_solid / rho_0) (0 - v_i), so water drags along walls and the floor as on any still water.
  * Reads velocity, writes velocity_out (Jacobi style: every particle sees the same old field). */
 __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* position,
                                             __global const float4* velocity, __global const float4* vorticity,
                                             __global const uint* neighbor_count, __global const uint* neighbors,
-                                            __global const float* density, __global float4* velocity_out) {
+                                            __global const float* density, __global float4* velocity_out,
+                                            float4 box_min, float4 box_max) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
   const float3 xi = position[i].xyz, vi = velocity[i].xyz;
@@ -158,6 +161,8 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
       eta += volume_j * (length(vorticity[j].xyz) - omega_len_i) * spiky_gradient(p, r, r2);
     smoothing += volume_j * (velocity[j].xyz - vi) * poly6(p, r2);
   }
+  float3 solid_gradient;
+  smoothing -= (boundary_density(p, xi, box_min, box_max, &solid_gradient) * p->inv_rest_density) * vi;
   float3 v = vi + p->viscosity * smoothing;
   const float eta_len = length(eta);
   if (p->vorticity > 0.0f && eta_len > 1e-9f) v += p->dt * p->vorticity * cross(eta / eta_len, omega_i);

@@ -252,7 +252,7 @@ void Solver::Impl::step(double step_dt, double t_end) {
     if (params.vorticity > 0)
       launch(compute_vorticity, n, params_buffer, position, velocity, neighbor_count, neighbors, density, vorticity);
     launch(apply_vorticity_and_viscosity, n, params_buffer, position, velocity, vorticity, neighbor_count, neighbors,
-           density, velocity_smoothed);
+           density, velocity_smoothed, box_min, box_max);
     std::swap(velocity, velocity_smoothed);
   }
   ++steps;

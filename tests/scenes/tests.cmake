@@ -8,3 +8,4 @@ pbf_add_test(test_motion LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_moti
 # Writes tests/golden/ deliberately (scripts/update-goldens.sh); not a test.
 add_executable(pbf-update-goldens ${CMAKE_CURRENT_LIST_DIR}/update_goldens.cpp)
 target_link_libraries(pbf-update-goldens PRIVATE pbf_run)
+pbf_add_test(test_physics LABEL physics SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_physics.cpp LIBS pbf_validation)

@@ -1,0 +1,107 @@
+// The flow is water at the defaults: resting pools rest, dam breaks keep their energy budget and
+// no particles stack, the surge front follows Martin & Moyce (1952). Small versions of the cases
+// scripts/validate_physics.sh runs at 100K and 1M particles (validation/physics_cases.hpp).
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+
+#include "pbf/cl.hpp"
+#include "pbf/solver.hpp"
+#include "physics_cases.hpp"
+
+using namespace pbf::validation;
+
+TEST_CASE("resting pools 10, 20 and 40 layers deep rest at the defaults", "[physics][pool]") {
+  PoolCase c;
+  c.layers = GENERATE(10, 20, 40);
+  c.width = 8;
+  c.seconds = 3;
+  const PoolResult r = run_pool(c);
+  INFO(c.layers << " layers: lower density error " << 100 * r.lower_density_error << "%, max speed " << r.max_speed
+                << " m/s, surface " << r.surface_offset << " spacings, highest " << r.highest_offset << ", "
+                << r.iterations_per_step << " iterations/step");
+  CHECK(r.lower_density_error < 0.02);
+  CHECK(r.max_speed < 0.15);
+  CHECK(std::abs(r.surface_offset) < 1.5);
+  CHECK(r.highest_offset < 0.5);  // nothing thrown above the surface
+}
+
+TEST_CASE("a dam break of 10,000 particles gains no energy, stacks no particles and stays physical", "[physics][dam]") {
+  DamCase c;  // a = 0.25 m column, 0.5 m high, spacing 0.0125: 10,400 particles
+  c.width = 0.25;
+  c.spacing = 0.0125;
+  c.depth = 0.16;
+  c.seconds = 0.5;
+  const DamResult r = run_dam(c);
+  // The fastest water of an inviscid dam break is the front tip, at 2 sqrt(g H) (Ritter's
+  // shallow-water solution); free fall from H gives only sqrt(2 g H).
+  const double fall = 2 * std::sqrt(9.81 * 2 * c.width);
+  INFO(r.particles << " particles: energy gain " << r.worst_energy_gain << " of the released energy, top speed "
+                   << r.peak_speed << " m/s (Ritter front " << fall << "), mean compression at most "
+                   << 100 * r.peak_compression << "%, coincident " << r.peak_coincident);
+  REQUIRE(r.particles > 9000);
+  CHECK(r.worst_energy_gain < 0.02);
+  CHECK(r.peak_speed < 1.1 * fall);
+  CHECK(r.peak_coincident == 0);
+  CHECK(r.peak_compression < 0.0105);  // the solve's target, 1% mean compression
+}
+
+TEST_CASE("the dam-break surge front follows Martin & Moyce (1952) within 10% at two resolutions", "[physics][dam]") {
+  DamCase c;
+  c.width = 0.1;
+  c.spacing = GENERATE(0.01, 0.005);
+  c.depth = c.spacing < 0.008 ? 0.03 : 0.05;
+  const DamResult r = run_dam(c);
+  INFO("spacing " << c.spacing << ", " << r.particles << " particles");
+  for (const auto& m : kMartinMoyce) {
+    INFO("T = " << m[0] << ": Z measured " << m[1] << ", pbf " << front_at(r.front, m[0]));
+    CHECK(std::abs(front_at(r.front, m[0]) / m[1] - 1) < 0.10);
+  }
+}
+
+TEST_CASE("the rest lattice at zero gravity stays still, in a closed box and with a free surface",
+          "[physics][walls]") {
+  // Every particle sees a full rest neighborhood, the walls standing in for the missing part: no
+  // constraint is violated, so nothing may move (before: 0.18 m/s after one frame, and 885 of
+  // 4,000 particles ended within s/4 of a wall). With a free surface on top, artificial pressure
+  // must leave the rest spacing alone (unshifted, it lifted the surface every iteration).
+  const bool open_top = GENERATE(false, true);
+  INFO((open_top ? "free surface on top" : "closed box"));
+  pbf::Scene s;
+  s.name = s.source = "still";
+  s.domain.box = {{0, 0, 0}, {0.2, open_top ? 0.3 : 0.2, 0.2}};
+  pbf::FluidVolume water;
+  water.box = {{0, 0, 0}, {0.2, 0.2, 0.2}};
+  s.fluid = {water};
+  s.solver.particle_spacing = 0.02;
+  s.solver.kernel_radius = 0.04;
+  s.solver.gravity = {0, 0, 0};
+  s = pbf::resolve_solver_defaults(s);
+  pbf::ClContext cl("", false);
+  pbf::Solver solver(s, cl);
+  pbf::ParticleFrame f = solver.read_frame(0);
+  for (int frame = 1; frame <= 3; ++frame) {
+    solver.advance_frame();
+    f = solver.read_frame(frame);
+  }
+  REQUIRE(f.size() == 1000);
+  double top_speed = 0;
+  double layer_density[10] = {0};
+  int layer_count[10] = {0};
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    double v2 = 0;
+    for (int a = 0; a < 3; ++a) v2 += double(f.velocities[3 * i + a]) * f.velocities[3 * i + a];
+    top_speed = std::max(top_speed, std::sqrt(v2));
+    const int layer = std::min(9, static_cast<int>(f.positions[3 * i + 1] / 0.02));
+    layer_density[layer] += f.densities[i];
+    ++layer_count[layer];
+  }
+  CHECK(top_speed < 1e-3);
+  for (int k = 0; k < 10; ++k) {
+    INFO("layer " << k << ": " << layer_count[k] << " particles");
+    REQUIRE(layer_count[k] == 100);
+    // The top layer of the open pool is a free surface, below rest density by construction.
+    if (open_top && k >= 9) continue;
+    CHECK(layer_density[k] / layer_count[k] / s.solver.rest_density == Approx(1.0).margin(0.01));
+  }
+}
