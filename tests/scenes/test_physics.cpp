@@ -80,6 +80,15 @@ TEST_CASE("the rest lattice at zero gravity stays still, in a closed box and wit
   pbf::ClContext cl("", false);
   pbf::Solver solver(s, cl);
   pbf::ParticleFrame f = solver.read_frame(0);
+  // Frame 0's densities are computed like every frame's: the free surface is below rest density.
+  double top_layer = 0, interior = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const float y = f.positions[3 * i + 1];
+    if (y > 0.18) top_layer = std::max(top_layer, double(f.densities[i]));
+    if (y > 0.08 && y < 0.12) interior = std::max(interior, std::abs(f.densities[i] / s.solver.rest_density - 1));
+  }
+  if (open_top) CHECK(top_layer < 0.9 * s.solver.rest_density);
+  CHECK(interior < 1e-3);
   for (int frame = 1; frame <= 3; ++frame) {
     solver.advance_frame();
     f = solver.read_frame(frame);
