@@ -193,3 +193,15 @@ __kernel void reduce_solver_error(Params p, __global const float* density, __glo
   if (l == 0) partial[get_group_id(0)] = scratch[0];
 }
 
+
+/* Lines 14, 16-18 with Chebyshev semi-iterative acceleration of the Jacobi solve (Wang 2015,
+ * "A Chebyshev semi-iterative approach for accelerating projective and position-based dynamics"):
+ * x_{k+1} = x_{k-1} + omega_{k+1} (x_k + dp_k - x_{k-1}). `previous` holds x_{k-1} and gets x_k. */
+__kernel void apply_delta_p_accelerated(Params p, __global float4* predicted, __global const float4* delta,
+                                        __global float4* previous, float omega, float4 box_min, float4 box_max) {
+  const uint i = get_global_id(0);
+  if (i >= p->num_particles) return;
+  const float3 x = predicted[i].xyz, x_old = previous[i].xyz;
+  previous[i] = (float4)(x, 0.0f);
+  predicted[i] = (float4)(collide(p, x_old + omega * (x + delta[i].xyz - x_old), box_min, box_max), 0.0f);
+}

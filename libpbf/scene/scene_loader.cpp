@@ -550,6 +550,7 @@ SolverSettings read_solver(const MapReader& m, const Box& domain) {
   opt_integer(m, "max_iterations", s.max_iterations, interval(1, 1000, "[]"));
   opt_integer(m, "min_iterations", s.min_iterations,
               interval(0, s.max_iterations, "[]", "at most solver.max_iterations"));
+  opt_number(m, "chebyshev", s.chebyshev, interval(0, 1, "[)"));
   opt_vec3(m, "gravity", s.gravity);
   opt_number(m, "particle_spacing", s.particle_spacing,
              interval(0, smallest_extent(domain), "()", "less than the smallest domain extent"));
@@ -632,7 +633,7 @@ Scene read_scene(const Field& root) {
   if (auto n = top.get("name")) scene.name = to_name(*n);
   scene.domain = read_domain(top.require("domain"));
   scene.solver = read_solver(top.map("solver", {"substeps", "iterations", "cfl", "max_substeps",
-                                                "max_density_error", "min_iterations", "max_iterations",
+                                                "max_density_error", "min_iterations", "max_iterations", "chebyshev",
                                                 "gravity", "particle_spacing",
                                                 "kernel_radius", "rest_density", "relaxation",
                                                 "artificial_pressure", "vorticity", "viscosity"}),

@@ -100,6 +100,7 @@ void write_solver(YAML::Emitter& out, const SolverSettings& s) {
   put(out, "max_density_error", s.max_density_error);
   put(out, "min_iterations", s.min_iterations);
   put(out, "max_iterations", s.max_iterations);
+  put(out, "chebyshev", s.chebyshev);
   put(out, "gravity", s.gravity);
   put(out, "particle_spacing", s.particle_spacing);
   if (s.kernel_radius > 0) put(out, "kernel_radius", s.kernel_radius);

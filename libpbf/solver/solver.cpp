@@ -40,6 +40,7 @@ struct Solver::Impl {
   cl::Buffer position_next, velocity_next, predicted_next, ids_next;
   cl::Buffer frame_position, frame_velocity, frame_ids;  // the frame's start, to redo it after growing lists
   cl::Buffer delta, vorticity, velocity_smoothed, density, lambda;
+  cl::Buffer previous;  // the iterate before the last, for Chebyshev acceleration
   cl::Buffer particle_cell, sorted_index, neighbor_count, neighbors;
   cl::Buffer pair_terms, boundary_gradient;  // per neighbor slot / per particle, from compute_lambda
   cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
@@ -49,7 +50,7 @@ struct Solver::Impl {
 
   cl::Kernel predict_positions, count_particles_per_cell, scatter_particles_to_cells, sort_cells_by_id,
       reorder_particles, find_neighbors, compute_lambda, compute_delta_p, apply_delta_p, update_velocity,
-      compute_vorticity, apply_vorticity_and_viscosity, reduce_solver_error;
+      compute_vorticity, apply_vorticity_and_viscosity, reduce_solver_error, apply_delta_p_accelerated;
 
   Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
 
@@ -104,7 +105,8 @@ void Solver::Impl::allocate() {
   params_buffer = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfParams), &params);
   counters = buffer(sizeof(PbfCounters));
   for (cl::Buffer* b : {&position, &velocity, &predicted, &position_next, &velocity_next, &predicted_next,
-                        &frame_position, &frame_velocity, &delta, &vorticity, &velocity_smoothed, &boundary_gradient})
+                        &frame_position, &frame_velocity, &delta, &vorticity, &velocity_smoothed, &boundary_gradient,
+                        &previous})
     *b = buffer(kFloat4 * n);
   for (cl::Buffer* b : {&ids, &ids_next, &frame_ids, &density, &lambda, &particle_cell, &sorted_index, &neighbor_count})
     *b = buffer(sizeof(std::uint32_t) * n);
@@ -132,6 +134,7 @@ void Solver::Impl::allocate() {
   compute_vorticity = kernel("compute_vorticity");
   apply_vorticity_and_viscosity = kernel("apply_vorticity_and_viscosity");
   reduce_solver_error = kernel("reduce_solver_error");
+  apply_delta_p_accelerated = kernel("apply_delta_p_accelerated");
 }
 
 void Solver::Impl::allocate_neighbor_lists() {
@@ -232,7 +235,7 @@ void Solver::Impl::step(double step_dt, double t_end) {
   launch(predict_positions, n, params_buffer, position, velocity, predicted, box_min, box_max);
   build_neighbor_grid();
   int iterations = 0;
-  double error = 0;
+  double error = 0, omega = 1;
   for (;;) {
     launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
            boundary_gradient, box_min, box_max);
@@ -242,7 +245,18 @@ void Solver::Impl::step(double step_dt, double t_end) {
     }
     if (iterations == max_iterations) break;
     launch(compute_delta_p, n, params_buffer, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda, delta);
-    launch(apply_delta_p, n, params_buffer, predicted, delta, box_min, box_max);
+    // The adaptive solve is accelerated after its first min_iterations: omega_1 = 1,
+    // omega_2 = 2 / (2 - rho^2), omega_k = 4 / (4 - rho^2 omega_{k-1}).
+    const int k = iterations - settings.min_iterations;
+    if (adaptive && settings.chebyshev > 0 && k >= 0) {
+      const double rho2 = settings.chebyshev * settings.chebyshev;
+      omega = k == 0 ? 1.0 : k == 1 ? 2.0 / (2.0 - rho2) : 4.0 / (4.0 - rho2 * omega);
+      if (k == 0) copy(predicted, previous, kFloat4 * n);
+      launch(apply_delta_p_accelerated, n, params_buffer, predicted, delta, previous, static_cast<float>(omega),
+             box_min, box_max);
+    } else {
+      launch(apply_delta_p, n, params_buffer, predicted, delta, box_min, box_max);
+    }
     ++iterations;
     // A fixed count ends on a correction; its density is the last iteration's (as in the paper).
     if (!adaptive && iterations == max_iterations) break;

@@ -90,6 +90,7 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
   CHECK(sa.max_density_error == sb.max_density_error);
   CHECK(sa.min_iterations == sb.min_iterations);
   CHECK(sa.max_iterations == sb.max_iterations);
+  CHECK(sa.chebyshev == sb.chebyshev);
   check_vec(sa.gravity, sb.gravity);
   CHECK(sa.particle_spacing == sb.particle_spacing);
   CHECK(sa.kernel_radius == sb.kernel_radius);
@@ -206,6 +207,7 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   CHECK(s.solver.max_density_error == 0.005);
   CHECK(s.solver.min_iterations == 1);
   CHECK(s.solver.max_iterations == 40);
+  CHECK(s.solver.chebyshev == 0.8);
   check_vec(s.solver.gravity, {0, 0, -9.81});
   CHECK(s.solver.particle_spacing == 0.025);
   CHECK(s.solver.kernel_radius == 0.0625);
@@ -263,6 +265,7 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.solver.max_density_error == 0.01);
   CHECK(s.solver.min_iterations == 2);
   CHECK(s.solver.max_iterations == 100);
+  CHECK(s.solver.chebyshev == 0.9);
   check_vec(s.solver.gravity, {0, -9.81, 0});
   CHECK(s.solver.particle_spacing == 0.02);
   CHECK(s.solver.kernel_radius == 0.04);  // 2 x particle_spacing
