@@ -277,9 +277,9 @@ std::vector<V3> vorticity(const Constants& c, const std::vector<V3>& x, const st
   return omega;
 }
 
-std::vector<V3> vorticity_and_viscosity(const Constants& c, const std::vector<V3>& x, const std::vector<V3>& v,
-                                        const std::vector<V3>& omega, const Neighbors& nb,
-                                        const std::vector<double>& density) {
+std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const Constants& c, const std::vector<V3>& x,
+                                        const std::vector<V3>& v, const std::vector<V3>& omega, const Neighbors& nb,
+                                        const std::vector<double>& density, const Walls& w) {
   std::vector<V3> out(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
     V3 eta{0, 0, 0}, smoothing{0, 0, 0};
@@ -289,6 +289,9 @@ std::vector<V3> vorticity_and_viscosity(const Constants& c, const std::vector<V3
       eta = add(eta, mul(volume * (len(omega[j]) - len(omega[i])), spiky_gradient(c.h, r)));
       smoothing = add(smoothing, mul(volume * poly6(c.h, len(r)), sub(v[j], v[i])));
     }
+    // The solids are still fluid: their share of the XSPH sum is (rho_solid / rho_0) (0 - v_i).
+    V3 solid_gradient;
+    smoothing = add(smoothing, mul(-boundary_density(p, c, x[i], w, solid_gradient) / c.rest_density, v[i]));
     V3 vi = add(v[i], mul(c.viscosity, smoothing));
     if (c.vorticity > 0 && len(eta) > 1e-9) vi = add(vi, mul(c.dt * c.vorticity, cross(mul(1 / len(eta), eta), omega[i])));
     out[i] = vi;

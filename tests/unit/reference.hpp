@@ -58,8 +58,9 @@ std::vector<V3> delta_p(const PbfParams& p, const Constants& c, const std::vecto
                         const std::vector<double>& lambda, const Walls& w);
 std::vector<V3> vorticity(const Constants& c, const std::vector<V3>& x, const std::vector<V3>& v, const Neighbors& nb,
                           const std::vector<double>& density);
-std::vector<V3> vorticity_and_viscosity(const Constants& c, const std::vector<V3>& x, const std::vector<V3>& v,
-                                        const std::vector<V3>& omega, const Neighbors& nb,
-                                        const std::vector<double>& density);
+/// Vorticity confinement and XSPH, the solids (walls, colliders) taking part as fluid at rest.
+std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const Constants& c, const std::vector<V3>& x,
+                                        const std::vector<V3>& v, const std::vector<V3>& omega, const Neighbors& nb,
+                                        const std::vector<double>& density, const Walls& w);
 
 }  // namespace pbf::reference

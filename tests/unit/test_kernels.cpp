@@ -304,9 +304,10 @@ TEST_CASE("vorticity and XSPH viscosity match the reference", "[vorticity][xsph]
   check_vectors(omega_device, reference::vorticity(f.ref, f.x, v, nb, density), 1e-3);
 
   // Feed the reference the device's omega so the second pass is tested on its own.
-  run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, rho, out);
+  run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, rho, out, f.box_min, f.box_max);
   check_vectors(from_float4(download<float>(out, 4 * n)),
-                reference::vorticity_and_viscosity(f.ref, f.x, v, as_float(omega_device), nb, density), 1e-3);
+                reference::vorticity_and_viscosity(f.params, f.ref, f.x, v, as_float(omega_device), nb, density, f.walls),
+                1e-3);
 }
 
 TEST_CASE("walls are fluid at rest: the rest lattice beside walls, edges and a corner is at rest density",

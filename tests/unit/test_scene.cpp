@@ -207,7 +207,7 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   CHECK(s.solver.max_density_error == 0.005);
   CHECK(s.solver.min_iterations == 1);
   CHECK(s.solver.max_iterations == 40);
-  CHECK(s.solver.chebyshev == 0.8);
+  CHECK(s.solver.chebyshev == 0.7);
   check_vec(s.solver.gravity, {0, 0, -9.81});
   CHECK(s.solver.particle_spacing == 0.025);
   CHECK(s.solver.kernel_radius == 0.0625);
@@ -265,7 +265,7 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.solver.max_density_error == 0.01);
   CHECK(s.solver.min_iterations == 2);
   CHECK(s.solver.max_iterations == 100);
-  CHECK(s.solver.chebyshev == 0.9);
+  CHECK(s.solver.chebyshev == 0.8);
   check_vec(s.solver.gravity, {0, -9.81, 0});
   CHECK(s.solver.particle_spacing == 0.02);
   CHECK(s.solver.kernel_radius == 0.04);  // 2 x particle_spacing

@@ -33,7 +33,7 @@ solver:
   max_density_error: 0.005
   min_iterations: 1
   max_iterations: 40
-  chebyshev: 0.8
+  chebyshev: 0.7
   gravity: [0, 0, -9.81]
   particle_spacing: 0.025
   kernel_radius: 0.0625
