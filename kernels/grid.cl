@@ -4,13 +4,13 @@
  * then one neighbor list per particle (Algorithm 1, line 6). */
 #include "sph.h"
 
-inline int3 cell_of_position(Params p, float3 x) {
+static inline int3 cell_of_position(Params p, float3 x) {
   const float3 rel = (x - (float3)(p->grid_origin[0], p->grid_origin[1], p->grid_origin[2])) / p->cell_size;
   const int3 c = convert_int3_rtn(rel);
   return clamp(c, (int3)(0), (int3)(p->grid_dims[0] - 1, p->grid_dims[1] - 1, p->grid_dims[2] - 1));
 }
 
-inline uint cell_index(Params p, int3 c) {
+static inline uint cell_index(Params p, int3 c) {
   return (uint)c.x + (uint)p->grid_dims[0] * ((uint)c.y + (uint)p->grid_dims[1] * (uint)c.z);
 }
 

@@ -9,7 +9,7 @@
 
 /* x^n for a small integer n by multiplication: pow and pown are library calls that keep the
  * neighbor loop from vectorising on CPUs. */
-inline float power(float x, int n) {
+static inline float power(float x, int n) {
   float result = 1.0f;
   for (int k = 0; k < n; ++k) result *= x;
   return result;

@@ -7,14 +7,14 @@
 
 typedef __constant const PbfParams* Params;
 
-inline float poly6(Params p, float r2) {
+static inline float poly6(Params p, float r2) {
   const float d = p->h2 - r2;
   return d > 0.0f ? p->poly6 * d * d * d : 0.0f;
 }
 
 /* Gradient with respect to x_i of W(x_i - x_j), r = x_i - x_j, r2 = |r|^2 < h^2.
  * One rsqrt gives both |r| and 1/|r|: cheaper than a sqrt and a division. */
-inline float3 spiky_gradient(Params p, float3 r, float r2) {
+static inline float3 spiky_gradient(Params p, float3 r, float r2) {
   if (r2 <= 1e-24f || r2 >= p->h2) return (float3)(0.0f);
   const float inv_len = rsqrt(r2);
   const float d = p->h - r2 * inv_len;
@@ -25,7 +25,7 @@ inline float3 spiky_gradient(Params p, float3 r, float r2) {
  * vanishes: nothing would ever separate them. Give the pair a direction from their ids instead,
  * the same for every run and opposite for the two (so momentum is kept), at the kernel's
  * steepest slope. */
-inline float3 coincident_gradient(Params p, uint id_i, uint id_j) {
+static inline float3 coincident_gradient(Params p, uint id_i, uint id_j) {
   const uint lo = min(id_i, id_j), hi = max(id_i, id_j);
   uint h = lo * 0x9E3779B1u ^ (hi + 0x7F4A7C15u) * 0x85EBCA77u;
   h ^= h >> 15; h *= 0x2C1B3C6Du; h ^= h >> 12;
@@ -35,7 +35,7 @@ inline float3 coincident_gradient(Params p, uint id_i, uint id_j) {
 }
 
 /* Linear interpolation in a wall table at distance d (0 beyond h). */
-inline float wall_lookup(Params p, __constant const float* table, float d) {
+static inline float wall_lookup(Params p, __constant const float* table, float d) {
   const float u = fmax(d, 0.0f) * (PBF_WALL_SAMPLES / p->h);
   if (u >= (float)PBF_WALL_SAMPLES) return 0.0f;
   const int k = (int)u;
@@ -44,7 +44,7 @@ inline float wall_lookup(Params p, __constant const float* table, float d) {
 }
 
 /* Bilinear interpolation in a wall-pair table at distances (d1, d2), both below h. */
-inline float wall_pair_lookup(Params p, __constant const float* table, float d1, float d2) {
+static inline float wall_pair_lookup(Params p, __constant const float* table, float d1, float d2) {
   const float scale = PBF_WALL_PAIR_SAMPLES / p->h;
   const float u = fmin(fmax(d1, 0.0f) * scale, PBF_WALL_PAIR_SAMPLES - 1e-3f);
   const float v = fmin(fmax(d2, 0.0f) * scale, PBF_WALL_PAIR_SAMPLES - 1e-3f);
@@ -58,7 +58,7 @@ inline float wall_pair_lookup(Params p, __constant const float* table, float d1,
 /* The domain walls as fluid at rest: what lies beyond each wall, minus what lies beyond two at
  * once (edges and corners would count it twice). Returns the density; `gradient` gets its
  * gradient. The walls are axis-aligned planes at box_min / box_max. */
-inline float domain_wall_density(Params p, float3 x, float4 box_min, float4 box_max, float3* gradient) {
+static inline float domain_wall_density(Params p, float3 x, float4 box_min, float4 box_max, float3* gradient) {
   const float d[6] = {x.x - box_min.x, x.y - box_min.y, x.z - box_min.z,
                       box_max.x - x.x, box_max.y - x.y, box_max.z - x.z};
   float rho = 0.0f;
@@ -84,7 +84,7 @@ inline float domain_wall_density(Params p, float3 x, float4 box_min, float4 box_
  * open = prod_k (1 - f_k) of the rest neighborhood NOT inside any solid, f_k = B(d_k) / rho_0,
  * and into slope = sum_k grad(B_k) / (1 - f_k). Combining solids this way (inclusion-exclusion
  * for independent half-spaces) keeps edges and corners from being counted twice. */
-inline void add_half_space(Params p, float d, float3 n, float* open, float3* slope) {
+static inline void add_half_space(Params p, float d, float3 n, float* open, float3* slope) {
   if (d >= p->h) return;
   const float share = wall_lookup(p, p->wall_density_table, d) * p->inv_rest_density;
   *open *= 1.0f - share;
@@ -94,7 +94,7 @@ inline void add_half_space(Params p, float d, float3 n, float* open, float3* slo
 /* Density the solids (domain walls at box_min/box_max, colliders) add at x, and its gradient:
  * the walls exactly as a rest lattice (domain_wall_density), colliders folded in as independent
  * half-spaces. */
-inline float boundary_density(Params p, float3 x, float4 box_min, float4 box_max, float3* gradient) {
+static inline float boundary_density(Params p, float3 x, float4 box_min, float4 box_max, float3* gradient) {
   float3 wall_gradient;
   const float walls = domain_wall_density(p, x, box_min, box_max, &wall_gradient);
   float open = 1.0f;
@@ -127,7 +127,7 @@ inline float boundary_density(Params p, float3 x, float4 box_min, float4 box_max
 /* Projects a position out of the colliders and into the (possibly animated) domain box, keeping
  * contact_margin (half a spacing) from every solid surface, where particles of the rest lattice
  * sit: a particle pressed onto a solid then feels the solid's full density and push. */
-inline float3 collide(Params p, float3 x, float4 box_min, float4 box_max) {
+static inline float3 collide(Params p, float3 x, float4 box_min, float4 box_max) {
   const float m = p->contact_margin;
   for (uint c = 0; c < p->num_colliders; ++c) {
     __constant const PbfCollider* col = &p->colliders[c];
