@@ -4,6 +4,10 @@
 /// Every refusal is a SceneError naming file:line:col, the key path, what was expected and
 /// what was found. Unknown and duplicate keys are errors, so a typo never silently falls
 /// back to a default. yaml-cpp marks are 0-based; FileLoc is 1-based.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -13,10 +17,11 @@
 #include <cmath>
 #include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <optional>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -96,18 +101,63 @@ std::optional<std::string> nearest(const std::string& word, const std::vector<st
 
 // ------------------------------------------------------------------------------ scalars
 
-// YAML 1.2 core schema forms; anything else (hex, `1_000`, `yes`) is not a number or bool here.
-const std::regex kNumberForm(R"([-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?)");
-const std::regex kIntegerForm(R"([-+]?[0-9]+)");
-const std::regex kNonFiniteForm(R"([-+]?\.(inf|Inf|INF)|\.(nan|NaN|NAN))");
-const std::regex kNameForm(R"([A-Za-z0-9_-]+)");
+// YAML 1.2 core schema forms, matched by hand (a recursive std::regex overflows the stack on a
+// long scalar); anything else (hex, `1_000`, `yes`) is not a number or bool here.
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+/// Advances i over digits; true when there was at least one.
+bool skip_digits(const std::string& s, std::size_t& i) {
+  const std::size_t start = i;
+  while (i < s.size() && is_digit(s[i])) ++i;
+  return i > start;
+}
+
+/// [-+]?[0-9]+
+bool is_integer_form(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+  return skip_digits(s, i) && i == s.size();
+}
+
+/// [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?
+bool is_number_form(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    if (!skip_digits(s, i)) return false;
+  } else {
+    if (!skip_digits(s, i)) return false;
+    if (i < s.size() && s[i] == '.') {
+      ++i;
+      skip_digits(s, i);
+    }
+  }
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+    if (!skip_digits(s, i)) return false;
+  }
+  return i == s.size();
+}
+
+/// [-+]?\.(inf|Inf|INF) or \.(nan|NaN|NAN)
+bool is_non_finite_form(const std::string& s) {
+  if (s == ".nan" || s == ".NaN" || s == ".NAN") return true;
+  const std::string rest = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? s.substr(1) : s;
+  return rest == ".inf" || rest == ".Inf" || rest == ".INF";
+}
+
+/// [A-Za-z0-9_-]+
+bool is_name_form(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return is_digit(c) || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || c == '-';
+  });
+}
 
 /// yaml-cpp tags plain scalars "?" and quoted or block scalars "!": a quoted "30" is a string.
 bool is_plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
 
-bool looks_numeric(const std::string& s) {
-  return std::regex_match(s, kNumberForm) || std::regex_match(s, kNonFiniteForm);
-}
+bool looks_numeric(const std::string& s) { return is_number_form(s) || is_non_finite_form(s); }
 
 std::optional<bool> parse_bool(const std::string& s) {
   if (s == "true" || s == "True" || s == "TRUE") return true;
@@ -135,26 +185,35 @@ std::string describe(const YAML::Node& n) {
 
 // ------------------------------------------------------------------------------ fields
 
+using Locations = std::map<std::string, FileLoc>;
+
 /// A YAML value together with what an error about it needs: its position and key path.
+/// Every field read is recorded in `locations`, so checks made after loading (memory estimates
+/// against a device) can still point at the key they are about.
 struct Field {
   const std::string* file = nullptr;
   YAML::Node node;
   YAML::Mark mark;
   std::string path;
+  Locations* locations = nullptr;
 
-  [[noreturn]] void fail(const std::string& problem) const {
-    const FileLoc loc = mark.is_null() ? FileLoc{*file, 0, 0}
-                                       : FileLoc{*file, mark.line + 1, mark.column + 1};
-    throw SceneError(loc, path, problem);
+  FileLoc loc() const {
+    return mark.is_null() ? FileLoc{*file, 0, 0} : FileLoc{*file, mark.line + 1, mark.column + 1};
   }
+  [[noreturn]] void fail(const std::string& problem) const { throw SceneError(loc(), path, problem); }
   [[noreturn]] void expected(const std::string& what) const {
     fail("expected " + what + ", got " + describe(node));
+  }
+  void record() const {
+    if (locations) (*locations)[path] = loc();
   }
   /// Element i of a sequence, path `path[i]`.
   Field item(std::size_t i) const {
     const YAML::Node element = node[i];
     const YAML::Mark at = element.Mark().is_null() ? mark : element.Mark();
-    return Field{file, element, at, path + "[" + std::to_string(i) + "]"};
+    Field f{file, element, at, path + "[" + std::to_string(i) + "]", locations};
+    f.record();
+    return f;
   }
 };
 
@@ -195,8 +254,8 @@ double to_number(const Field& f, const Range& range) {
   const std::string what = "a number" + range.text();
   if (!is_plain_scalar(f.node)) f.expected(what);
   const std::string& s = f.node.Scalar();
-  if (std::regex_match(s, kNonFiniteForm)) f.expected("a finite number" + range.text());
-  if (!std::regex_match(s, kNumberForm)) f.expected(what);
+  if (is_non_finite_form(s)) f.expected("a finite number" + range.text());
+  if (!is_number_form(s)) f.expected(what);
   const char* first = s.c_str() + (s[0] == '+' ? 1 : 0);  // from_chars takes no '+'
   double v = 0;
   if (std::from_chars(first, s.c_str() + s.size(), v).ec != std::errc()) {
@@ -208,7 +267,7 @@ double to_number(const Field& f, const Range& range) {
 
 int to_integer(const Field& f, const Range& range) {
   const std::string what = "an integer" + range.text();
-  if (!is_plain_scalar(f.node) || !std::regex_match(f.node.Scalar(), kIntegerForm)) f.expected(what);
+  if (!is_plain_scalar(f.node) || !is_integer_form(f.node.Scalar())) f.expected(what);
   const std::string& s = f.node.Scalar();
   const char* first = s.c_str() + (s[0] == '+' ? 1 : 0);
   long long v = 0;
@@ -230,11 +289,17 @@ bool to_bool(const Field& f) {
   f.expected("true or false");
 }
 
-Vec3 to_vec3(const Field& f) {
+/// Each component within `range` (positions: kPosition; velocities, gravity: their own bounds).
+Vec3 to_vec3(const Field& f, const Range& range) {
   if (!f.node.IsSequence() || f.node.size() != 3) f.expected("a sequence of 3 numbers");
   Vec3 v;
-  for (std::size_t i = 0; i < 3; ++i) v[i] = to_number(f.item(i), any_value());
+  for (std::size_t i = 0; i < 3; ++i) v[i] = to_number(f.item(i), range);
   return v;
+}
+
+/// A point of the scene (domain corner, volume, collider, camera), within +-kMaxCoordinate.
+Vec3 to_position(const Field& f) {
+  return to_vec3(f, interval(-scene_limits::kMaxCoordinate, scene_limits::kMaxCoordinate, "[]"));
 }
 
 /// Index of the value in `choices`; the error lists them and suggests the nearest.
@@ -250,10 +315,14 @@ std::size_t to_choice(const Field& f, const std::vector<std::string>& choices) {
   f.fail(problem);
 }
 
+// The longest name keeps every file named after it (`.<name>.<frame>.pbfck.tmp...`) within a
+// file name's 255 bytes, so a run never fails late with "File name too long".
 std::string to_name(const Field& f) {
-  if (!f.node.IsScalar() || !std::regex_match(f.node.Scalar(), kNameForm)) {
-    f.expected("a name matching [A-Za-z0-9_-]+");
-  }
+  const std::string what = "a name matching [A-Za-z0-9_-]+ of at most " +
+                           std::to_string(scene_limits::kMaxNameLength) + " characters";
+  if (!f.node.IsScalar() || !is_name_form(f.node.Scalar())) f.expected(what);
+  if (f.node.Scalar().size() > scene_limits::kMaxNameLength)
+    f.fail("expected " + what + ", got " + std::to_string(f.node.Scalar().size()) + " characters");
   return f.node.Scalar();
 }
 
@@ -292,7 +361,7 @@ class MapReader {
   /// Where to report a problem with `key`: its value if given, else this map.
   Field at(const std::string& key) const {
     if (auto f = get(key)) return *f;
-    return Field{self_.file, YAML::Node(), self_.mark, child_path(key)};
+    return Field{self_.file, YAML::Node(), self_.mark, child_path(key), self_.locations};
   }
 
   /// The nested map `key`, or an empty one when the file leaves it out.
@@ -318,7 +387,7 @@ class MapReader {
   }
 
   void add(const YAML::Node& key_node, const YAML::Node& value) {
-    Field key{self_.file, key_node, key_node.Mark(), self_.path};
+    Field key{self_.file, key_node, key_node.Mark(), self_.path, self_.locations};
     if (!key_node.IsScalar()) key.expected("a key name");
     const std::string name = key_node.Scalar();
     key.path = child_path(name);
@@ -336,7 +405,9 @@ class MapReader {
     // a later line; report such a value at its key instead.
     YAML::Mark at = value.Mark();
     if (value.IsNull() && (at.is_null() || at.line != key_node.Mark().line)) at = key_node.Mark();
-    entries_.push_back(Entry{key, Field{self_.file, value, at, key.path}});
+    const Field field{self_.file, value, at, key.path, self_.locations};
+    field.record();
+    entries_.push_back(Entry{key, field});
   }
 
   Field self_;
@@ -377,17 +448,19 @@ void opt_bool(const MapReader& m, const std::string& key, bool& value) {
   if (auto f = m.get(key)) value = to_bool(*f);
 }
 
-void opt_vec3(const MapReader& m, const std::string& key, Vec3& value) {
-  if (auto f = m.get(key)) value = to_vec3(*f);
+void opt_vec3(const MapReader& m, const std::string& key, Vec3& value, const Range& range) {
+  if (auto f = m.get(key)) value = to_vec3(*f, range);
 }
 
 // ------------------------------------------------------------------------------ volumes
 
+using scene_limits::kMaxCoordinate;
+
 Box read_min_max(const MapReader& m) {
   Box b;
-  b.min = to_vec3(m.require("min"));
+  b.min = to_position(m.require("min"));
   const Field max = m.require("max");
-  b.max = to_vec3(max);
+  b.max = to_position(max);
   for (int a = 0; a < 3; ++a) {
     if (!(b.min[a] < b.max[a])) {
       max.fail("expected every coordinate greater than min " + format_vec(b.min) + ", got " +
@@ -426,8 +499,8 @@ Shape read_shape(const MapReader& m) {
   s.is_sphere = true;
   s.field = *sphere;
   const MapReader sm(*sphere, {"center", "radius"});
-  s.sphere.center = to_vec3(sm.require("center"));
-  s.sphere.radius = to_number(sm.require("radius"), above(0));
+  s.sphere.center = to_position(sm.require("center"));
+  s.sphere.radius = to_number(sm.require("radius"), interval(0, kMaxCoordinate, "(]"));
   for (int a = 0; a < 3; ++a) {
     s.bounds.min[a] = s.sphere.center[a] - s.sphere.radius;
     s.bounds.max[a] = s.sphere.center[a] + s.sphere.radius;
@@ -464,8 +537,16 @@ bool overlaps(const Shape& s, const Box& domain) {
   return d2 < s.sphere.radius * s.sphere.radius;
 }
 
+/// m/s per component: beyond any liquid's speed of sound many times over, well inside float32.
+Range velocity_range() { return interval(-1e4, 1e4, "[]"); }
+
 std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain) {
   if (!f.node.IsSequence() || f.node.size() == 0) f.expected("a non-empty sequence of fluid volumes");
+  // Counted before reading: each volume costs a pass of the lattice fill.
+  if (f.node.size() > scene_limits::kMaxFluidVolumes) {
+    f.fail("expected at most " + std::to_string(scene_limits::kMaxFluidVolumes) + " fluid volumes, got " +
+           std::to_string(f.node.size()));
+  }
   std::vector<FluidVolume> volumes;
   for (std::size_t i = 0; i < f.node.size(); ++i) {
     const MapReader m(f.item(i), {"box", "sphere", "velocity"});
@@ -477,7 +558,7 @@ std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain) {
     FluidVolume v;
     v.shape = s.is_sphere ? FluidVolume::Shape::Sphere : FluidVolume::Shape::Box;
     if (s.is_sphere) v.sphere = s.sphere; else v.box = s.box;
-    opt_vec3(m, "velocity", v.velocity);
+    opt_vec3(m, "velocity", v.velocity, velocity_range());
     volumes.push_back(v);
   }
   return volumes;
@@ -524,7 +605,8 @@ WallAnimation read_animation(const Field& f, const Box& domain) {
       both ? interval(0, extent / 2, "[)", "less than half the domain extent along " + axis_name)
            : interval(0, extent, "[)", "less than the domain extent along " + axis_name);
   opt_number(m, "amplitude", anim.amplitude, amplitude);
-  opt_number(m, "period", anim.period, above(0));
+  // A millisecond to about eleven days: beyond them the wall's phase t / period is noise or inf.
+  opt_number(m, "period", anim.period, interval(1e-3, 1e6, "[]"));
   return anim;
 }
 
@@ -540,6 +622,53 @@ double smallest_extent(const Box& b) {
   return std::min({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
 }
 
+double largest_extent(const Box& b) {
+  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+}
+
+double largest_coordinate(const Box& b) {
+  double m = 0;
+  for (int a = 0; a < 3; ++a) m = std::max({m, std::abs(b.min[a]), std::abs(b.max[a])});
+  return m;
+}
+
+/// v rounded to two significant digits, for bounds that messages print ("4e-07", not
+/// "4.0000000000000003e-07") and whose exact value does not matter.
+double two_digits(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2g", v);
+  return std::strtod(text, nullptr);
+}
+
+/// The distance between neighbouring float32 values at x (the device stores positions in float32).
+double float32_step(double x) {
+  const float f = static_cast<float>(x);
+  return static_cast<double>(std::nextafter(f, std::numeric_limits<float>::infinity())) - f;
+}
+
+/// particle_spacing: the kernels' float32 constants (poly6 ~ 1/h^9) stay finite and normal for
+/// spacings in [1e-4, 1e3] m, and at least one spacing must fit the domain.
+Range spacing_range(const Box& domain) {
+  const double extent = smallest_extent(domain);
+  return extent <= 1e3 ? interval(1e-4, extent, "[)", "less than the smallest domain extent") : interval(1e-4, 1e3, "[]");
+}
+
+/// The device holds positions in float32: a spacing of fewer than kMinSpacingInUlps float32
+/// steps at the domain's largest coordinate would put particles on shared positions (a tank
+/// near x = 1e6 m has 0.0625 m steps).
+void check_float32_resolution(const MapReader& m, double spacing, const Box& domain) {
+  const double far = largest_coordinate(domain);
+  const double step = float32_step(far);
+  const double least = scene_limits::kMinSpacingInUlps * step;
+  if (spacing >= least) return;
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "expected a spacing of at least %.3g (%g float32 steps: positions near %g m are %.3g m apart in "
+                "float32; move the domain nearer the origin), got ",
+                least, scene_limits::kMinSpacingInUlps, far, step);
+  m.at("particle_spacing").fail(text + format_number(spacing));
+}
+
 SolverSettings read_solver(const MapReader& m, const Box& domain) {
   SolverSettings s;
   opt_auto_integer(m, "substeps", s.substeps, interval(1, 100, "[]"));
@@ -550,31 +679,37 @@ SolverSettings read_solver(const MapReader& m, const Box& domain) {
   opt_integer(m, "max_iterations", s.max_iterations, interval(1, 1000, "[]"));
   opt_integer(m, "min_iterations", s.min_iterations,
               interval(0, s.max_iterations, "[]", "at most solver.max_iterations"));
-  opt_vec3(m, "gravity", s.gravity);
-  opt_number(m, "particle_spacing", s.particle_spacing,
-             interval(0, smallest_extent(domain), "()", "less than the smallest domain extent"));
+  opt_vec3(m, "gravity", s.gravity, interval(-1e4, 1e4, "[]"));
+  opt_number(m, "particle_spacing", s.particle_spacing, spacing_range(domain));
+  check_float32_resolution(m, s.particle_spacing, domain);
   s.kernel_radius = 2 * s.particle_spacing;
   opt_number(m, "kernel_radius", s.kernel_radius,
              interval(s.particle_spacing, 4 * s.particle_spacing, "[]", "1 to 4 x particle_spacing"));
-  opt_number(m, "rest_density", s.rest_density, interval(0, 100000, "(]"));
+  opt_number(m, "rest_density", s.rest_density, interval(0.1, 100000, "[]"));
   // Absent, relaxation stays 0: the solver picks it from the kernel (solver/parameters).
-  if (auto r = m.get("relaxation")) s.relaxation = to_number(*r, above(0));
+  if (auto r = m.get("relaxation")) s.relaxation = to_number(*r, interval(1e-30, 1e30, "[]"));
 
   const MapReader ap = m.map("artificial_pressure", {"k", "n", "dq"});
-  opt_number(ap, "k", s.artificial_pressure.k, at_least(0));
+  opt_number(ap, "k", s.artificial_pressure.k, interval(0, 10, "[]"));
   opt_number(ap, "n", s.artificial_pressure.n, interval(1, 8, "[]"));
   opt_number(ap, "dq", s.artificial_pressure.dq, interval(0, 1, "()"));
 
-  opt_number(m, "vorticity", s.vorticity, at_least(0));
+  opt_number(m, "vorticity", s.vorticity, interval(0, 100, "[]"));
   opt_number(m, "viscosity", s.viscosity, interval(0, 1, "[]"));
   return s;
 }
 
-SurfaceOutput read_surface(const MapReader& m, double particle_spacing) {
+SurfaceOutput read_surface(const MapReader& m, double particle_spacing, const Box& domain) {
   SurfaceOutput s;
   opt_bool(m, "enabled", s.enabled);
   s.voxel_size = particle_spacing / 2;
-  opt_number(m, "voxel_size", s.voxel_size, above(0));
+  // The surfacer indexes voxels within +-2^22 of the origin (surface/rasterize.cpp): the domain's
+  // coordinates must stay inside that, with room for the kernel's reach.
+  const double coarsest = largest_extent(domain);
+  const double finest = two_digits(largest_coordinate(domain) / 4e6);
+  opt_number(m, "voxel_size", s.voxel_size,
+             interval(finest, coarsest, "(]",
+                      "more than 1/4000000 of the largest |coordinate|, at most the largest domain extent"));
   opt_number(m, "iso", s.iso, interval(0, 1, "()"));
   opt_integer(m, "smoothing", s.smoothing, interval(0, 100, "[]"));
   opt_bool(m, "density_grid", s.density_grid);
@@ -586,9 +721,9 @@ SurfaceOutput read_surface(const MapReader& m, double particle_spacing) {
 Camera read_camera(const Field& f) {
   const MapReader m(f, {"position", "look_at", "fov"});
   Camera c;
-  c.position = to_vec3(m.require("position"));
+  c.position = to_position(m.require("position"));
   const Field look_at = m.require("look_at");
-  c.look_at = to_vec3(look_at);
+  c.look_at = to_position(look_at);
   if (c.look_at == c.position) {
     look_at.fail("expected a point other than position " + format_vec(c.position) + ", got " +
                  format_vec(c.look_at));
@@ -606,14 +741,16 @@ PreviewOutput read_preview(const MapReader& m) {
   return p;
 }
 
-OutputSettings read_output(const MapReader& m, double particle_spacing) {
+OutputSettings read_output(const MapReader& m, double particle_spacing, const Box& domain) {
   OutputSettings o;
-  opt_number(m, "fps", o.fps, interval(0, 1000, "(]"));
+  // At least one frame per 100 s: frame times f / fps and the step 1 / (fps x substeps) stay
+  // meaningful (fps 1e-320 would make them infinite).
+  opt_number(m, "fps", o.fps, interval(0.01, 1000, "[]"));
   opt_integer(m, "frames", o.frames, interval(0, 1000000, "[]"));
   opt_bool(m, "particles", o.particles);
   o.surface = read_surface(m.map("surface", {"enabled", "voxel_size", "iso", "smoothing", "density_grid",
                                              "velocity_grid", "half_float"}),
-                           particle_spacing);
+                           particle_spacing, domain);
   o.preview = read_preview(m.map("preview", {"enabled", "width", "height", "camera"}));
   opt_integer(m, "checkpoint_every", o.checkpoint_every, at_least(0));
   opt_integer(m, "checkpoint_keep", o.checkpoint_keep, at_least(1));
@@ -639,27 +776,77 @@ Scene read_scene(const Field& root) {
                              scene.domain.box);
   scene.output = read_output(top.map("output", {"fps", "frames", "particles", "surface", "preview",
                                                 "checkpoint_every", "checkpoint_keep"}),
-                             scene.solver.particle_spacing);
+                             scene.solver.particle_spacing, scene.domain.box);
   scene.fluid = read_fluid(top.require("fluid"), scene.domain.box);
   if (auto c = top.get("colliders")) scene.colliders = read_colliders(*c, scene.domain.box);
   return scene;
 }
 
+/// The file's bytes, refusing what is not a regular file (a FIFO would block, /dev/zero never
+/// ends) and files past kMaxFileBytes, before reading them. Opened non-blocking so that even
+/// opening a FIFO without a writer returns at once.
 std::string read_file(const std::string& path) {
-  auto refuse = [&](int err) {
-    const std::string reason = std::strerror(err);
+  auto refuse = [&](const std::string& reason) {
     throw SceneError(FileLoc{path, 0, 0}, "", "cannot read scene file (" + reason + ")");
   };
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) refuse(errno);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) refuse(std::strerror(errno));
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0) refuse(std::strerror(errno));
+  if (S_ISDIR(info.st_mode)) refuse(std::strerror(EISDIR));
+  if (!S_ISREG(info.st_mode)) refuse("not a regular file");
+  const std::size_t limit = scene_limits::kMaxFileBytes;
+  auto too_large = [&](const std::string& size) {
+    throw SceneError(FileLoc{path, 0, 0}, "",
+                     "expected a scene file of at most " + std::to_string(limit) + " bytes (1 MiB), got " + size);
+  };
+  if (static_cast<std::uint64_t>(info.st_size) > limit) too_large(std::to_string(info.st_size) + " bytes");
   std::string text;
   char buf[65536];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, file)) > 0) text.append(buf, n);
-  const int err = std::ferror(file) ? errno : 0;  // e.g. EISDIR: a directory opens, then fails to read
-  std::fclose(file);
-  if (err != 0) refuse(err);
+  for (;;) {  // to the end, though never past the limit: the file may grow while it is read
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) refuse(std::strerror(errno));
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (text.size() > limit) too_large("more than that");
+  }
   return text;
+}
+
+/// Refuses any scalar (key or value) longer than kMaxScalarLength before the scene is read, so
+/// no check or message ever handles a huge value. Walks the tree with its own stack.
+void check_scalar_lengths(const YAML::Node& root, const std::string& file) {
+  struct Pending {
+    YAML::Node node;
+    std::string path;
+  };
+  std::vector<Pending> stack{{root, ""}};
+  auto check = [&](const YAML::Node& n, const std::string& path) {
+    if (!n.IsScalar() || n.Scalar().size() <= scene_limits::kMaxScalarLength) return;
+    Field{&file, n, n.Mark(), path}.fail("expected a value of at most " +
+                                         std::to_string(scene_limits::kMaxScalarLength) + " characters, got " +
+                                         std::to_string(n.Scalar().size()) + " characters");
+  };
+  while (!stack.empty()) {
+    const Pending p = std::move(stack.back());
+    stack.pop_back();
+    check(p.node, p.path);
+    if (p.node.IsSequence()) {
+      for (std::size_t i = 0; i < p.node.size(); ++i)
+        stack.push_back({p.node[i], p.path + "[" + std::to_string(i) + "]"});
+    } else if (p.node.IsMap()) {
+      for (const auto& pair : p.node) {
+        check(pair.first, p.path);
+        const std::string key = pair.first.IsScalar() ? pair.first.Scalar() : "?";
+        stack.push_back({pair.second, p.path.empty() ? key : p.path + "." + key});
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -670,6 +857,10 @@ Scene load_scene_from_string(const std::string& yaml_text, const std::string& di
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(yaml_text);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp stops nesting at about 500 levels, with the message "bad file".
+    throw SceneError(FileLoc{display_name, e.mark.line + 1, e.mark.column + 1}, "",
+                     "invalid YAML: nested " + std::to_string(e.depth()) + " levels deep (a scene needs 6)");
   } catch (const YAML::Exception& e) {
     // e.msg is yaml-cpp's message without its own "error at line ..." prefix.
     const FileLoc loc = e.mark.is_null() ? FileLoc{display_name, 0, 0}
@@ -684,9 +875,25 @@ Scene load_scene_from_string(const std::string& yaml_text, const std::string& di
     Field{&display_name, documents[1], documents[1].Mark(), ""}.fail(
         "expected a single YAML document, got a second one");
   }
-  Scene scene = read_scene(Field{&display_name, documents[0], documents[0].Mark(), ""});
+  check_scalar_lengths(documents[0], display_name);
+  Locations locations;
+  const Field root{&display_name, documents[0], documents[0].Mark(), "", &locations};
+  root.record();
+  Scene scene = read_scene(root);
   scene.source = display_name;
+  scene.locations = std::move(locations);
   return scene;
+}
+
+FileLoc Scene::where(const std::string& key_path) const {
+  std::string path = key_path;
+  for (;;) {
+    const auto it = locations.find(path);
+    if (it != locations.end()) return it->second;
+    if (path.empty()) return FileLoc{source, 0, 0};
+    const std::size_t cut = path.find_last_of(".[");
+    path = cut == std::string::npos ? std::string() : path.substr(0, cut);
+  }
 }
 
 }  // namespace pbf

@@ -3,6 +3,7 @@
 /// @brief The resolved scene: every key of SCENE-FORMAT v1 with its default filled in.
 #include <array>
 #include <cstddef>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -110,13 +111,32 @@ struct Domain {
 
 struct Scene {
   std::string source;  ///< file the scene came from (for messages)
+  /// Where each key path ("solver.particle_spacing", "fluid[0].box") was given in the file, for
+  /// refusals made after loading (memory estimates). Empty for a scene built in code.
+  std::map<std::string, FileLoc> locations;
   std::string name = "scene";
   OutputSettings output;
   SolverSettings solver;
   Domain domain;
   std::vector<FluidVolume> fluid;
   std::vector<Collider> colliders;
+
+  /// Where to report a problem with `key_path`: its value's position when the file gives it,
+  /// else the position of the nearest enclosing section the file gives, else the file alone.
+  FileLoc where(const std::string& key_path) const;
 };
+
+/// Limits of the scene format (README, Scenes): what the loader refuses beyond them.
+namespace scene_limits {
+constexpr std::size_t kMaxFileBytes = 1 << 20;    ///< scene file size
+constexpr std::size_t kMaxScalarLength = 256;     ///< characters of any one value or key
+constexpr std::size_t kMaxNameLength = 128;       ///< `name`: leaves room for frame, extension, temporaries
+constexpr std::size_t kMaxFluidVolumes = 256;     ///< entries of `fluid`
+constexpr double kMaxCoordinate = 1e6;            ///< |x| of every position, metres
+/// Particle spacing is at least this many float32 steps (ulp) at the domain's largest |coordinate|,
+/// so that the device's float32 positions resolve it.
+constexpr double kMinSpacingInUlps = 1e3;
+}  // namespace scene_limits
 
 /// Parse and validate a scene file. Throws SceneError (file:line:col, key path, expected/got).
 /// Does not touch any device: see solver/ for the memory estimate against a device.

@@ -1,5 +1,5 @@
 # expect-line: 4:29
-# expect-message: solver.artificial_pressure.k: expected a number >= 0, got -0.1
+# expect-message: solver.artificial_pressure.k: expected a number in [0, 10], got -0.1
 solver:
   artificial_pressure: { k: -0.1 }
 domain:

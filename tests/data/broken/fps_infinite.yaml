@@ -1,5 +1,5 @@
 # expect-line: 4:8
-# expect-message: output.fps: expected a finite number in (0, 1000], got .inf
+# expect-message: output.fps: expected a finite number in [0.01, 1000], got .inf
 output:
   fps: .inf
 domain:

@@ -1,5 +1,5 @@
 # expect-line: 4:8
-# expect-message: output.fps: expected a number in (0, 1000], got "30"
+# expect-message: output.fps: expected a number in [0.01, 1000], got "30"
 output:
   fps: "30"
 domain:

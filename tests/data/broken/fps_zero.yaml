@@ -1,5 +1,5 @@
 # expect-line: 4:8
-# expect-message: output.fps: expected a number in (0, 1000], got 0
+# expect-message: output.fps: expected a number in [0.01, 1000], got 0
 output:
   fps: 0
 domain:

@@ -1,5 +1,5 @@
 # expect-line: 4:16
-# expect-message: solver.gravity[1]: expected a number, got "down"
+# expect-message: solver.gravity[1]: expected a number in [-10000, 10000], got "down"
 solver:
   gravity: [0, down, 0]
 domain:

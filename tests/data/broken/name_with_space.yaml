@@ -1,5 +1,5 @@
 # expect-line: 3:7
-# expect-message: name: expected a name matching [A-Za-z0-9_-]+, got "dam break"
+# expect-message: name: expected a name matching [A-Za-z0-9_-]+ of at most 128 characters, got "dam break"
 name: dam break
 domain:
   min: [0, 0, 0]

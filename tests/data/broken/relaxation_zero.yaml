@@ -1,5 +1,5 @@
 # expect-line: 4:15
-# expect-message: solver.relaxation: expected a number > 0, got 0
+# expect-message: solver.relaxation: expected a number in [1e-30, 1e+30], got 0
 solver:
   relaxation: 0
 domain:

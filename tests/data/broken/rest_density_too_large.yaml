@@ -1,5 +1,5 @@
 # expect-line: 4:17
-# expect-message: solver.rest_density: expected a number in (0, 100000], got 2e5
+# expect-message: solver.rest_density: expected a number in [0.1, 100000], got 2e5
 solver:
   rest_density: 2e5
 domain:

@@ -1,5 +1,5 @@
 # expect-line: 4:21
-# expect-message: solver.particle_spacing: expected a number in (0, 0.6) (less than the smallest domain extent), got -0.02
+# expect-message: solver.particle_spacing: expected a number in [1e-04, 0.6) (less than the smallest domain extent), got -0.02
 solver:
   particle_spacing: -0.02
 domain:

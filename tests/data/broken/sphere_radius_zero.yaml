@@ -1,5 +1,5 @@
 # expect-line: 7:48
-# expect-message: fluid[0].sphere.radius: expected a number > 0, got 0
+# expect-message: fluid[0].sphere.radius: expected a number in (0, 1000000], got 0
 domain:
   min: [0, 0, 0]
   max: [1.6, 0.8, 0.6]

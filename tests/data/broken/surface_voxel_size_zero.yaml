@@ -1,5 +1,5 @@
 # expect-line: 5:17
-# expect-message: output.surface.voxel_size: expected a number > 0, got 0
+# expect-message: output.surface.voxel_size: expected a number in (4e-07, 1.6] (more than 1/4000000 of the largest |coordinate|, at most the largest domain extent), got 0
 output:
   surface:
     voxel_size: 0

@@ -1,5 +1,5 @@
 # expect-line: 4:14
-# expect-message: solver.vorticity: expected a number >= 0, got -1
+# expect-message: solver.vorticity: expected a number in [0, 100], got -1
 solver:
   vorticity: -1
 domain:
