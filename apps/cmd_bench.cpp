@@ -95,6 +95,14 @@ Scene dam_break_with(std::size_t particles) {
 
 void bench_one(std::size_t target, int frames_arg, const std::string& device) {
   const Scene scene = dam_break_with(target);
+  // The device and this machine's memory are checked before any lattice is filled (100m would
+  // fill 10 GB first otherwise); the count is the real one, as the solver will fill it.
+  std::size_t n = 0;
+  try {
+    n = fill_lattice_for_device(scene, choose_device(device)).positions.size();
+  } catch (const SceneError& e) {
+    throw InputError("--sizes: " + std::to_string(target) + " particles: " + e.problem());
+  }
   // One frame (2 steps) before measuring: the collapse starts, kernels are compiled and cached.
   auto measure = [&](bool profiling, int frames) {
     ClContext cl(device, profiling);
@@ -119,7 +127,6 @@ void bench_one(std::size_t target, int frames_arg, const std::string& device) {
                   seconds / frames, frames, cl.info().name.c_str());
     }
   };
-  const std::size_t n = count_particles(scene);
   const int frames = frames_arg > 0 ? frames_arg : std::max(2, static_cast<int>(2e6 / static_cast<double>(n)));
   measure(false, frames);
   measure(true, std::max(1, frames / 4));

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "frame_folder.hpp"
 #include "pbf/io.hpp"
+#include "pbf/memory.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/scene.hpp"
 
@@ -36,6 +37,7 @@ int run_preview(const PreviewArgs& args) {
   }
   return process_frames("preview", folder, frames, args.quiet, [&](const ParticleFrame& frame) {
     const fs::path png = folder.dir / "preview" / frame_file_name(folder.scene.name, frame.frame, "png");
+    check_outputs_fit_memory(folder.scene, static_cast<double>(frame.size()), host_memory_bytes(), false, true);
     write_preview(folder.scene, frame, png);  // as `pbf run` does inline; keeps its renderer between frames
     return png;
   });

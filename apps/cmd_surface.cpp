@@ -3,6 +3,7 @@
 /// an output folder, one file per frame, so a render farm can split surfacing frame by frame.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "frame_folder.hpp"
 #include "pbf/errors.hpp"
 #include "pbf/io.hpp"
+#include "pbf/memory.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/surface.hpp"
 
@@ -47,17 +49,20 @@ constexpr const char* kFooter =
     "2 bad arguments, folder or scene.";
 
 /// This run's overrides of output.surface.
+/// This run's overrides of output.surface, in the scene format's ranges; a later refusal about
+/// an overridden key (the memory estimate) names the option instead of scene.yaml's line.
 void apply_overrides(Scene& scene, const SurfaceOptions& o) {
   if (o.voxel_size) {
-    if (!(*o.voxel_size > 0)) throw InputError("--voxel-size: expected a length > 0");
+    if (!(std::isfinite(*o.voxel_size) && *o.voxel_size > 0)) throw InputError("--voxel-size: expected a length > 0");
     scene.output.surface.voxel_size = *o.voxel_size;
+    scene.locations["output.surface.voxel_size"] = FileLoc{"--voxel-size"};
   }
   if (o.iso) {
     if (!(*o.iso > 0 && *o.iso < 1)) throw InputError("--iso: expected a fraction of rest density in (0, 1)");
     scene.output.surface.iso = *o.iso;
   }
   if (o.smoothing) {
-    if (*o.smoothing < 0) throw InputError("--smoothing: expected an iteration count >= 0");
+    if (*o.smoothing < 0 || *o.smoothing > 100) throw InputError("--smoothing: expected an iteration count in [0, 100]");
     scene.output.surface.smoothing = *o.smoothing;
   }
 }
@@ -84,6 +89,8 @@ int run_surface(const SurfaceOptions& o) {
 
   return process_frames("surface", folder, frames, o.quiet, [&](const ParticleFrame& frame) {
     const fs::path vdb = folder.dir / "surface" / frame_file_name(folder.scene.name, frame.frame, "vdb");
+    // Before the splat allocates: a voxel size too fine for this machine stops the command (exit 2).
+    check_outputs_fit_memory(folder.scene, static_cast<double>(frame.size()), host_memory_bytes(), true, false);
     write_surface(folder.scene, frame, vdb);
     return vdb;
   });

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "pbf/cl.hpp"
 #include "pbf/key_location.hpp"
+#include "pbf/memory.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
 
@@ -35,6 +36,7 @@ int validate(const std::string& path, const std::string& device_id) {
   } catch (const SceneError& e) {
     throw with_location(scene, e);  // the memory estimate names the key; the file says where it is
   }
+  check_enabled_outputs_fit_memory(scene, static_cast<double>(particles));  // as `pbf run` does
   const SolverConstants c = derive_constants(scene);
   const std::uint64_t memory = estimate_device_memory(scene, particles);
   std::cout << path << ": valid scene \"" << scene.name << "\"\n"
@@ -45,6 +47,9 @@ int validate(const std::string& path, const std::string& device_id) {
             << "  time step:   " << substeps_text(scene.solver) << "\n"
             << "  solve:       " << iterations_text(scene.solver) << "\n"
             << "  memory:      about " << ((memory + (1u << 20) - 1) >> 20) << " MiB of device memory\n";
+  if (scene.output.surface.enabled)
+    std::cout << "  surface:     at least " << format_bytes(static_cast<double>(estimate_surface_memory(scene, particles)))
+              << " of host memory per frame (voxels of " << scene.output.surface.voxel_size << " m)\n";
   std::cout << "  device:      " << device.id << " " << device.name << " (" << (device.global_memory >> 20)
             << " MiB): fits\n";
   return 0;

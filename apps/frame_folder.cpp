@@ -56,6 +56,8 @@ int process_frames(const std::string& tool, const FrameFolder& folder, const std
       if (!quiet)
         std::fprintf(stderr, "%s: frame %d (%zu/%zu): %zu particles, %.2f s -> %s\n", tool.c_str(), f, k + 1,
                      frames.size(), frame.size(), seconds, written.string().c_str());
+    } catch (const SceneError&) {
+      throw;  // a scene setting refused (too fine for this machine's memory) fails every frame alike: exit 2
     } catch (const std::exception& e) {
       ++failed;
       std::fprintf(stderr, "pbf %s: frame %d failed: %s\n", tool.c_str(), f, e.what());

@@ -27,6 +27,7 @@ std::vector<int> frames_to_process(const FrameFolder& folder, const std::string&
 
 /// Reads each frame's VTU and calls `process` (which returns the path it wrote); one line per
 /// frame on stderr unless quiet, a message per failed frame. Returns 0, or 1 if any failed.
+/// A SceneError from `process` (a setting refused before any work) propagates: exit 2.
 int process_frames(const std::string& tool, const FrameFolder& folder, const std::vector<int>& frames, bool quiet,
                    const std::function<std::filesystem::path(const ParticleFrame&)>& process);
 

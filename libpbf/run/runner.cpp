@@ -10,6 +10,7 @@
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
 #include "pbf/key_location.hpp"
+#include "pbf/memory.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/solver.hpp"
 #include "pbf/surface.hpp"
@@ -192,6 +193,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   ClContext cl(options.device, options.profile);
   const std::unique_ptr<Solver> solver_owner = make_solver(scene, cl);  // refuses before anything is written
   Solver& solver = *solver_owner;
+  check_enabled_outputs_fit_memory(scene, static_cast<double>(solver.num_particles()));  // surfaces, previews
 
   RunSummary summary;
   summary.particles = solver.num_particles();

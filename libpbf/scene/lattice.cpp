@@ -3,11 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 #include <unordered_set>
 
 namespace pbf {
 
 namespace {
+
+// "1e-30", "1.25e+89", "0.02": a double that may be far outside any integer type, for messages.
+std::string short_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
+}
 
 // Membership with a tolerance, so a volume edge exactly on a lattice point includes it.
 bool inside(const Box& b, const Vec3& p, double eps) {
@@ -53,10 +62,10 @@ bool inside_collider(const Collider& c, const Vec3& p) {
 LatticeFill fill_lattice(const Scene& scene) {
   const double s = scene.solver.particle_spacing;
   const double bound = particle_count_upper_bound(scene);
-  if (bound > 2147483647.0)
-    throw SceneError(FileLoc{scene.source}, "solver.particle_spacing",
-                     "expected a spacing giving fewer than 2^31 particles, got " + std::to_string(s) + " (about " +
-                         std::to_string(static_cast<long long>(bound)) + " particles)");
+  if (!(bound <= 2147483647.0))  // also NaN and inf
+    throw SceneError(scene.where("solver.particle_spacing"), "solver.particle_spacing",
+                     "expected a spacing giving fewer than 2^31 particles, got " + short_number(s) + " (about " +
+                         short_number(bound) + " particles)");
   const Vec3& origin = scene.domain.box.min;
   const double eps = 1e-9 * s;
   std::int64_t dims[3];

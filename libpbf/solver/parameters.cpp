@@ -2,7 +2,11 @@
 // natural scale (for scale-free defaults), grid size and the device-memory estimate.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
 
+#include "pbf/memory.hpp"
 #include "pbf/solver.hpp"
 
 namespace pbf {
@@ -73,7 +77,51 @@ WallSample wall_pair_lattice_sum(double s, double h, double mass, double d1, dou
 
 namespace {
 
-int cells_along(double extent, double h) { return std::max(1, static_cast<int>(std::ceil(extent / h))); }
+// Saturates instead of overflowing int: check_fits_device refuses grids past 2^31 cells anyway.
+int cells_along(double extent, double h) {
+  const double cells = std::ceil(extent / h);
+  return cells >= 1 ? static_cast<int>(std::min(cells, 2147483647.0)) : 1;
+}
+
+double cell_count(const SolverConstants& c) {
+  return static_cast<double>(c.grid_dims[0]) * c.grid_dims[1] * c.grid_dims[2];
+}
+
+std::uint64_t saturate(double v) { return v < 1.8e19 ? static_cast<std::uint64_t>(v) : UINT64_MAX; }
+
+// The float32 constants the kernels get must be finite, and normal or zero (the program is
+// built with -cl-denorms-are-zero): the loader's ranges keep them so; this names the key when a
+// scene built in code does not.
+void check_float_constants(const Scene& scene, const PbfParams& p) {
+  struct Constant {
+    float value;
+    const char* key;
+    const char* what;
+  };
+  const Constant constants[] = {
+      {p.h2, "solver.kernel_radius", "the squared kernel radius"},
+      {p.poly6, "solver.kernel_radius", "the poly6 coefficient"},
+      {p.spiky_grad, "solver.kernel_radius", "the spiky gradient coefficient"},
+      {p.mass, "solver.rest_density", "the particle mass"},
+      {p.inv_rest_density, "solver.rest_density", "the inverse rest density"},
+      {p.relaxation, "solver.relaxation", "the relaxation"},
+      {p.scorr_k, "solver.artificial_pressure.k", "the artificial pressure's k"},
+      {p.scorr_inv_w_dq, "solver.artificial_pressure.dq", "the artificial pressure's 1 / W(dq h)"},
+      {p.vorticity, "solver.vorticity", "the vorticity epsilon"},
+      {p.gravity[0], "solver.gravity", "gravity"},
+      {p.gravity[1], "solver.gravity", "gravity"},
+      {p.gravity[2], "solver.gravity", "gravity"},
+  };
+  for (const Constant& c : constants) {
+    const bool usable = std::isfinite(c.value) && (c.value == 0 || std::fpclassify(c.value) == FP_NORMAL);
+    if (usable) continue;
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", static_cast<double>(c.value));
+    throw SceneError(scene.where(c.key), c.key,
+                     std::string("expected a value that keeps ") + c.what +
+                         " a finite, normal float32 for the device, got one that makes it " + value);
+  }
+}
 
 }  // namespace
 
@@ -175,11 +223,11 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
 
 std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particles, std::uint32_t max_neighbors) {
   const SolverConstants c = derive_constants(scene);
-  const std::uint64_t slots = max_neighbors ? max_neighbors : c.max_neighbors;
-  const std::uint64_t n = num_particles;
-  const std::uint64_t cells = static_cast<std::uint64_t>(c.grid_dims[0]) * c.grid_dims[1] * c.grid_dims[2] + 1;
-  const std::uint64_t float4 = 16, word = 4;
-  const std::uint64_t per_particle =
+  const double slots = max_neighbors ? max_neighbors : c.max_neighbors;
+  const double n = static_cast<double>(num_particles);
+  const double cells = cell_count(c) + 1;
+  const double float4 = 16, word = 4;
+  const double per_particle =
       6 * float4                 // position, velocity, predicted, and their reorder targets
       + 2 * float4 + word        // the frame's start (position, velocity, ids), to redo a frame
       + 4 * float4               // delta p, vorticity, velocity after viscosity, solids' gradient
@@ -188,25 +236,39 @@ std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particl
       + 3 * word                 // particle cell, sorted index, neighbor count
       + 2 * word / 256 + 1       // error partials per work-group
       + slots * (word + float4);  // neighbor lists and their pair terms
-  const std::uint64_t per_cell = 2 * word + word / 128 + 1;  // start table, fill counters, scan sums
-  return n * per_particle + cells * per_cell + sizeof(PbfParams) + 4096;
+  const double per_cell = 2 * word + word / 128 + 1;  // start table, fill counters, scan sums
+  return saturate(n * per_particle + cells * per_cell + sizeof(PbfParams) + 4096);
 }
 
 void check_fits_device(const Scene& scene, std::size_t num_particles, const DeviceInfo& device) {
   const SolverConstants c = derive_constants(scene);
-  const std::uint64_t cells = static_cast<std::uint64_t>(c.grid_dims[0]) * c.grid_dims[1] * c.grid_dims[2];
+  const double cells = cell_count(c);
   const std::uint64_t need = estimate_device_memory(scene, num_particles);
-  const std::uint64_t largest = static_cast<std::uint64_t>(num_particles) * c.max_neighbors * 16;  // pair terms
-  auto mib = [](std::uint64_t b) { return std::to_string((b + (1u << 20) - 1) >> 20) + " MiB"; };
-  const FileLoc file{scene.source};
+  const std::uint64_t largest = saturate(static_cast<double>(num_particles) * c.max_neighbors * 16);  // pair terms
+  auto mib = [](std::uint64_t b) { return std::to_string((b >> 20) + ((b & 0xfffff) != 0)) + " MiB"; };
+  const std::string spacing = "solver.particle_spacing";
+  const FileLoc at = scene.where(spacing);
   if (num_particles == 0)
-    throw SceneError(file, "fluid", "expected volumes holding at least one particle, got 0 (smaller than the spacing?)");
-  if (num_particles > 0xffffffffull / 2 || cells > 0xffffffffull / 2)
-    throw SceneError(file, "solver.particle_spacing",
+    throw SceneError(scene.where("fluid"), "fluid",
+                     "expected volumes holding at least one particle, got 0 (smaller than the spacing?)");
+  if (num_particles > 0xffffffffull / 2 || cells > 0xffffffffull / 2) {
+    char count[32];
+    std::snprintf(count, sizeof count, "%.3g", cells);
+    throw SceneError(at, spacing,
                      "expected fewer than 2^31 particles and grid cells, got " + std::to_string(num_particles) +
-                         " particles and " + std::to_string(cells) + " cells");
+                         " particles and " + (cells < 1e15 ? std::to_string(static_cast<std::uint64_t>(cells)) : count) +
+                         " cells");
+  }
+  // Neighbor slots are indexed in 32 bits on the device (kernels/solver.cl NEIGHBOR_SLOT).
+  const double slots = static_cast<double>(num_particles) * c.max_neighbors;
+  if (slots >= 4294967296.0)
+    throw SceneError(at, spacing,
+                     "expected fewer than 2^32 neighbor slots (particles x " + std::to_string(c.max_neighbors) +
+                         " neighbors each), got " + std::to_string(num_particles) + " particles: use a larger "
+                         "particle_spacing or a smaller kernel_radius");
+  check_float_constants(scene, make_params(scene, c, static_cast<std::uint32_t>(num_particles)));
   if (need > device.global_memory * 9 / 10 || largest > device.max_allocation)
-    throw SceneError(file, "solver.particle_spacing",
+    throw SceneError(at, spacing,
                      "expected a scene that fits " + device.name + " (" + mib(device.global_memory) +
                          ", largest buffer " + mib(device.max_allocation) + "), got " + std::to_string(num_particles) +
                          " particles needing about " + mib(need) + " (largest buffer " + mib(largest) +
@@ -214,8 +276,19 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
 }
 
 LatticeFill fill_lattice_for_device(const Scene& scene, const DeviceInfo& device) {
-  const auto bound = static_cast<std::size_t>(particle_count_upper_bound(scene));
-  if (estimate_device_memory(scene, bound) > device.global_memory) check_fits_device(scene, bound, device);
+  // Before the fill: what clearly cannot fit the device, or this machine's memory for the fill.
+  const double bound = particle_count_upper_bound(scene);
+  const auto clipped = static_cast<std::size_t>(std::min(bound >= 0 ? bound : 0.0, 4294967295.0));
+  if (!(bound < 2147483648.0) || estimate_device_memory(scene, clipped) > device.global_memory)
+    check_fits_device(scene, clipped, device);
+  const std::uint64_t fill_memory = estimate_lattice_memory(bound);
+  const std::uint64_t host = host_memory_bytes();
+  if (fill_memory > host)
+    throw SceneError(scene.where("solver.particle_spacing"), "solver.particle_spacing",
+                     "expected a scene whose lattice fill fits this machine's memory (" +
+                         format_bytes(static_cast<double>(host)) + "), got up to " +
+                         std::to_string(static_cast<std::uint64_t>(bound)) + " particles needing " +
+                         format_bytes(static_cast<double>(fill_memory)));
   LatticeFill fill = fill_lattice(scene);
   check_fits_device(scene, fill.positions.size(), device);
   return fill;
