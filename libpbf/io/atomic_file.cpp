@@ -37,13 +37,14 @@ void create_folder(const fs::path& folder) {
 /// fsync on a descriptor opened read-only: enough on Linux to flush the file's data and
 /// metadata, and the only way to open a folder. Folders on file systems that cannot sync them
 /// answer EINVAL, which is not a failure of ours.
-void sync_to_disk(const fs::path& path, bool is_folder) {
+/// Failures are reported under `shown`: the final name, which the user knows, not the temporary.
+void sync_to_disk(const fs::path& path, bool is_folder, const fs::path& shown) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (is_folder ? O_DIRECTORY : 0));
-  if (fd < 0) throw_errno(path, is_folder ? "cannot open folder to sync" : "cannot open to sync", errno);
+  if (fd < 0) throw_errno(shown, is_folder ? "cannot open folder to sync" : "cannot open to sync", errno);
   const int rc = ::fsync(fd);
   const int err = errno;
   ::close(fd);
-  if (rc != 0 && !(is_folder && err == EINVAL)) throw_errno(path, "cannot sync to disk", err);
+  if (rc != 0 && !(is_folder && err == EINVAL)) throw_errno(shown, "cannot sync to disk", err);
 }
 
 void remove_quietly(const fs::path& path) {
@@ -59,7 +60,7 @@ void write_atomically(const fs::path& final_path, const std::function<void(const
   const fs::path temp = temp_path_for(final_path);
   try {
     write(temp);
-    sync_to_disk(temp, false);
+    sync_to_disk(temp, false, final_path);
     if (std::rename(temp.c_str(), final_path.c_str()) != 0) {
       throw_errno(final_path, "cannot rename " + temp.filename().string() + " onto it", errno);
     }
@@ -67,18 +68,19 @@ void write_atomically(const fs::path& final_path, const std::function<void(const
     remove_quietly(temp);
     throw;
   }
-  sync_to_disk(folder, true);  // makes the rename itself durable
+  sync_to_disk(folder, true, folder);  // makes the rename itself durable
 }
 
 void write_text_atomically(const fs::path& final_path, const std::string& text) {
   write_atomically(final_path, [&](const fs::path& temp) {
+    // Errors name the final file: the temporary is gone by the time the user reads the message.
     std::FILE* file = std::fopen(temp.c_str(), "wb");
-    if (!file) throw_errno(temp, "cannot create", errno);
+    if (!file) throw_errno(final_path, "cannot create", errno);
     const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
     const int write_err = errno;
     const bool closed = std::fclose(file) == 0;
-    if (!written) throw_errno(temp, "cannot write", write_err);
-    if (!closed) throw_errno(temp, "cannot write", errno);
+    if (!written) throw_errno(final_path, "cannot write", write_err);
+    if (!closed) throw_errno(final_path, "cannot write", errno);
   });
 }
 

@@ -90,12 +90,8 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put_array(c.state.densities);
   w.put_array(c.state.ids);
   const std::uint64_t checksum = fnv1a(w.bytes().data(), w.bytes().size());
-  write_atomically(path, [&](const fs::path& temp) {
-    std::ofstream out(temp, std::ios::binary);
-    out.write(w.bytes().data(), static_cast<std::streamsize>(w.bytes().size()));
-    out.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
-    if (!out) throw IoError(temp.string() + ": cannot write checkpoint");
-  });
+  w.put(checksum);
+  write_text_atomically(path, w.bytes());  // failures name `path` and the reason
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path) {

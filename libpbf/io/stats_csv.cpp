@@ -111,6 +111,8 @@ StatsTable StatsTable::load(const fs::path& path) {
   StatsTable table;
   std::error_code ec;
   if (!fs::exists(path, ec)) return table;
+  // A FIFO would block the open and /dev/zero never end: only a regular file is read.
+  if (!fs::is_regular_file(path, ec)) throw IoError(path.string() + ": cannot read stats table (not a regular file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path.string() + ": cannot open stats table");
 

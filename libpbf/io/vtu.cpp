@@ -16,6 +16,8 @@
 #include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkNew.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkSmartPointer.h>
@@ -35,6 +37,7 @@
 #include <system_error>
 
 #include "pbf/io.hpp"
+#include "pbf/memory.hpp"
 
 namespace pbf {
 namespace {
@@ -62,16 +65,29 @@ class VtkMessageLog : public vtkCommand {
   }
 
   bool has_errors() const { return !errors_.empty(); }
-  const std::string& first_error() const { return errors_.front(); }
+  /// The first error that says what went wrong: the executive's "Algorithm ... returned failure
+  /// for request" (followed by a dump of the request) only says that something did.
+  std::string first_error() const {
+    for (const std::string& e : errors_)
+      if (!is_pipeline_failure(e)) return e;
+    return "VTK's pipeline reported a failure without a reason";
+  }
 
  private:
+  static bool is_pipeline_failure(const std::string& e) {
+    return e.rfind("Algorithm ", 0) == 0 && e.find("returned failure for request") != std::string::npos;
+  }
+
   /// VTK messages read "ERROR: In <source>, line <n>\nvtkClassName (0x55d0...): text\n\n";
-  /// keep the text.
+  /// keep the text's first line (what follows is a dump of VTK objects).
   static std::string without_source_prefix(std::string message) {
     const auto newline = message.find('\n');
     if (message.rfind("ERROR: In ", 0) == 0 && newline != std::string::npos) message.erase(0, newline + 1);
     const auto colon = message.find("): ");
     if (message.rfind("vtk", 0) == 0 && colon != std::string::npos) message.erase(0, colon + 3);
+    const auto end = message.find('\n');
+    if (end != std::string::npos) message.erase(end);
+    message.erase(std::remove(message.begin(), message.end(), '\033'), message.end());
     while (!message.empty() && std::isspace(static_cast<unsigned char>(message.back()))) message.pop_back();
     return message;
   }
@@ -79,9 +95,58 @@ class VtkMessageLog : public vtkCommand {
   std::vector<std::string> errors_;
 };
 
-/// Why VTK failed: its first error message, else the name of its error code.
+/// VTK prints what no observer caught through its output window: to the terminal, over several
+/// lines, in colour. This window prints nothing and keeps the last such message (one line) for
+/// the error being built on this thread.
+class QuietOutputWindow : public vtkOutputWindow {
+ public:
+  static QuietOutputWindow* New();
+  vtkTypeMacro(QuietOutputWindow, vtkOutputWindow);
+  void DisplayText(const char* text) override { last_message() = one_line(text ? text : ""); }
+
+  static std::string& last_message() {
+    thread_local std::string message;
+    return message;
+  }
+
+ private:
+  /// "ERROR: In file, line n\nvtkClass (0x...): text\n\n" -> "text", further lines joined by "; ".
+  static std::string one_line(std::string text) {
+    if (text.rfind("ERROR: In ", 0) == 0 || text.rfind("Warning: In ", 0) == 0) {
+      const auto newline = text.find('\n');
+      text.erase(0, newline == std::string::npos ? text.size() : newline + 1);
+    }
+    const auto colon = text.find("): ");
+    if (text.rfind("vtk", 0) == 0 && colon != std::string::npos) text.erase(0, colon + 3);
+    std::string out;
+    for (char c : text) {
+      if (c == '\n' || c == '\r') {
+        if (!out.empty() && out.back() != ' ') out += "; ";
+      } else if (c != '\033') {
+        out += c;
+      }
+    }
+    while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+    return out;
+  }
+};
+vtkStandardNewMacro(QuietOutputWindow);
+
+void install_quiet_output_window() {
+  static const bool installed = [] {
+    vtkNew<QuietOutputWindow> window;
+    vtkOutputWindow::SetInstance(window);
+    return true;
+  }();
+  (void)installed;
+  QuietOutputWindow::last_message().clear();
+}
+
+/// Why VTK failed: its first error message, else what its output window last showed, else the
+/// name of its error code.
 std::string vtk_reason(const VtkMessageLog& log, unsigned long error_code) {
   if (log.has_errors()) return log.first_error();
+  if (!QuietOutputWindow::last_message().empty()) return QuietOutputWindow::last_message();
   const char* name = vtkErrorCode::GetStringFromErrorCode(error_code);
   if (error_code != vtkErrorCode::NoError && name && *name) return name;
   return "VTK reported failure without a message";
@@ -138,14 +203,16 @@ vtkSmartPointer<vtkUnstructuredGrid> grid_of(const ParticleFrame& frame) {
   return grid;
 }
 
-/// Writes grid to file; failures are reported under final_path, the name the caller knows.
-void write_grid(vtkUnstructuredGrid* grid, const fs::path& file, const fs::path& final_path) {
+/// The grid as VTU bytes, serialised in memory: the file itself is written by
+/// write_text_atomically, so a full disk reads "No space left on device" like every other file.
+std::string vtu_bytes(vtkUnstructuredGrid* grid, const fs::path& final_path) {
+  install_quiet_output_window();
   vtkNew<VtkMessageLog> log;
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
   log->watch(writer);
   log->watch(writer->GetExecutive());
   writer->SetInputData(grid);
-  writer->SetFileName(file.c_str());
+  writer->WriteToOutputStringOn();
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();  // raw bytes, not base64
   writer->SetHeaderTypeToUInt64();
@@ -159,6 +226,7 @@ void write_grid(vtkUnstructuredGrid* grid, const fs::path& file, const fs::path&
   if (!ok || log->has_errors() || writer->GetErrorCode() != vtkErrorCode::NoError) {
     throw IoError(final_path.string() + ": cannot write VTU (" + vtk_reason(*log, writer->GetErrorCode()) + ")");
   }
+  return writer->GetOutputString();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -176,6 +244,29 @@ int frame_number_from_name(const fs::path& path) {
 
 [[noreturn]] void throw_unreadable(const fs::path& path, const std::string& why) {
   throw IoError(path.string() + ": cannot read VTU (" + why + ")");
+}
+
+/// zlib compresses at most about 1032:1, and a point's coordinates take at least 3 bytes before
+/// compression (a cell's connectivity, offset and type as many): a header claiming more points or
+/// cells than that is lying. What passes must also fit this machine's memory as VTK reads it
+/// (its arrays and the frame's copy: 64 bytes a point, 17 a cell), before anything is allocated.
+void check_counts_fit(const fs::path& path, vtkIdType points, vtkIdType cells) {
+  std::error_code ec;
+  const double file_bytes = static_cast<double>(fs::file_size(path, ec));
+  if (ec) throw_unreadable(path, ec.message());
+  const double most = (file_bytes * 1032.0 + 4096.0) / 3.0;
+  auto count_text = [](const char* what, vtkIdType n) { return std::to_string(n) + " " + what; };
+  if (points < 0 || cells < 0) throw_unreadable(path, "negative point or cell count in the header");
+  if (static_cast<double>(points) > most || static_cast<double>(cells) > most)
+    throw_unreadable(path, "the header claims " + count_text("points", points) + " and " +
+                               count_text("cells", cells) + ", more than a file of " +
+                               std::to_string(static_cast<std::uint64_t>(file_bytes)) + " bytes can hold");
+  const double need = static_cast<double>(points) * 64.0 + static_cast<double>(cells) * 17.0;
+  const std::uint64_t available = host_memory_bytes();
+  if (need > static_cast<double>(available))
+    throw_unreadable(path, count_text("points", points) + " need about " + format_bytes(need) +
+                               ", more than this machine's memory (" + format_bytes(static_cast<double>(available)) +
+                               ")");
 }
 
 /// A VTU ends with its closing tag; any truncation, even one that leaves every data block
@@ -253,7 +344,7 @@ ParticleFrame frame_of(vtkUnstructuredGrid* grid, const fs::path& path) {
 
 void write_vtu(const ParticleFrame& frame, const fs::path& path) {
   const vtkSmartPointer<vtkUnstructuredGrid> grid = grid_of(frame);
-  write_atomically(path, [&](const fs::path& temp) { write_grid(grid, temp, path); });
+  write_text_atomically(path, vtu_bytes(grid, path));
 }
 
 ParticleFrame read_vtu(const fs::path& path) {
@@ -268,6 +359,14 @@ ParticleFrame read_vtu(const fs::path& path) {
   reader->SetReaderErrorObserver(log);
   reader->SetParserErrorObserver(log);
   reader->SetFileName(path.c_str());
+  install_quiet_output_window();
+  // The XML header first: its point and cell counts are checked before VTK allocates for them.
+  reader->UpdateInformation();
+  if (log->has_errors() || reader->GetErrorCode() != vtkErrorCode::NoError) {
+    throw_unreadable(path, vtk_reason(*log, reader->GetErrorCode()));
+  }
+  reader->SetupUpdateExtent(0, 1, 0);
+  check_counts_fit(path, reader->GetNumberOfPoints(), reader->GetNumberOfCells());
   reader->Update();
   if (log->has_errors() || reader->GetErrorCode() != vtkErrorCode::NoError) {
     throw_unreadable(path, vtk_reason(*log, reader->GetErrorCode()));

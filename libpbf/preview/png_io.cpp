@@ -29,7 +29,9 @@ png_image blank_image() {
 
 }  // namespace
 
-void write_png(const Image& image, const std::filesystem::path& path) {
+namespace {
+
+png_image png_for(const Image& image, const std::filesystem::path& path) {
   const std::size_t expected = static_cast<std::size_t>(image.width) * image.height * image.channels;
   if (image.width <= 0 || image.height <= 0 || image.pixels.size() != expected)
     throw IoError("write_png: " + path.string() + ": image size and pixel count disagree");
@@ -39,8 +41,25 @@ void write_png(const Image& image, const std::filesystem::path& path) {
   png.format = png_format(image.channels);
   // Previews are looked at once and thrown away: favour write speed over file size.
   png.flags = PNG_IMAGE_FLAG_FAST;
+  return png;
+}
+
+}  // namespace
+
+void write_png(const Image& image, const std::filesystem::path& path) {
+  png_image png = png_for(image, path);
   if (!png_image_write_to_file(&png, path.c_str(), 0, image.pixels.data(), 0, nullptr))
     throw IoError("cannot write " + path.string() + ": " + png.message);
+}
+
+std::string encode_png(const Image& image, const std::filesystem::path& path) {
+  png_image png = png_for(image, path);
+  std::string bytes(PNG_IMAGE_PNG_SIZE_MAX(png), '\0');  // libpng's bound for any compression
+  png_alloc_size_t size = bytes.size();
+  if (!png_image_write_to_memory(&png, bytes.data(), &size, 0, image.pixels.data(), 0, nullptr))
+    throw IoError(path.string() + ": cannot encode PNG (" + png.message + ")");
+  bytes.resize(size);
+  return bytes;
 }
 
 Image read_png(const std::filesystem::path& path) {

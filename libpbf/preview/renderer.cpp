@@ -232,7 +232,8 @@ Image PreviewRenderer::render(const Scene& scene, const ParticleFrame& frame, co
 void PreviewRenderer::write(const Scene& scene, const ParticleFrame& frame, const std::filesystem::path& png_path,
                             const PreviewOptions& options) {
   const Image image = render(scene, frame, options);
-  write_atomically(png_path, [&](const std::filesystem::path& temp) { write_png(image, temp); });
+  // Encoded in memory, written (and its failures reported) by the one atomic writer.
+  write_text_atomically(png_path, encode_png(image, png_path));
 }
 
 }  // namespace pbf

@@ -1,16 +1,16 @@
 /// @file vdb_file.cpp
 /// @brief Grids -> .vdb file, written atomically and byte-for-byte reproducibly.
 ///
-/// openvdb::io::File stamps every file it writes with a random UUID (readers use it to tell
+/// openvdb's archive stamps every file it writes with a random UUID (readers use it to tell
 /// whether a file changed since they cached it). That alone would make two identical frames
-/// differ, so after writing, the UUID is replaced by one derived from the rest of the file's
+/// differ, so after serialising, the UUID is replaced by one derived from the rest of the file's
 /// bytes: still unique per content, as the readers need, and now reproducible.
-#include <openvdb/io/File.h>
+#include <openvdb/io/Archive.h>
 
 #include <array>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "pbf/io.hpp"
@@ -35,22 +35,15 @@ bool looks_like_uuid(const std::string& text) {
   return true;
 }
 
-/// Two 64-bit FNV-1a hashes (different offset bases) of the file without its UUID.
-std::array<std::uint64_t, 2> hash_without_uuid(std::ifstream& in) {
+/// Two 64-bit FNV-1a hashes (different offset bases) of the file's bytes without its UUID.
+std::array<std::uint64_t, 2> hash_without_uuid(const std::string& bytes) {
   std::array<std::uint64_t, 2> h{0xcbf29ce484222325ull, 0x84222325cbf29ce4ull};
   constexpr std::uint64_t kPrime = 0x100000001b3ull;
-  std::array<char, 1 << 16> chunk;
-  std::streamoff at = 0;
-  in.seekg(0);
-  while (in) {
-    in.read(chunk.data(), chunk.size());
-    const std::streamsize got = in.gcount();
-    for (std::streamsize i = 0; i < got; ++i, ++at) {
-      if (at >= kUuidOffset && at < kUuidOffset + static_cast<std::streamoff>(kUuidLength)) continue;
-      const auto byte = static_cast<unsigned char>(chunk[i]);
-      h[0] = (h[0] ^ byte) * kPrime;
-      h[1] = (h[1] ^ byte) * kPrime;
-    }
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    if (at >= static_cast<std::size_t>(kUuidOffset) && at < static_cast<std::size_t>(kUuidOffset) + kUuidLength) continue;
+    const auto byte = static_cast<unsigned char>(bytes[at]);
+    h[0] = (h[0] ^ byte) * kPrime;
+    h[1] = (h[1] ^ byte) * kPrime;
   }
   return h;
 }
@@ -66,18 +59,25 @@ std::string format_uuid(std::array<std::uint64_t, 2> h) {
   return text;
 }
 
-void stamp_content_uuid(const fs::path& path) {
-  std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
-  std::string uuid(kUuidLength, '\0');
-  if (file) file.seekg(kUuidOffset).read(uuid.data(), static_cast<std::streamsize>(kUuidLength));
-  if (!file || !looks_like_uuid(uuid)) throw IoError(path.string() + ": unexpected VDB header, cannot stamp its UUID");
-
-  std::ifstream reader(path, std::ios::binary);
-  const std::string stamped = format_uuid(hash_without_uuid(reader));
-  file.seekp(kUuidOffset).write(stamped.data(), static_cast<std::streamsize>(stamped.size()));
-  file.flush();
-  if (!file) throw IoError(path.string() + ": cannot write its UUID");
+void stamp_content_uuid(std::string& bytes, const fs::path& path) {
+  const std::size_t at = static_cast<std::size_t>(kUuidOffset);
+  if (bytes.size() < at + kUuidLength || !looks_like_uuid(bytes.substr(at, kUuidLength)))
+    throw IoError(path.string() + ": unexpected VDB header, cannot stamp its UUID");
+  bytes.replace(at, kUuidLength, format_uuid(hash_without_uuid(bytes)));
 }
+
+/// What io::File::write does (a seekable archive, so readers can load grids one by one), into
+/// memory: the file is then written by write_text_atomically, which checks every write. (io::File
+/// does not check its stream: on a full disk it left a truncated .vdb under the final name.)
+class MemoryArchive : public openvdb::io::Archive {
+ public:
+  std::string bytes(const openvdb::GridPtrVec& grids) const {
+    std::ostringstream out(std::ios::out | std::ios::binary);
+    openvdb::io::Archive::write(out, grids, /*seekable=*/true);
+    if (!out) throw openvdb::IoError("cannot serialise the grids");
+    return out.str();
+  }
+};
 
 }  // namespace
 
@@ -91,19 +91,18 @@ void write_vdb(const SurfaceGrids& grids, const SurfaceParams& params, const fs:
     list.push_back(grid);
   }
 
-  write_atomically(path, [&](const fs::path& temp) {
-    try {
-      openvdb::io::File file(temp.string());
-      const std::uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
-                                                                              : openvdb::io::COMPRESS_ZIP;
-      file.setCompression(openvdb::io::COMPRESS_ACTIVE_MASK | codec);
-      file.write(list);
-      file.close();
-    } catch (const openvdb::Exception& e) {
-      throw IoError(temp.string() + ": cannot write VDB (" + e.what() + ")");
-    }
-    stamp_content_uuid(temp);
-  });
+  std::string bytes;
+  try {
+    MemoryArchive archive;
+    const std::uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
+                                                                            : openvdb::io::COMPRESS_ZIP;
+    archive.setCompression(openvdb::io::COMPRESS_ACTIVE_MASK | codec);
+    bytes = archive.bytes(list);
+  } catch (const openvdb::Exception& e) {
+    throw IoError(path.string() + ": cannot write VDB (" + e.what() + ")");
+  }
+  stamp_content_uuid(bytes, path);
+  write_text_atomically(path, bytes);
 }
 
 }  // namespace pbf

@@ -18,6 +18,9 @@ namespace fs = std::filesystem;
 /// so a killed process never leaves a truncated file under the final name. On an exception the
 /// temporary file is removed and the exception propagates. Creates the parent folder.
 void write_atomically(const fs::path& final_path, const std::function<void(const fs::path& temp)>& write);
+/// write_atomically of the bytes in `text` (any bytes: VTU, VDB, PNG and checkpoints are
+/// serialised in memory and written through this, so every write failure reads the same:
+/// "<final path>: cannot write (<strerror>)").
 void write_text_atomically(const fs::path& final_path, const std::string& text);
 
 /// "<name>.<FFFF>.<ext>": frame zero-padded to 4 digits (more when needed), the pattern

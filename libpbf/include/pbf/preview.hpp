@@ -117,6 +117,8 @@ class PreviewRenderer {
 
 /// Writes an 8-bit RGB/RGBA PNG with libpng (not atomically: see write_preview). Throws IoError.
 void write_png(const Image& image, const std::filesystem::path& path);
+/// The same PNG file's bytes, in memory; `path` names it in errors. Throws IoError.
+std::string encode_png(const Image& image, const std::filesystem::path& path);
 /// Reads any PNG with libpng as 8-bit RGB (RGBA when the file has alpha). Throws IoError.
 Image read_png(const std::filesystem::path& path);
 
