@@ -10,8 +10,7 @@ void add_devices_command(CLI::App& app, Commands& commands) {
   commands.push_back({sub, [] {
                         const std::vector<DeviceInfo> devices = list_devices();
                         if (devices.empty()) {
-                          std::cerr << "pbf: no OpenCL device found: install an OpenCL driver (on Debian: "
-                                       "pocl-opencl-icd) and check `clinfo -l`\n";
+                          std::cerr << "pbf: " << no_device_reason() << "\n";
                           return 1;
                         }
                         const DeviceInfo chosen = choose_device("");

@@ -309,6 +309,11 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   }
   try {
     s.allocate();
+    s.work_group = work_group_for({s.predict_positions, s.count_particles_per_cell, s.scatter_particles_to_cells,
+                                   s.sort_cells_by_id, s.reorder_particles, s.find_neighbors, s.compute_lambda,
+                                   s.compute_delta_p, s.apply_delta_p, s.update_velocity, s.compute_vorticity,
+                                   s.apply_vorticity_and_viscosity},
+                                  cl.device(), s.work_group);
     s.upload_initial_particles(fill);
     s.compute_initial_density();
   } catch (const cl::Error& e) {

@@ -36,6 +36,10 @@ struct DeviceInfo {
 /// Every device of every platform. Empty when no OpenCL platform is installed.
 std::vector<DeviceInfo> list_devices();
 
+/// Why there is no device, in one line for the user: no platform installed, a platform without
+/// devices, or PoCL unable to write its kernel cache (a read-only HOME).
+std::string no_device_reason();
+
 /// The device `id` names ("P:D"), or, when id is empty, the first GPU, else the first device.
 /// Throws InputError for an unknown id and DeviceError when there is no device at all.
 DeviceInfo choose_device(const std::string& id);
@@ -68,6 +72,12 @@ class ClContext {
   bool built_ = false;
   bool profiling_ = false;
 };
+
+/// The work-group size to launch every kernel in `kernels` with: at most `wanted`, the device's
+/// maximum and each kernel's own CL_KERNEL_WORK_GROUP_SIZE (registers and local memory lower it
+/// below the device's), rounded down to a power of two; or the size a kernel's
+/// reqd_work_group_size attribute fixes. Throws DeviceError when no size fits them all.
+std::size_t work_group_for(const std::vector<cl::Kernel>& kernels, const cl::Device& device, std::size_t wanted);
 
 /// The embedded sources as one program text: each .cl file preceded by `#line 1 "name.cl"`,
 /// `#include "x.h"` of embedded headers expanded in place (once each) with #line markers.
