@@ -1,9 +1,13 @@
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <cstring>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "commands.hpp"
 #include "pbf/run.hpp"
@@ -25,6 +29,18 @@ struct RunArgs {
 };
 
 std::atomic<bool> stop_requested{false};
+
+/// The argument as a POSIX shell reads it back: bare when it holds only safe characters, else in
+/// single quotes (a ' inside becomes '\''), so the printed resume command can be pasted as is.
+std::string shell_quoted(const std::string& arg) {
+  const bool safe = !arg.empty() && std::all_of(arg.begin(), arg.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || (c != 0 && std::strchr("_./:=@%+,-", c) != nullptr);
+  });
+  if (safe) return arg;
+  std::string out = "'";
+  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
 
 // SIGTERM / SIGINT: finish the frame in flight, checkpoint, exit 1. A second signal kills at once.
 extern "C" void request_stop(int signal) {
@@ -53,8 +69,9 @@ int run(const RunArgs& args) {
     summary = run_scene(scene, options);
   } catch (const Interrupted& e) {
     progress.finish();
-    std::fprintf(stderr, "pbf: %s\npbf: resume with: pbf run %s%s%s --resume --frames %d:%d\n", e.what(),
-                 args.scene.c_str(), args.output.empty() ? "" : " -o ", args.output.c_str(), e.checkpoint_frame(),
+    const std::string output = args.output.empty() ? "" : " -o " + shell_quoted(args.output);
+    std::fprintf(stderr, "pbf: %s\npbf: resume with: pbf run %s%s --resume --frames %d:%d\n", e.what(),
+                 shell_quoted(args.scene).c_str(), output.c_str(), e.checkpoint_frame(),
                  options.frames ? options.frames->last : scene.output.frames);
     return 1;
   } catch (...) {
