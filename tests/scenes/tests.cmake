@@ -9,3 +9,6 @@ pbf_add_test(test_motion LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_moti
 add_executable(pbf-update-goldens ${CMAKE_CURRENT_LIST_DIR}/update_goldens.cpp)
 target_link_libraries(pbf-update-goldens PRIVATE pbf_run)
 pbf_add_test(test_physics LABEL physics SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_physics.cpp LIBS pbf_validation)
+# Inputs that once crashed, hung or exhausted memory, and the messages a user can act on.
+pbf_add_test(test_input_limits LABEL cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_input_limits.cpp LIBS pbf_run)
+add_dependencies(test_input_limits pbf)

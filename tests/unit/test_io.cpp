@@ -19,7 +19,12 @@
 #include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <sys/stat.h>
+
 #include <chrono>
+#include <functional>
+#include <numeric>
+#include <thread>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -29,6 +34,7 @@
 #include <sstream>
 
 #include "failing_writes.hpp"
+#include "file_size_limit.hpp"
 #include "pbf/checkpoint.hpp"
 #include "pbf/io.hpp"
 
@@ -351,7 +357,8 @@ TEST_CASE("write_vtu reports a file VTK cannot write as IoError naming the final
     write_vtu(random_frame(10, 1, 0.1), path);
     FAIL("no IoError");
   } catch (const IoError& e) {
-    CHECK_THAT(e.what(), Catch::StartsWith(path.string() + ": cannot write VTU ("));
+    // The final name and the reason, in one line (the temporary is gone by then).
+    CHECK(std::string(e.what()) == path.string() + ": cannot create (Is a directory)");
   }
   CHECK(stderr_text.text().empty());
   CHECK_FALSE(fs::exists(path));
@@ -693,4 +700,89 @@ TEST_CASE("write_vtu of 100,000 particles: time and size", "[.bench]") {
             << fs::file_size(path) << " bytes (raw arrays " << 100000 * 32 << " bytes); read_vtu "
             << read_elapsed.count() << " ms\n";
   CHECK(back.size() == 100000);
+}
+
+TEST_CASE("every writer reports a failed write in one line with the final file and the reason", "[io][limits]") {
+  TempDir dir;
+  const ParticleFrame frame = random_frame(2000, 3, 0.1);  // a VTU of about 60 KB
+  Checkpoint checkpoint;
+  checkpoint.frame = 3;
+  checkpoint.state.positions.assign(4 * 2000, 0.5f);
+  checkpoint.state.velocities.assign(4 * 2000, 0.f);
+  checkpoint.state.densities.assign(2000, 1000.f);
+  checkpoint.state.ids.resize(2000);
+  std::iota(checkpoint.state.ids.begin(), checkpoint.state.ids.end(), 0u);
+  StatsTable stats;
+  for (int f = 0; f < 2000; ++f) stats.upsert(FrameStats{f, f / 30.0, 2000, 0.1, 1.0, 2.0, 0.01});
+  const std::pair<std::string, std::function<void(const fs::path&)>> writers[] = {
+      {"c.0003.vtu", [&](const fs::path& p) { write_vtu(frame, p); }},
+      {"c.0003.pbfck", [&](const fs::path& p) { write_checkpoint(p, checkpoint); }},
+      {"stats.csv", [&](const fs::path& p) { stats.write(p); }},
+      {"scene.yaml", [&](const fs::path& p) { write_text_atomically(p, std::string(100000, '#')); }},
+  };
+  for (const auto& [name, write] : writers) {
+    const fs::path path = dir / name;
+    std::string message;
+    {
+      // Writes past 16 KiB fail as on a full disk (EFBIG, "File too large", by the same path).
+      test::FileSizeLimit limit(16384);
+      try {
+        write(path);
+      } catch (const IoError& e) {
+        message = e.what();
+      }
+    }
+    INFO(name << ": " << message);
+    CHECK(message == path.string() + ": cannot write (File too large)");
+    CHECK_FALSE(fs::exists(path));
+    CHECK(file_names_in(dir.path()).empty());  // no temporary left either
+  }
+}
+
+TEST_CASE("a VTU header claiming more points than the file can hold is refused before VTK allocates", "[io][limits]") {
+  TempDir dir;
+  const fs::path path = dir / "claim.0001.vtu";
+  write_vtu(random_frame(100, 1, 0.1), path);
+  std::string bytes = read_text(path);
+  const std::string count = "NumberOfPoints=\"100\"";
+  REQUIRE(bytes.find(count) != std::string::npos);
+  bytes.replace(bytes.find(count), count.size(), "NumberOfPoints=\"2000000000\"");
+  std::ofstream(path, std::ios::binary) << bytes;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    read_vtu(path);
+    FAIL("read a VTU of 2e9 points from " << bytes.size() << " bytes");
+  } catch (const IoError& e) {
+    CHECK(std::string(e.what()) == path.string() + ": cannot read VTU (the header claims 2000000000 points and 100 "
+                                                   "cells, more than a file of " +
+                                       std::to_string(bytes.size()) + " bytes can hold)");
+  }
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(2));
+}
+
+TEST_CASE("stats.csv that is a FIFO or a device is refused, not read", "[io][limits]") {
+  TempDir dir;
+  const fs::path fifo = dir / "stats.csv";
+  REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
+  // Were the FIFO opened, this writer would release it (after 3 s) so the test ends either way.
+  std::thread release([&] {
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  });
+  const auto start = std::chrono::steady_clock::now();
+  CHECK_THROWS_WITH(StatsTable::load(fifo), fifo.string() + ": cannot read stats table (not a regular file)");
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(2));
+  release.join();
+  CHECK_THROWS_WITH(StatsTable::load("/dev/zero"), "/dev/zero: cannot read stats table (not a regular file)");
+}
+
+TEST_CASE("the longest scene name leaves room for every file named after it", "[io][limits]") {
+  TempDir dir;
+  // 128 characters (the loader's limit), the widest frame number (frames <= 1000000) and the
+  // longest extension; the temporary beside it is longer still, and must fit NAME_MAX too.
+  const std::string name(128, 'n');
+  const fs::path path = dir / frame_file_name(name, 1000000, "pbfck");
+  CHECK_NOTHROW(write_text_atomically(path, "x"));
+  CHECK(fs::exists(path));
 }

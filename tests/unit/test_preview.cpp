@@ -21,6 +21,7 @@
 #include <string>
 
 #include "failing_writes.hpp"
+#include "file_size_limit.hpp"
 #include "pbf/io.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/scene.hpp"
@@ -613,4 +614,32 @@ TEST_CASE("pbf run's inline previews equal pbf preview of the frames it wrote", 
     INFO("frame " << f);
     CHECK(read_png(out / "preview" / frame_file_name("tiny", f, "png")).pixels == inline_images[f].pixels);
   }
+}
+
+TEST_CASE("a preview write that fails names the final file and its reason", "[preview][png][limits]") {
+  TempDir dir("full");
+  const Scene scene = box_scene(320, 180);
+  const ParticleFrame frame = lattice_block({{0.1, 0.0, 0.1}, {0.5, 0.4, 0.5}}, 0.04);
+  const fs::path path = dir.path / "c.0001.png";
+  PreviewRenderer renderer;
+  // The bytes written are the PNG encode_png makes, and write_png writes the same file.
+  renderer.write(scene, frame, path);
+  const Image image = renderer.render(scene, frame);
+  write_png(image, dir.path / "direct.png");
+  std::ifstream a(path, std::ios::binary), b(dir.path / "direct.png", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(a)), {}), direct((std::istreambuf_iterator<char>(b)), {});
+  CHECK(bytes == direct);
+  CHECK(bytes == encode_png(image, path));
+  fs::remove(path);
+  std::string message;
+  {
+    pbf::test::FileSizeLimit limit(bytes.size() / 2);  // as on a full disk, with EFBIG
+    try {
+      renderer.write(scene, frame, path);
+    } catch (const IoError& e) {
+      message = e.what();
+    }
+  }
+  CHECK(message == path.string() + ": cannot write (File too large)");
+  CHECK_FALSE(fs::exists(path));
 }

@@ -10,6 +10,10 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "pbf/memory.hpp"
 #include "pbf/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -369,11 +373,11 @@ TEST_CASE("messages carry the exact file:line:col, key path, expected and found"
   }
   SECTION("a sequence index and a nested flow map") {
     const SceneError e = error_of(kMinimal + "  - sphere: {center: [0.5, 0.5, 0.5], radius: -1}\n");
-    CHECK(std::string(e.what()) == "test.yaml:6:47: fluid[1].sphere.radius: expected a number > 0, got -1");
+    CHECK(std::string(e.what()) == "test.yaml:6:47: fluid[1].sphere.radius: expected a number in (0, 1000000], got -1");
   }
   SECTION("a vector element") {
     const SceneError e = error_of("solver:\n  gravity: [0, -9.81, zero]\n" + kMinimal);
-    CHECK(std::string(e.what()) == R"(test.yaml:2:23: solver.gravity[2]: expected a number, got "zero")");
+    CHECK(std::string(e.what()) == R"(test.yaml:2:23: solver.gravity[2]: expected a number in [-10000, 10000], got "zero")");
   }
   SECTION("a missing required key points at the map that lacks it") {
     const SceneError e = error_of("name: x\n\ndomain:\n  max: [1, 1, 1]\nfluid: []\n");
@@ -520,5 +524,99 @@ TEST_CASE("every broken scene is refused at the stated position with the stated 
       }
       REQUIRE(refused);
     }
+  }
+}
+
+TEST_CASE("a scene file that is not a regular file or is too large is refused without reading it", "[scene]") {
+  const fs::path dir = fs::temp_directory_path() / ("pbf-scene-limits-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path fifo = dir / "fifo.yaml";
+  REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
+  // Opening a FIFO without a writer used to block forever; /dev/zero used to be read until memory ran out.
+  for (const std::string path : {fifo.string(), std::string("/dev/zero")}) {
+    try {
+      pbf::load_scene(path);
+      FAIL("loaded " << path);
+    } catch (const SceneError& e) {
+      CHECK(std::string(e.what()) == path + ": cannot read scene file (not a regular file)");
+    }
+  }
+  const fs::path big = dir / "big.yaml";
+  std::ofstream(big) << kMinimal << "# " << std::string(pbf::scene_limits::kMaxFileBytes, 'x') << "\n";
+  try {
+    pbf::load_scene(big.string());
+    FAIL("loaded a file over the limit");
+  } catch (const SceneError& e) {
+    CHECK(std::string(e.what()) == big.string() + ": expected a scene file of at most 1048576 bytes (1 MiB), got " +
+                                       std::to_string(fs::file_size(big)) + " bytes");
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("long values are refused by length, never matched (a recursive regex overflowed the stack)", "[scene]") {
+  for (const std::size_t length : {257u, 30000u, 500000u}) {
+    const std::string number(length, '3');
+    const SceneError e = error_of("output: {fps: " + number + "}\n" + kMinimal);
+    CHECK(std::string(e.what()) == "test.yaml:1:15: output.fps: expected a value of at most 256 characters, got " +
+                                       std::to_string(length) + " characters");
+  }
+  // 256 characters are read as usual: a number of 256 digits is a number, just out of range.
+  const SceneError e = error_of("output: {fps: " + std::string(256, '3') + "}\n" + kMinimal);
+  CHECK_THAT(e.what(), Catch::Contains("output.fps: expected a number in [0.01, 1000], got 333"));
+}
+
+TEST_CASE("keys keep their positions for checks made after loading", "[scene]") {
+  const pbf::Scene s = load("solver:\n  particle_spacing: 0.05\noutput:\n  surface: {enabled: true}\n" + kMinimal);
+  const pbf::FileLoc spacing = s.where("solver.particle_spacing");
+  CHECK(spacing.str() == "t.yaml:2:21");
+  CHECK(s.where("fluid[0].box").str() == "t.yaml:9:10");
+  // An absent key: the nearest enclosing section the file gives.
+  CHECK(s.where("output.surface.voxel_size").str() == "t.yaml:4:12");
+  CHECK(s.where("solver.kernel_radius").str() == "t.yaml:2:3");
+  CHECK(s.where("colliders").str() == "t.yaml:1:1");
+  pbf::Scene built;
+  built.source = "code";
+  CHECK(built.where("solver.particle_spacing").str() == "code");
+}
+
+TEST_CASE("surfacing and previews too large for the memory are refused at their key", "[scene]") {
+  const pbf::Scene s = load("output:\n  surface:\n    enabled: true\n    voxel_size: 0.001\n  preview: {width: 4096, height: 4096}\n" +
+                            kMinimal);
+  // 1000 particles of 0.02 m in voxels of 1 mm: 8e6 voxels, at least 8 bytes each.
+  CHECK(pbf::estimate_surface_voxels(s, 1000) == Approx(8e6));
+  const std::uint64_t surface = pbf::estimate_surface_memory(s, 1000);
+  CHECK(surface >= 64000000u);
+  CHECK(surface < 80000000u);
+  CHECK_NOTHROW(pbf::check_outputs_fit_memory(s, 1000, surface, true, false));
+  try {
+    pbf::check_outputs_fit_memory(s, 1000, surface - 1, true, false);
+    FAIL("surfacing fits one byte less");
+  } catch (const SceneError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith("t.yaml:4:17: output.surface.voxel_size: expected a voxel size whose "
+                                           "surfacing fits this machine's memory"));
+    CHECK_THAT(e.what(), Catch::Contains("at least 8e+06 voxels for 1000 particles"));
+  }
+  const std::uint64_t preview = pbf::estimate_preview_memory(s, 1000);
+  CHECK(preview >= 4096u * 4096u * 11u);
+  try {
+    pbf::check_outputs_fit_memory(s, 1000, preview - 1, false, true);
+    FAIL("the preview fits one byte less");
+  } catch (const SceneError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith("t.yaml:5:20: output.preview.width: expected a preview size that fits"));
+    CHECK_THAT(e.what(), Catch::Contains("got 4096x4096"));
+  }
+  CHECK(pbf::host_memory_bytes() > (64u << 20));
+}
+
+TEST_CASE("the particle-count guard prints sane numbers for absurd spacings", "[scene]") {
+  pbf::Scene s = load(kMinimal);
+  s.solver.particle_spacing = 1e-30;  // a scene built in code: the loader refuses such a spacing
+  try {
+    pbf::count_particles(s);
+    FAIL("filled a lattice of 1e89 points");
+  } catch (const SceneError& e) {
+    CHECK(std::string(e.what()) == "t.yaml:1:1: solver.particle_spacing: expected a spacing giving fewer than 2^31 "
+                                   "particles, got 1e-30 (about 1.25e+89 particles)");
   }
 }

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "failing_writes.hpp"
+#include "file_size_limit.hpp"
 #include "pbf/io.hpp"
 #include "pbf/surface.hpp"
 
@@ -592,4 +593,29 @@ fluid:
     REQUIRE(fs::exists(tmp.path / "inline" / name));
     CHECK(file_bytes(dir / "surface" / name) == file_bytes(tmp.path / "inline" / name));
   }
+}
+
+TEST_CASE("a surface write that fails names the final file and its reason, and leaves no truncated .vdb",
+          "[surface][limits]") {
+  TempDir tmp("full");
+  const pbf::Scene scene = surface_scene();
+  const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1);
+  const fs::path path = tmp.path / "surface.0001.vdb";
+  pbf::write_surface(scene, ball, path);
+  const std::uintmax_t size = fs::file_size(path);
+  fs::remove(path);
+  std::string message;
+  {
+    // Writes past half the file fail as on a full disk: io::File used to ignore that and leave
+    // the truncated half under the final name.
+    pbf::test::FileSizeLimit limit(size / 2);
+    try {
+      pbf::write_surface(scene, ball, path);
+    } catch (const pbf::IoError& e) {
+      message = e.what();
+    }
+  }
+  CHECK(message == path.string() + ": cannot write (File too large)");
+  CHECK_FALSE(fs::exists(path));
+  CHECK(fs::is_empty(tmp.path));
 }

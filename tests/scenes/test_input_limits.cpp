@@ -1,0 +1,294 @@
+// The binary against inputs that used to crash it, hang it, exhaust memory or give messages a
+// user cannot act on: no input may do more than exit 2 (bad input) or 1 (anything else) with
+// one clear line.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <thread>
+
+#if PBF_WITH_OPENVDB
+#include <openvdb/openvdb.h>
+#include <openvdb/io/File.h>
+#endif
+
+#include "pbf/io.hpp"
+#include "scene_util.hpp"
+
+using namespace pbf;
+using namespace pbf::test;
+
+namespace {
+
+const char* kTinyScene = R"(name: tiny
+output: { fps: 30, frames: 3 }
+solver: { particle_spacing: 0.04 }
+domain: { min: [0, 0, 0], max: [0.6, 0.5, 0.4] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.2, 0.3, 0.4] }
+)";
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+/// A shell command line with the pbf binary as `pbf`, under a time limit, so that a regression
+/// to hanging fails the test instead of hanging the suite (status 124 then).
+CommandResult run_shell(const std::string& command, int seconds = 60) {
+  const fs::path log = fs::temp_directory_path() / ("pbf-test-shell-" + std::to_string(getpid()) + ".txt");
+  const std::string script = "pbf() { '" + std::string(PBF_BINARY) + "' \"$@\"; }; " + command;
+  const std::string line = "timeout " + std::to_string(seconds) + " bash -c " + [&] {
+    std::string q = "'";
+    for (char c : script) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  }() + " > '" + log.string() + "' 2>&1";
+  const int raw = std::system(line.c_str());
+  CommandResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.output = read_file(log);
+  fs::remove(log);
+  return r;
+}
+
+std::size_t lines_of(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
+
+fs::path tiny_scene(const fs::path& dir, const std::string& text = kTinyScene) {
+  std::ofstream(dir / "tiny.yaml") << text;
+  return dir / "tiny.yaml";
+}
+
+}  // namespace
+
+TEST_CASE("a FIFO, /dev/zero or an oversized file as the scene is refused at once, nothing written", "[cli][limits]") {
+  const fs::path dir = fresh_dir("not-regular");
+  const fs::path fifo = dir / "scene.yaml";
+  REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
+  const fs::path big = dir / "big.yaml";
+  std::ofstream(big) << kTinyScene << "# " << std::string(1 << 20, 'x') << "\n";
+  const std::pair<fs::path, std::string> cases[] = {
+      {fifo, "cannot read scene file (not a regular file)"},
+      {"/dev/zero", "cannot read scene file (not a regular file)"},
+      {big, "expected a scene file of at most 1048576 bytes (1 MiB), got " + std::to_string(fs::file_size(big)) +
+                " bytes"},
+  };
+  for (const auto& [path, message] : cases) {
+    for (const std::string command : {"pbf validate " + quoted(path), "pbf run " + quoted(path) + " -o " + quoted(dir / "out")}) {
+      const auto start = std::chrono::steady_clock::now();
+      const CommandResult r = run_shell(command, 20);  // a FIFO used to block forever
+      INFO(command << ": " << r.output);
+      CHECK(r.status == 2);
+      CHECK(r.output == path.string() + ": " + message + "\n");
+      CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
+      CHECK_FALSE(fs::exists(dir / "out"));
+    }
+  }
+}
+
+TEST_CASE("a voxel size too fine for this machine is refused at its key, in validate, run and surface",
+          "[cli][limits]") {
+  const fs::path dir = fresh_dir("voxel");
+  const fs::path scene = dir / "voxel.yaml";
+  std::ofstream(scene) << R"(name: tiny
+output:
+  fps: 30
+  frames: 2
+  surface:
+    enabled: true
+    voxel_size: 0.00004
+solver: { particle_spacing: 0.04 }
+domain: { min: [0, 0, 0], max: [0.6, 0.5, 0.4] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.2, 0.3, 0.4] }
+)";
+  const std::string expected = scene.string() +
+                               ":7:17: output.surface.voxel_size: expected a voxel size whose surfacing fits this "
+                               "machine's memory";
+  for (const std::string command : {"pbf validate " + quoted(scene), "pbf run " + quoted(scene) + " -o " + quoted(dir / "out")}) {
+    const CommandResult r = run_shell(command, 60);
+    INFO(command << ": " << r.output);
+    CHECK(r.status == 2);
+    CHECK(r.output.rfind(expected, 0) == 0);
+    CHECK(r.output.find("at least 4e+11 voxels for 400 particles") != std::string::npos);
+    CHECK(lines_of(r.output) == 1);
+    CHECK_FALSE(fs::exists(dir / "out"));
+  }
+  // pbf surface with an override: the option is named.
+  REQUIRE(run_shell("pbf run " + quoted(tiny_scene(dir)) + " -o " + quoted(dir / "run") + " -q").status == 0);
+  const CommandResult s = run_shell("pbf surface " + quoted(dir / "run") + " --voxel-size 0.00001", 60);
+  INFO(s.output);
+  CHECK(s.status == 2);
+  CHECK(s.output.rfind("--voxel-size: output.surface.voxel_size: expected a voxel size whose surfacing fits", 0) == 0);
+  CHECK(lines_of(s.output) == 1);
+  CHECK_FALSE(fs::exists(dir / "run" / "surface"));
+}
+
+TEST_CASE("a VTU whose header claims 2e9 points fails that frame at once, in one clean line", "[cli][limits]") {
+  const fs::path dir = fresh_dir("vtu-claim");
+  REQUIRE(run_shell("pbf run " + quoted(tiny_scene(dir)) + " -o " + quoted(dir / "out") + " -q").status == 0);
+  const fs::path vtu = dir / "out" / "particles" / "tiny.0001.vtu";
+  std::string bytes = read_file(vtu);
+  const std::string count = "NumberOfPoints=\"400\"";
+  REQUIRE(bytes.find(count) != std::string::npos);
+  bytes.replace(bytes.find(count), count.size(), "NumberOfPoints=\"2000000000\"");
+  std::ofstream(vtu, std::ios::binary) << bytes;
+  for (const char* tool : {"surface", "preview"}) {
+    // Under a 4 GiB address-space limit, so that a regression to allocating for the claim fails
+    // here rather than swapping the machine.
+    const CommandResult r = run_shell(std::string("ulimit -v 4194304; pbf ") + tool + " " + quoted(dir / "out") +
+                                          " --frames 1",
+                                      60);
+    INFO(tool << ": " << r.output);
+    CHECK(r.status == 1);
+    CHECK(r.output == "pbf " + std::string(tool) + ": frame 1 failed: " + vtu.string() +
+                          ": cannot read VTU (the header claims 2000000000 points and 400 cells, more than a file of " +
+                          std::to_string(fs::file_size(vtu)) + " bytes can hold)\npbf " + tool +
+                          ": 1 of 1 frames failed\n");
+    CHECK(r.output.find('\033') == std::string::npos);  // no colour codes from VTK's logger
+  }
+}
+
+TEST_CASE("bench refuses a size the device cannot hold before filling any lattice", "[cli][limits]") {
+  const auto start = std::chrono::steady_clock::now();
+  // The limit keeps a regression (a 10 GB lattice fill) from swapping the machine.
+  const CommandResult r = run_shell("ulimit -v 8388608; pbf bench --sizes 100m", 60);
+  INFO(r.output);
+  CHECK(r.status == 2);
+  CHECK(r.output.rfind("pbf: --sizes: 100000000 particles: expected ", 0) == 0);
+  CHECK(lines_of(r.output) == 1);
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(20));
+}
+
+TEST_CASE("a scene too large for the device is refused at its particle_spacing line", "[cli][limits]") {
+  const fs::path dir = fresh_dir("too-large");
+  // About 70 million particles: more memory than the default device of any CI machine, and
+  // refused from the estimate before the lattice is filled.
+  std::ofstream(dir / "big.yaml") << R"(name: big
+solver:
+  particle_spacing: 0.0024
+domain: { min: [0, 0, 0], max: [1, 1, 1] }
+fluid:
+  - box: { min: [0, 0, 0], max: [1, 1, 0.99] }
+)";
+  const CommandResult r = run_shell("pbf validate " + quoted(dir / "big.yaml"), 60);
+  INFO(r.output);
+  CHECK(r.status == 2);
+  CHECK(r.output.rfind((dir / "big.yaml").string() + ":3:21: solver.particle_spacing: expected ", 0) == 0);
+  CHECK(lines_of(r.output) == 1);
+}
+
+TEST_CASE("the longest name the format allows runs to the end, checkpoint included", "[cli][limits]") {
+  const fs::path dir = fresh_dir("long-name");
+  const std::string name(128, 'n');
+  std::string text = kTinyScene;
+  text.replace(text.find("tiny"), 4, name);
+  const CommandResult r = run_shell("pbf run " + quoted(tiny_scene(dir, text)) + " -o " + quoted(dir / "out") + " -q");
+  INFO(r.output);
+  CHECK(r.status == 0);
+  CHECK(fs::exists(dir / "out" / "checkpoints" / frame_file_name(name, 3, "pbfck")));
+  CHECK(fs::exists(dir / "out" / "particles" / (name + ".pvd")));
+}
+
+TEST_CASE("a full disk is reported in one line with the final file and No space left on device", "[cli][limits]") {
+  const fs::path dir = fresh_dir("full-disk");
+  std::string surface_scene = kTinyScene;
+  surface_scene.replace(surface_scene.find("frames: 3 }"), 11, "frames: 3, surface: { enabled: true } }");
+  std::ofstream(dir / "surface.yaml") << surface_scene;
+  tiny_scene(dir);
+  for (const char* scene : {"tiny.yaml", "surface.yaml"}) {
+    // A 48 KiB tmpfs in a private mount namespace (no privileges needed); what the run left
+    // is copied out before the namespace, and its tmpfs, go away.
+    const fs::path mount = dir / "mnt", kept = dir / (std::string("kept-") + scene);
+    fs::create_directories(mount);
+    const CommandResult r = run_shell("unshare -Urm bash -c " +
+                                      std::string("\"mount -t tmpfs -o size=48k tmpfs ") + quoted(mount) +
+                                      " && '" + PBF_BINARY + "' run " + quoted(dir / scene) + " -o " +
+                                      quoted(mount / "out") + " -q; status=\\$?; cp -a " + quoted(mount / "out") +
+                                      " " + quoted(kept) + "; exit \\$status\"");
+    INFO(scene << ": " << r.output);
+    REQUIRE(r.output.find("unshare:") == std::string::npos);  // the namespace itself worked
+    CHECK(r.status == 1);
+    CHECK(lines_of(r.output) == 1);
+    CHECK(r.output.rfind("pbf: I/O error: " + (mount / "out").string() + "/", 0) == 0);
+    CHECK(r.output.find(": cannot write (No space left on device)\n") != std::string::npos);
+    CHECK(r.output.find(".tmp") == std::string::npos);  // the final name, not the temporary
+    CHECK(r.output.find("vtk") == std::string::npos);
+    // Nothing truncated under a final name.
+    for (int f : list_frames(kept / "particles", "tiny", "vtu"))
+      CHECK_NOTHROW(read_vtu(kept / "particles" / frame_file_name("tiny", f, "vtu")));
+#if PBF_WITH_OPENVDB
+    openvdb::initialize();
+    for (int f : list_frames(kept / "surface", "tiny", "vdb")) {
+      openvdb::io::File file((kept / "surface" / frame_file_name("tiny", f, "vdb")).string());
+      CHECK_NOTHROW(file.open());
+      CHECK_NOTHROW(file.readGrid("surface"));
+    }
+#endif
+  }
+}
+
+TEST_CASE("no OpenCL platform, or PoCL without a writable kernel cache, is said so in one line", "[cli][limits]") {
+  const fs::path dir = fresh_dir("no-platform");
+  const fs::path scene = tiny_scene(dir);
+  fs::create_directories(dir / "no-vendors");
+  const std::string no_platform = "env OCL_ICD_VENDORS=" + quoted(dir / "no-vendors") + " ";
+  for (const std::string args : {"validate " + quoted(scene), "run " + quoted(scene) + " -o " + quoted(dir / "out"), std::string("devices")}) {
+    const CommandResult r = run_shell(no_platform + "'" + PBF_BINARY + "' " + args);
+    INFO(args << ": " << r.output);
+    CHECK(r.status == 1);
+    CHECK(r.output.find("no OpenCL device found: no OpenCL platform is installed; install an OpenCL driver") !=
+          std::string::npos);
+    CHECK(r.output.find("CL_PLATFORM_NOT_FOUND_KHR") == std::string::npos);
+    CHECK(lines_of(r.output) == 1);
+  }
+  CHECK_FALSE(fs::exists(dir / "out"));
+  // PoCL offers no device when it cannot create its kernel cache under HOME.
+  const std::string read_only_home = "env -u XDG_CACHE_HOME -u POCL_CACHE_DIR HOME=/proc/self/fdinfo ";
+  const CommandResult r = run_shell(read_only_home + "'" + PBF_BINARY + "' validate " + quoted(scene));
+  INFO(r.output);
+  CHECK(r.status == 1);
+  CHECK(r.output.find("PoCL cannot write its kernel cache /proc/self/fdinfo/.cache/pocl") != std::string::npos);
+  CHECK(r.output.find("set POCL_CACHE_DIR") != std::string::npos);
+  CHECK(r.output.find("install an OpenCL driver") == std::string::npos);
+}
+
+TEST_CASE("the printed resume command works when the paths hold spaces and quotes", "[cli][limits][signal]") {
+  const fs::path dir = fresh_dir("resume quoting");
+  const fs::path scene = dir / "my scene's.yaml", out = dir / "out put";
+  std::ofstream(scene) << R"(name: long
+output: { fps: 30, frames: 40 }
+solver: { particle_spacing: 0.03 }
+domain: { min: [0, 0, 0], max: [1.6, 0.8, 0.5] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.5, 0.6, 0.5] }
+)";
+  const fs::path log = dir / "log.txt";
+  const std::string quoted_scene = "\"" + scene.string() + "\"", quoted_out = "\"" + out.string() + "\"";
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 2);
+    ::execl(PBF_BINARY, PBF_BINARY, "run", scene.c_str(), "-o", out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out / "particles" / "long.0003.vtu") && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string text = read_file(log);
+  INFO(text);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 1);
+  const std::string marker = "pbf: resume with: ";
+  const auto at = text.find(marker);
+  REQUIRE(at != std::string::npos);
+  const std::string command = text.substr(at + marker.size(), text.find('\n', at) - at - marker.size());
+  CHECK(command.rfind("pbf run '", 0) == 0);
+  const CommandResult resumed = run_shell(command + " -q");
+  INFO(command << ": " << resumed.output);
+  CHECK(resumed.status == 0);
+  CHECK(list_frames(out / "particles", "long", "vtu").back() == 40);
+}
