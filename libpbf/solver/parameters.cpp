@@ -259,13 +259,6 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
                          " particles and " + (cells < 1e15 ? std::to_string(static_cast<std::uint64_t>(cells)) : count) +
                          " cells");
   }
-  // Neighbor slots are indexed in 32 bits on the device (kernels/solver.cl NEIGHBOR_SLOT).
-  const double slots = static_cast<double>(num_particles) * c.max_neighbors;
-  if (slots >= 4294967296.0)
-    throw SceneError(at, spacing,
-                     "expected fewer than 2^32 neighbor slots (particles x " + std::to_string(c.max_neighbors) +
-                         " neighbors each), got " + std::to_string(num_particles) + " particles: use a larger "
-                         "particle_spacing or a smaller kernel_radius");
   check_float_constants(scene, make_params(scene, c, static_cast<std::uint32_t>(num_particles)));
   if (need > device.global_memory * 9 / 10 || largest > device.max_allocation)
     throw SceneError(at, spacing,
@@ -273,6 +266,13 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
                          ", largest buffer " + mib(device.max_allocation) + "), got " + std::to_string(num_particles) +
                          " particles needing about " + mib(need) + " (largest buffer " + mib(largest) +
                          "): use a larger particle_spacing or another --device");
+  // Neighbor slots are indexed in 32 bits on the device (kernels/solver.cl NEIGHBOR_SLOT).
+  const double slots = static_cast<double>(num_particles) * c.max_neighbors;
+  if (slots >= 4294967296.0)
+    throw SceneError(at, spacing,
+                     "expected fewer than 2^32 neighbor slots (particles x " + std::to_string(c.max_neighbors) +
+                         " neighbors each), got " + std::to_string(num_particles) + " particles: use a larger "
+                         "particle_spacing or a smaller kernel_radius");
 }
 
 LatticeFill fill_lattice_for_device(const Scene& scene, const DeviceInfo& device) {

@@ -34,7 +34,6 @@
 #include <sstream>
 
 #include "failing_writes.hpp"
-#include "file_size_limit.hpp"
 #include "pbf/checkpoint.hpp"
 #include "pbf/io.hpp"
 

@@ -21,7 +21,6 @@
 #include <string>
 
 #include "failing_writes.hpp"
-#include "file_size_limit.hpp"
 #include "pbf/io.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/scene.hpp"

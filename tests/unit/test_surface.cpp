@@ -24,7 +24,6 @@
 #include <vector>
 
 #include "failing_writes.hpp"
-#include "file_size_limit.hpp"
 #include "pbf/io.hpp"
 #include "pbf/surface.hpp"
 
