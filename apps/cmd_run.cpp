@@ -22,11 +22,13 @@ struct RunArgs {
   std::string log_format = "text";
   bool resume = false;
   bool quiet = false;
+  bool allow_device_change = false;
 };
 
 std::atomic<bool> stop_requested{false};
 
-// SIGTERM / SIGINT: finish the frame in flight, checkpoint, exit 1. A second signal kills at once.
+// SIGTERM / SIGINT / SIGHUP: finish the frame in flight, checkpoint, exit 1. A second signal kills
+// at once.
 extern "C" void request_stop(int signal) {
   stop_requested.store(true);
   std::signal(signal, SIG_DFL);
@@ -39,14 +41,17 @@ int run(const RunArgs& args) {
   options.output_dir = args.output;
   options.device = args.device;
   options.resume = args.resume;
+  options.allow_device_change = args.allow_device_change;
   if (!args.frames.empty()) {
     options.frames = parse_frame_range(args.frames);
   }
   options.stop = &stop_requested;
   options.on_frame = [&](const FrameReport& r) { progress.frame(r); };
   options.on_note = [&](const std::string& m) { progress.note(m); };
+  options.on_warning = [&](const std::string& m) { progress.warning(m); };
   std::signal(SIGTERM, request_stop);
   std::signal(SIGINT, request_stop);
+  std::signal(SIGHUP, request_stop);
 
   RunSummary summary;
   try {
@@ -84,9 +89,11 @@ void add_run_command(CLI::App& app, Commands& commands) {
       "Writes DIR/scene.yaml (resolved), DIR/particles/<name>.<FFFF>.vtu + <name>.pvd (open the .pvd in ParaView),\n"
       "DIR/stats.csv, DIR/checkpoints/, and surface/ and preview/ frames when the scene enables them.\n"
       "Farm use: --frames A:B simulates up to B and writes A..B; with --resume it starts from the newest valid\n"
-      "checkpoint at or before A. SIGTERM/SIGINT finish the frame in flight, write a checkpoint and exit 1.\n"
-      "Exit status: 0 done, 2 invalid scene or arguments (nothing written), 1 device error, divergence, I/O error\n"
-      "or interrupted.\n"
+      "checkpoint at or before A. SIGTERM/SIGINT/SIGHUP finish the frame in flight, write a checkpoint and\n"
+      "exit 1. A run locks DIR; it never overwrites or deletes a file pbf did not write there (DIR/.pbf/ lists them).\n"
+      "Exit status: 0 done, 2 invalid scene or arguments, DIR busy (another run holds its lock), a file in the way,\n"
+      "frames of another version of the scene in DIR with --frames/--resume, or a checkpoint of another device\n"
+      "(nothing written); 1 device error, divergence, I/O error or interrupted.\n"
       "Examples: pbf run scenes/dam_break.yaml\n"
       "          pbf run scenes/dam_break.yaml -o /farm/db --frames 0:30 && pbf run ... --frames 30:60 --resume");
   sub->add_option("scene", args->scene, "Scene file (YAML, see the README's Scenes section)")
@@ -98,7 +105,10 @@ void add_run_command(CLI::App& app, Commands& commands) {
   sub->add_option("--device", args->device, "OpenCL device id as `pbf devices` lists it, e.g. 0:0");
   sub->add_option("--log-format", args->log_format, "Progress format on stderr: text, or json (one object per frame)")
       ->check(CLI::IsMember({"text", "json"}));
-  sub->add_flag("-q,--quiet", args->quiet, "No progress output");
+  sub->add_flag("--allow-device-change", args->allow_device_change,
+                "Resume from a checkpoint another device, driver or kernel build wrote (the result is no longer "
+                "bitwise reproducible); refused otherwise");
+  sub->add_flag("-q,--quiet", args->quiet, "No progress output (warnings are still printed)");
   commands.push_back({sub, [args] { return run(*args); }});
 }
 

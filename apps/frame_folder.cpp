@@ -5,8 +5,11 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "pbf/checkpoint.hpp"
 #include "pbf/errors.hpp"
 #include "pbf/io.hpp"
+#include "pbf/output_folder.hpp"
+#include "pbf/solver.hpp"
 
 namespace pbf::app {
 
@@ -19,13 +22,23 @@ FrameFolder open_frame_folder(const fs::path& dir) {
     throw InputError(scene_file.string() + ": not found (DIR must be an output folder of `pbf run`)");
   FrameFolder folder{dir, load_scene(scene_file.string()), {}};
   folder.present = list_frames(dir / "particles", folder.scene.name, "vtu");
+  std::error_code ec;
+  for (fs::directory_iterator it(dir / "particles", ec), end; !ec && it != end; it.increment(ec)) {
+    const int f = frame_of_file_name(it->path().filename().string(), folder.scene.name, "vtu");
+    if (f >= 0) folder.named.push_back(f);
+  }
+  std::sort(folder.named.begin(), folder.named.end());
   if (folder.present.empty())
     throw InputError((dir / "particles" / (folder.scene.name + ".*.vtu")).string() + ": no particle frames");
   return folder;
 }
 
 std::vector<int> frames_to_process(const FrameFolder& folder, const std::string& range_text) {
-  if (range_text.empty()) return folder.present;
+  if (range_text.empty()) {
+    std::vector<int> frames;  // first to last, so that a frame missing in between is reported
+    for (int f = folder.named.front(); f <= folder.named.back(); ++f) frames.push_back(f);
+    return frames;
+  }
   const FrameSpan range = parse_frame_range(range_text);
   std::vector<int> frames;
   for (int f = range.first; f <= range.last; ++f) frames.push_back(f);
@@ -42,16 +55,24 @@ std::vector<int> frames_to_process(const FrameFolder& folder, const std::string&
 int process_frames(const std::string& tool, const FrameFolder& folder, const std::vector<int>& frames, bool quiet,
                    const std::function<fs::path(const ParticleFrame&)>& process) {
   std::size_t failed = 0;
+  const std::uint64_t hash = scene_hash(resolve_solver_defaults(folder.scene));
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const int f = frames[k];
     const fs::path vtu = folder.dir / "particles" / frame_file_name(folder.scene.name, f, "vtu");
     const auto start = std::chrono::steady_clock::now();
     try {
-      if (!std::binary_search(folder.present.begin(), folder.present.end(), f))
-        throw IoError(vtu.string() + ": not found");
+      if (!std::binary_search(folder.present.begin(), folder.present.end(), f)) {
+        std::error_code ec;
+        const fs::file_status link = fs::symlink_status(vtu, ec);
+        if (fs::is_symlink(link) && !fs::exists(vtu, ec)) throw IoError(vtu.string() + ": is a dangling symbolic link");
+        if (fs::is_directory(vtu, ec)) throw IoError(vtu.string() + ": is a folder, not a particle file");
+        if (fs::exists(link)) throw IoError(vtu.string() + ": is not a regular file");
+        throw IoError(vtu.string() + ": not found (missing from the sequence)");
+      }
       ParticleFrame frame = read_vtu(vtu);
       frame.frame = f;  // the file's number is the frame, whatever else the file says
       const fs::path written = process(frame);
+      Manifest::record_tool_file(folder.dir, tool, manifest_path(folder.dir, written), hash);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (!quiet)
         std::fprintf(stderr, "%s: frame %d (%zu/%zu): %zu particles, %.2f s -> %s\n", tool.c_str(), f, k + 1,

@@ -15,18 +15,22 @@ namespace pbf::app {
 struct FrameFolder {
   std::filesystem::path dir;
   Scene scene;               ///< DIR/scene.yaml, the resolved scene `pbf run` wrote
-  std::vector<int> present;  ///< frames with a DIR/particles/<name>.<FFFF>.vtu
+  std::vector<int> present;  ///< frames with a DIR/particles/<name>.<FFFF>.vtu regular file
+  std::vector<int> named;    ///< frames with anything of that name: files, folders, dangling links
 };
 
 /// Throws InputError for a missing folder, a missing scene.yaml, or a folder without frames.
 FrameFolder open_frame_folder(const std::filesystem::path& dir);
 
-/// The frames of `range_text` ("A:B", missing ones included so that each is reported), or every
-/// frame present when it is empty. Throws InputError for bad syntax or a range with no frame.
+/// The frames of `range_text` ("A:B"), or when it is empty every frame from the sequence's first
+/// to its last; missing ones are included so that each is reported. Throws InputError for bad
+/// syntax or a range with no frame.
 std::vector<int> frames_to_process(const FrameFolder& folder, const std::string& range_text);
 
 /// Reads each frame's VTU and calls `process` (which returns the path it wrote); one line per
-/// frame on stderr unless quiet, a message per failed frame. Returns 0, or 1 if any failed.
+/// frame on stderr unless quiet, a message per failed frame (a missing frame, a folder or a
+/// dangling link in its place included). Records each written file in DIR/.pbf/files/, so that a
+/// later `pbf run` can tell it is pbf's. Returns 0, or 1 if any failed.
 int process_frames(const std::string& tool, const FrameFolder& folder, const std::vector<int>& frames, bool quiet,
                    const std::function<std::filesystem::path(const ParticleFrame&)>& process);
 

@@ -55,13 +55,18 @@ void Progress::frame(const FrameReport& r) {
 }
 
 void Progress::note(const std::string& message) {
-  if (quiet_) return;
+  if (!quiet_) print(message, "note");
+}
+
+void Progress::warning(const std::string& message) { print("warning: " + message, "warning"); }
+
+void Progress::print(const std::string& message, const char* kind) {
   if (bar_open_) std::cerr << "\n";
   bar_open_ = false;
   if (json_) {
     std::string escaped;
     for (char c : message) escaped += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-    std::cerr << "{\"note\": \"" << escaped << "\"}\n";
+    std::cerr << "{\"" << kind << "\": \"" << escaped << "\"}\n";
   } else {
     std::cerr << "pbf: " << message << "\n";
   }

@@ -1,6 +1,6 @@
 #pragma once
 // Progress on stderr: a bar with frame, steps/s and ETA on a terminal; one plain line per frame
-// otherwise (farm logs); one JSON object per frame with --log-format json; nothing with --quiet.
+// otherwise (farm logs); one JSON object per frame with --log-format json; only warnings with --quiet.
 #include <string>
 
 #include "pbf/run.hpp"
@@ -11,7 +11,8 @@ class Progress {
  public:
   Progress(bool quiet, bool json = false);
   void frame(const FrameReport& report);
-  void note(const std::string& message);
+  void note(const std::string& message);     ///< dropped by --quiet
+  void warning(const std::string& message);  ///< printed even with --quiet
   void finish();
 
  private:
@@ -19,6 +20,7 @@ class Progress {
   bool json_;
   bool terminal_;
   bool bar_open_ = false;
+  void print(const std::string& message, const char* kind);
 };
 
 }  // namespace pbf::app

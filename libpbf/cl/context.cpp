@@ -41,6 +41,8 @@ std::vector<FoundDevice> find_devices() {
       i.type = device_type_name(type);
       i.is_gpu = (type & CL_DEVICE_TYPE_GPU) != 0;
       i.version = devices[d].getInfo<CL_DEVICE_VERSION>();
+      i.driver = devices[d].getInfo<CL_DRIVER_VERSION>();
+      i.platform_version = platforms[p].getInfo<CL_PLATFORM_VERSION>();
       i.global_memory = devices[d].getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
       i.max_allocation = devices[d].getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
       i.compute_units = devices[d].getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();

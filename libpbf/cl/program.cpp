@@ -64,6 +64,10 @@ cl::Program& ClContext::program() {
   return program_;
 }
 
+// Release builds trade IEEE corner cases (denormals, signed zeros) for speed; results stay
+// deterministic on a given device and build.
+const char* kernel_build_options() { return "-cl-std=CL1.2 -cl-mad-enable -cl-no-signed-zeros -cl-denorms-are-zero"; }
+
 cl::Program ClContext::build_program(const std::vector<EmbeddedFile>& files) {
   const std::string source = assemble_program_source(files);
   cl::Program program;
@@ -72,9 +76,7 @@ cl::Program ClContext::build_program(const std::vector<EmbeddedFile>& files) {
   } catch (const cl::Error& e) {
     throw_device_error(e, "creating the OpenCL program");
   }
-  // Release builds trade IEEE corner cases (denormals, signed zeros) for speed; results stay
-  // deterministic on a given device and build.
-  const char* options = "-cl-std=CL1.2 -cl-mad-enable -cl-no-signed-zeros -cl-denorms-are-zero";
+  const char* options = kernel_build_options();
   try {
     program.build(std::vector<cl::Device>{device_}, options);
   } catch (const cl::Error& e) {

@@ -5,6 +5,7 @@ add_library(pbf_io STATIC
   pvd.cpp
   stats_csv.cpp
   checkpoint.cpp
+  output_folder.cpp
 )
 target_include_directories(pbf_io PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include)
 # CommonExecutionModel: vtkExecutive (error observer on the pipeline);

@@ -1,7 +1,8 @@
 /// @file atomic_file.cpp
 /// @brief Write-to-temporary-then-rename, so a killed farm job never leaves a truncated file
-/// under a final name. The temporary is `.<final name>.tmp.<pid>` in the same folder: hidden,
-/// on the same file system (rename is atomic there), and never matching a frame pattern.
+/// under a final name. The temporary is `.<final name>.tmp.<host tag>.<pid>.<random>` in the same
+/// folder: hidden, on the same file system (rename is atomic there), never matching a frame
+/// pattern, and unique across hosts and containers sharing the folder (process_tag()).
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <system_error>
 
 #include "pbf/io.hpp"
+#include "pbf/output_folder.hpp"
 
 namespace pbf {
 namespace {
@@ -24,7 +26,7 @@ fs::path folder_of(const fs::path& file) {
 }
 
 fs::path temp_path_for(const fs::path& final_path) {
-  const std::string hidden = "." + final_path.filename().string() + ".tmp." + std::to_string(::getpid());
+  const std::string hidden = "." + final_path.filename().string() + ".tmp." + process_tag();
   return folder_of(final_path) / hidden;
 }
 

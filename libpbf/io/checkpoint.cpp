@@ -1,11 +1,20 @@
 // Checkpoint file (.pbfck), little-endian:
-//   "PBFCKPT\0"  u32 version  u32 particle count  u64 scene hash  i32 frame  u32 reserved  u64 steps
+//   "PBFCKPT\0"  u32 version  u32 particle count n  u64 scene hash  i32 frame  u32 reserved  u64 steps
+//   3 x (u32 length, bytes): device name, driver, build (see DeviceRecord)
 //   f32 positions[4n]  f32 velocities[4n]  f32 densities[n]  u32 ids[n]
 //   u64 FNV-1a of every byte before it
+//
+// The checksum finds corruption; it proves nothing about the content. So reading checks the
+// header against the file's size (and the scene's particle count) before allocating, then the
+// state itself (validate_state), and turns every failure into a CheckpointError, so that the
+// runner can fall back to an older checkpoint.
 #include "pbf/checkpoint.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <new>
+#include <system_error>
 
 #include "pbf/io.hpp"
 
@@ -14,7 +23,10 @@ namespace pbf {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'B', 'F', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
+constexpr std::size_t kFixedHeader = 8 + 4 + 4 + 8 + 4 + 4 + 8;
+constexpr std::uint32_t kMaxText = 4096;  ///< bound on each DeviceRecord string
+constexpr std::size_t kBytesPerParticle = 4 * 4 + 4 * 4 + 4 + 4;
 
 std::uint64_t fnv1a(const char* data, std::size_t size, std::uint64_t hash = 14695981039346656037ull) {
   for (std::size_t i = 0; i < size; ++i) {
@@ -30,6 +42,11 @@ class Writer {
   void put(const T& value) { append(&value, sizeof(T)); }
   template <class T>
   void put_array(const std::vector<T>& values) { append(values.data(), sizeof(T) * values.size()); }
+  void put_text(const std::string& text) {
+    const std::string bounded = text.substr(0, kMaxText);
+    put(static_cast<std::uint32_t>(bounded.size()));
+    append(bounded.data(), bounded.size());
+  }
   const std::string& bytes() const { return bytes_; }
 
  private:
@@ -48,8 +65,16 @@ class Reader {
   }
   template <class T>
   void get_array(std::vector<T>& values, std::size_t n) {
+    if ((bytes_.size() - offset_) / sizeof(T) < n) throw CheckpointError(path_ + ": checkpoint is truncated");
     values.resize(n);
     take(values.data(), sizeof(T) * n);
+  }
+  std::string get_text() {
+    const auto n = get<std::uint32_t>();
+    if (n > kMaxText || bytes_.size() - offset_ < n) throw CheckpointError(path_ + ": checkpoint header is corrupt");
+    std::string text(bytes_.data() + offset_, n);
+    offset_ += n;
+    return text;
   }
   std::size_t offset() const { return offset_; }
 
@@ -64,6 +89,79 @@ class Reader {
   std::size_t offset_ = 0;
 };
 
+/// Reads exactly `size` bytes from the start of the file.
+std::string read_bytes(const std::filesystem::path& path, std::size_t size) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(path.string() + ": cannot open checkpoint");
+  std::string bytes(size, '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(size));
+  if (static_cast<std::size_t>(in.gcount()) != size) throw CheckpointError(path.string() + ": checkpoint is truncated");
+  return bytes;
+}
+
+Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> particles) {
+  const std::string name = path.string();
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);  // follows symlinks: /dev/zero is no checkpoint
+  if (ec || !std::filesystem::exists(status)) throw CheckpointError(name + ": cannot open checkpoint (not found)");
+  if (!std::filesystem::is_regular_file(status)) throw CheckpointError(name + ": not a regular file");
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) throw CheckpointError(name + ": cannot read checkpoint size (" + ec.message() + ")");
+  if (file_size < kFixedHeader + 3 * 4 + sizeof(std::uint64_t)) throw CheckpointError(name + ": not a pbf checkpoint");
+
+  // The header first: it must say how large the file is before the file is read.
+  const std::string head = read_bytes(path, kFixedHeader + 3 * (4 + kMaxText) < file_size
+                                                ? kFixedHeader + 3 * (4 + kMaxText)
+                                                : static_cast<std::size_t>(file_size));
+  if (std::memcmp(head.data(), kMagic, sizeof kMagic) != 0) throw CheckpointError(name + ": not a pbf checkpoint");
+  Reader h(head, name);
+  h.get<std::array<char, 8>>();
+  const auto version = h.get<std::uint32_t>();
+  if (version != kVersion)
+    throw CheckpointError(name + ": checkpoint version " + std::to_string(version) + ", this pbf reads version " +
+                          std::to_string(kVersion));
+  const std::uint64_t n = h.get<std::uint32_t>();
+  if (particles && n != *particles)
+    throw CheckpointError(name + ": checkpoint holds " + std::to_string(n) + " particles, the scene has " +
+                          std::to_string(*particles));
+  h.get<std::uint64_t>();
+  h.get<std::int32_t>();
+  h.get<std::uint32_t>();
+  h.get<std::uint64_t>();
+  for (int i = 0; i < 3; ++i) h.get_text();
+  const std::uint64_t expected = h.offset() + n * kBytesPerParticle + sizeof(std::uint64_t);
+  if (expected != file_size)
+    throw CheckpointError(name + ": checkpoint is " + std::to_string(file_size) + " bytes, its header (" +
+                          std::to_string(n) + " particles) says " + std::to_string(expected));
+
+  const std::string bytes = read_bytes(path, static_cast<std::size_t>(file_size));
+  std::uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
+  if (fnv1a(bytes.data(), bytes.size() - sizeof stored) != stored)
+    throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");
+
+  Reader r(bytes, name);
+  r.get<std::array<char, 8>>();
+  r.get<std::uint32_t>();
+  r.get<std::uint32_t>();
+  Checkpoint c;
+  c.scene_hash = r.get<std::uint64_t>();
+  c.frame = r.get<std::int32_t>();
+  r.get<std::uint32_t>();
+  c.state.steps = r.get<std::uint64_t>();
+  c.made_by.device = r.get_text();
+  c.made_by.driver = r.get_text();
+  c.made_by.build = r.get_text();
+  r.get_array(c.state.positions, 4 * n);
+  r.get_array(c.state.velocities, 4 * n);
+  r.get_array(c.state.densities, n);
+  r.get_array(c.state.ids, n);
+  if (r.offset() + sizeof stored != bytes.size()) throw CheckpointError(name + ": checkpoint has trailing bytes");
+  if (c.frame < 0) throw CheckpointError(name + ": checkpoint holds negative frame " + std::to_string(c.frame));
+  validate_state(c.state, n, name);
+  return c;
+}
+
 }  // namespace
 
 std::uint64_t scene_hash(const Scene& scene) {
@@ -73,6 +171,36 @@ std::uint64_t scene_hash(const Scene& scene) {
   physics.output.fps = scene.output.fps;
   const std::string text = to_yaml(physics);
   return fnv1a(text.data(), text.size());
+}
+
+void validate_state(const SolverState& s, std::size_t n, const std::string& where) {
+  const auto check_size = [&](std::size_t size, std::size_t per_particle, const char* what) {
+    if (size != per_particle * n)
+      throw CheckpointError(where + ": " + what + " holds " + std::to_string(size) + " values, expected " +
+                            std::to_string(per_particle * n) + " for " + std::to_string(n) + " particles");
+  };
+  const auto check_finite = [&](const std::vector<float>& values, const char* what) {
+    for (std::size_t i = 0; i < values.size(); ++i)
+      if (!std::isfinite(values[i]))
+        throw CheckpointError(where + ": " + what + " of slot " + std::to_string(i / (values.size() / n)) +
+                              " is not finite");
+  };
+  check_size(s.positions.size(), 4, "positions");
+  check_size(s.velocities.size(), 4, "velocities");
+  check_size(s.densities.size(), 1, "densities");
+  check_size(s.ids.size(), 1, "ids");
+  check_finite(s.positions, "position");
+  check_finite(s.velocities, "velocity");
+  check_finite(s.densities, "density");
+  std::vector<bool> seen(n, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t id = s.ids[i];
+    if (id >= n)
+      throw CheckpointError(where + ": particle id " + std::to_string(id) + " in slot " + std::to_string(i) +
+                            " is out of range (" + std::to_string(n) + " particles)");
+    if (seen[id]) throw CheckpointError(where + ": particle id " + std::to_string(id) + " appears twice");
+    seen[id] = true;
+  }
 }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
@@ -85,6 +213,9 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put(static_cast<std::int32_t>(c.frame));
   w.put(std::uint32_t{0});
   w.put(c.state.steps);
+  w.put_text(c.made_by.device);
+  w.put_text(c.made_by.driver);
+  w.put_text(c.made_by.build);
   w.put_array(c.state.positions);
   w.put_array(c.state.velocities);
   w.put_array(c.state.densities);
@@ -94,40 +225,21 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
     std::ofstream out(temp, std::ios::binary);
     out.write(w.bytes().data(), static_cast<std::streamsize>(w.bytes().size()));
     out.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
-    if (!out) throw IoError(temp.string() + ": cannot write checkpoint");
+    out.close();
+    if (!out) throw IoError(temp.string() + ": cannot write checkpoint (" + std::strerror(errno) + ")");
   });
 }
 
-Checkpoint read_checkpoint(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CheckpointError(name + ": cannot open checkpoint");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() < sizeof kMagic + sizeof(std::uint64_t) || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-    throw CheckpointError(name + ": not a pbf checkpoint");
-  std::uint64_t stored;
-  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
-  if (fnv1a(bytes.data(), bytes.size() - sizeof stored) != stored)
-    throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");
-
-  Reader r(bytes, name);
-  r.get<std::array<char, 8>>();
-  const auto version = r.get<std::uint32_t>();
-  if (version != kVersion)
-    throw CheckpointError(name + ": checkpoint version " + std::to_string(version) + ", this pbf reads version " +
-                          std::to_string(kVersion));
-  const std::size_t n = r.get<std::uint32_t>();
-  Checkpoint c;
-  c.scene_hash = r.get<std::uint64_t>();
-  c.frame = r.get<std::int32_t>();
-  r.get<std::uint32_t>();
-  c.state.steps = r.get<std::uint64_t>();
-  r.get_array(c.state.positions, 4 * n);
-  r.get_array(c.state.velocities, 4 * n);
-  r.get_array(c.state.densities, n);
-  r.get_array(c.state.ids, n);
-  if (r.offset() + sizeof stored != bytes.size()) throw CheckpointError(name + ": checkpoint has trailing bytes");
-  return c;
+Checkpoint read_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> particles) {
+  try {
+    return parse_checkpoint(path, particles);
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw CheckpointError(path.string() + ": checkpoint too large to read (out of memory)");
+  } catch (const std::exception& e) {
+    throw CheckpointError(path.string() + ": cannot read checkpoint (" + e.what() + ")");
+  }
 }
 
 }  // namespace pbf

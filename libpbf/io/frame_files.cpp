@@ -8,10 +8,7 @@
 #include "pbf/io.hpp"
 
 namespace pbf {
-namespace {
-
-/// The frame number of file_name when it is exactly frame_file_name(name, frame, ext),
-/// padding included; -1 otherwise (other names, temporaries, "x.7.vtu" for "x.0007.vtu").
+/// -1 also for temporaries and "x.7.vtu" where the sequence has "x.0007.vtu".
 int frame_of_file_name(const std::string& file_name, const std::string& name, const std::string& ext) {
   const std::string prefix = name + ".";
   const std::string suffix = "." + ext;
@@ -25,8 +22,6 @@ int frame_of_file_name(const std::string& file_name, const std::string& name, co
   const int frame = std::stoi(digits);
   return frame_file_name(name, frame, ext) == file_name ? frame : -1;
 }
-
-}  // namespace
 
 std::string frame_file_name(const std::string& name, int frame, const std::string& ext) {
   if (frame < 0) throw std::invalid_argument("frame_file_name: negative frame " + std::to_string(frame));

@@ -40,6 +40,10 @@ std::string data_set_line(const std::string& name, int frame, double fps) {
 }  // namespace
 
 void write_pvd(const fs::path& dir, const std::string& name, double fps) {
+  write_pvd(dir, name, fps, list_frames(dir, name, "vtu"));
+}
+
+void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::vector<int>& frames) {
   const fs::path pvd = dir / (name + ".pvd");
   if (!(fps > 0) || !std::isfinite(fps)) {
     throw IoError(pvd.string() + ": frame rate must be positive, got " + exact_number(fps));
@@ -48,7 +52,7 @@ void write_pvd(const fs::path& dir, const std::string& name, double fps) {
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       "  <Collection>\n";
-  for (const int frame : list_frames(dir, name, "vtu")) xml += data_set_line(name, frame, fps);
+  for (const int frame : frames) xml += data_set_line(name, frame, fps);
   xml +=
       "  </Collection>\n"
       "</VTKFile>\n";

@@ -1,12 +1,21 @@
 /// @file stats_csv.cpp
-/// @brief stats.csv: one row per frame, kept ordered by frame, rewritten atomically after each
-/// frame. Loading an existing table lets a resumed job keep the rows of earlier chunks.
+/// @brief stats.csv: one row per frame. A run rewrites it atomically (ordered by frame) at its
+/// start, now and then, and at its end, and appends one row per frame in between, so a frame
+/// costs the same at frame 5,000 as at frame 1. Loading an existing table lets a resumed job
+/// keep the rows of earlier chunks.
 ///
 /// Numbers are written with 9 significant digits by std::to_chars and read by std::from_chars:
 /// independent of the C locale, and a table that is loaded and written again is unchanged.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <fstream>
+#include <sstream>
 #include <system_error>
 
 #include "pbf/io.hpp"
@@ -114,10 +123,15 @@ StatsTable StatsTable::load(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path.string() + ": cannot open stats table");
 
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw IoError(path.string() + ": cannot read stats table");
+  std::istringstream lines(text);
+  const bool complete = text.empty() || text.back() == '\n';
   std::string line;
   int line_number = 0;
-  while (std::getline(in, line)) {
+  while (std::getline(lines, line)) {
     ++line_number;
+    const bool last_and_cut = !complete && lines.peek() == std::char_traits<char>::eof();
     if (!line.empty() && line.back() == '\r') line.pop_back();  // edited on Windows
     if (line_number == 1) {
       const std::string expected = header().substr(0, header().size() - 1);
@@ -127,11 +141,11 @@ StatsTable StatsTable::load(const fs::path& path) {
     if (line.empty()) continue;
     FrameStats row;
     if (!parse_row(line, row)) {
+      if (last_and_cut) break;  // a row whose append was cut short
       throw_malformed(path, line_number, "expected " + std::to_string(kColumnCount) + " numbers: \"" + line + "\"");
     }
     table.upsert(row);
   }
-  if (in.bad()) throw IoError(path.string() + ": cannot read stats table");
   return table;
 }
 
@@ -152,6 +166,30 @@ void StatsTable::write(const fs::path& path) const {
   std::string text = header();
   for (const FrameStats& row : rows_) text += csv_line(row);
   write_text_atomically(path, text);
+}
+
+}  // namespace pbf
+
+namespace pbf {
+
+void StatsTable::append(const fs::path& path, const FrameStats& row) {
+  const std::string line = csv_line(row);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd < 0) throw IoError(path.string() + ": cannot open to append a row (" + std::strerror(errno) + ")");
+  struct stat before {};
+  ::fstat(fd, &before);
+  const ssize_t n = ::write(fd, line.data(), line.size());
+  const int err = n < 0 ? errno : ENOSPC;
+  if (n != static_cast<ssize_t>(line.size())) {
+    if (::ftruncate(fd, before.st_size) != 0) {
+    }
+    ::close(fd);
+    throw IoError(path.string() + ": cannot append a row (" + std::strerror(err) + ")");
+  }
+  const int rc = ::fsync(fd);
+  const int sync_err = errno;
+  ::close(fd);
+  if (rc != 0) throw IoError(path.string() + ": cannot sync to disk (" + std::strerror(sync_err) + ")");
 }
 
 }  // namespace pbf

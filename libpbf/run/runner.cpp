@@ -3,13 +3,19 @@
 #include <chrono>
 #include <cmath>
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
+#include <cstdio>
+#include <map>
 #include <memory>
 #include <optional>
+#include <set>
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
 #include "pbf/key_location.hpp"
+#include "pbf/output_folder.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/solver.hpp"
 #include "pbf/surface.hpp"
@@ -63,10 +69,7 @@ void check_outputs_available(const Scene& scene) {
 
 void write_frame_outputs(const Scene& scene, const ParticleFrame& frame, const fs::path& dir) {
   const int f = frame.frame;
-  if (scene.output.particles) {
-    write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
-    write_pvd(dir / "particles", scene.name, scene.output.fps);
-  }
+  if (scene.output.particles) write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
   if (scene.output.surface.enabled) write_surface(scene, frame, dir / "surface" / frame_file_name(scene.name, f, "vdb"));
   if (scene.output.preview.enabled) write_preview(scene, frame, dir / "preview" / frame_file_name(scene.name, f, "png"));
 }
@@ -106,55 +109,232 @@ struct OutputPaths {
   }
 };
 
+/// The frame sequences `pbf run` writes: folder under DIR, extension.
+constexpr std::pair<const char*, const char*> kSequences[] = {
+    {"particles", "vtu"}, {"surface", "vdb"}, {"preview", "png"}, {"checkpoints", "pbfck"}};
+
+bool sequence_enabled(const Scene& scene, const std::string& folder) {
+  if (folder == "particles") return scene.output.particles;
+  if (folder == "surface") return scene.output.surface.enabled;
+  if (folder == "preview") return scene.output.preview.enabled;
+  return true;  // checkpoints
+}
+
 using Note = std::function<void(const std::string&)>;
 
-// The checkpoint of `frame` if it reads back and belongs to this scene (hash); a corrupt or
-// foreign one is reported through `note` and passed over.
+void say(const Note& to, const std::string& message) {
+  if (to) to(message);
+}
+
+std::string hex64(std::uint64_t value) {
+  char text[24];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
+  return text;
+}
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+/// The device, driver and kernel build this run computes with; a checkpoint records them.
+DeviceRecord device_record(const ClContext& cl) {
+  DeviceRecord r;
+  r.device = cl.info().name;
+  r.driver = cl.info().platform + " " + cl.info().platform_version + ", driver " + cl.info().driver;
+  r.build = std::string(kernel_build_options()) + ", kernel sources " +
+            hex64(fnv1a(assemble_program_source(embedded_kernels())));
+  return r;
+}
+
+// The checkpoint of `frame` if it reads back, holds the scene's particles and belongs to this
+// scene (hash); a corrupt or foreign one is reported through `warn` and passed over.
 std::optional<Checkpoint> valid_checkpoint_at(const Scene& scene, const OutputPaths& paths, int frame,
-                                              std::uint64_t hash, const Note& note) {
+                                              std::uint64_t hash, std::size_t particles, const Note& warn) {
   const fs::path path = paths.checkpoint(scene, frame);
   try {
-    Checkpoint c = read_checkpoint(path);
+    Checkpoint c = read_checkpoint(path, particles);
     if (c.scene_hash != hash) throw CheckpointError(path.string() + ": checkpoint of a different scene");
     if (c.frame != frame) throw CheckpointError(path.string() + ": checkpoint holds frame " + std::to_string(c.frame));
     return c;
   } catch (const CheckpointError& e) {
-    if (note) note(std::string(e.what()) + "; not resuming from it");
+    say(warn, std::string(e.what()) + "; not resuming from it");
     return std::nullopt;
   }
 }
 
-// The newest valid checkpoint at or before `frame`, older ones standing in for bad ones.
+// The newest valid checkpoint at or before `frame`, older ones standing in for bad ones. Every
+// entry named like a checkpoint counts, directories and links included, so that each bad one is
+// reported.
 std::optional<Checkpoint> newest_valid_checkpoint(const Scene& scene, const OutputPaths& paths, int frame,
-                                                  std::uint64_t hash, const Note& note) {
-  const std::vector<int> frames = list_frames(paths.checkpoints, scene.name, "pbfck");
+                                                  std::uint64_t hash, std::size_t particles, const Note& warn) {
+  std::vector<int> frames;
+  std::error_code ec;
+  for (fs::directory_iterator it(paths.checkpoints, ec), end; !ec && it != end; it.increment(ec)) {
+    const int f = frame_of_file_name(it->path().filename().string(), scene.name, "pbfck");
+    if (f >= 0 && f <= frame) frames.push_back(f);
+  }
+  std::sort(frames.begin(), frames.end());
   for (auto it = frames.rbegin(); it != frames.rend(); ++it)
-    if (*it <= frame)
-      if (std::optional<Checkpoint> c = valid_checkpoint_at(scene, paths, *it, hash, note)) return c;
+    if (std::optional<Checkpoint> c = valid_checkpoint_at(scene, paths, *it, hash, particles, warn)) return c;
   return std::nullopt;
 }
 
 // Keeps the newest `keep` checkpoints at or before `frame`; later ones belong to other chunks.
-void prune_checkpoints(const Scene& scene, const OutputPaths& paths, int frame) {
+// Only checkpoints pbf wrote are removed.
+void prune_checkpoints(const Scene& scene, const OutputPaths& paths, int frame, Manifest& manifest) {
   std::vector<int> older;
   for (int f : list_frames(paths.checkpoints, scene.name, "pbfck"))
-    if (f <= frame) older.push_back(f);
+    if (f <= frame && manifest.wrote(manifest_path(paths.dir, paths.checkpoint(scene, f)))) older.push_back(f);
   const std::size_t keep = static_cast<std::size_t>(std::max(1, scene.output.checkpoint_keep));
-  for (std::size_t i = 0; i + keep < older.size(); ++i) fs::remove(paths.checkpoint(scene, older[i]));
+  for (std::size_t i = 0; i + keep < older.size(); ++i) {
+    fs::remove(paths.checkpoint(scene, older[i]));
+    manifest.forget(manifest_path(paths.dir, paths.checkpoint(scene, older[i])));
+  }
 }
 
-// A fresh full run owns its sequences: frames past its last one, left by an earlier and longer
-// run of the same name, would otherwise stay in the PVD and in DCC sequences.
-void remove_stale_frames(const Scene& scene, const OutputPaths& paths, int last, const RunOptions& options) {
-  std::size_t removed = 0;
-  const std::pair<const char*, const char*> sequences[] = {
-      {"particles", "vtu"}, {"surface", "vdb"}, {"preview", "png"}, {"checkpoints", "pbfck"}};
-  for (const auto& [folder, ext] : sequences)
-    for (int f : list_frames(paths.dir / folder, scene.name, ext))
-      if (f > last) removed += fs::remove(paths.dir / folder / frame_file_name(scene.name, f, ext)) ? 1 : 0;
-  if (removed && options.on_note)
-    options.on_note("removed " + std::to_string(removed) + " files of frames after " + std::to_string(last) +
-                    " left by an earlier run in " + paths.dir.string());
+bool exists_at_all(const fs::path& path) {
+  std::error_code ec;
+  return fs::exists(fs::symlink_status(path, ec));
+}
+
+/// The scene given to `pbf run` is never overwritten by the resolved one.
+void refuse_to_overwrite_the_input(const Scene& scene, const OutputPaths& paths) {
+  std::error_code ec;
+  if (!scene.source.empty() && fs::equivalent(scene.source, paths.dir / "scene.yaml", ec))
+    throw InputError((paths.dir / "scene.yaml").string() + ": is the scene being run, and pbf writes the resolved scene "
+                     "there; choose another output folder (-o)");
+}
+
+/// Removes hidden temporaries of killed jobs: in the folders only a lock holder writes, all of
+/// them; in surface/ and preview/, which `pbf surface` and `pbf preview` write without the lock,
+/// those of this host whose process is gone.
+void remove_stale_temporaries_of(const Scene& scene, const OutputPaths& paths, const Note& note) {
+  (void)scene;
+  const auto with_extension = [](std::vector<std::string> exts) {
+    return [exts](const std::string& final_name) {
+      const std::string ext = fs::path(final_name).extension().string();
+      return std::find(exts.begin(), exts.end(), ext) != exts.end();
+    };
+  };
+  std::size_t removed = remove_stale_temporaries(paths.dir, true, with_extension({".yaml", ".csv"}));
+  removed += remove_stale_temporaries(paths.dir / ".pbf", true, with_extension({".txt"}));
+  removed += remove_stale_temporaries(paths.dir / "particles", true, with_extension({".vtu", ".pvd"}));
+  removed += remove_stale_temporaries(paths.checkpoints, true, with_extension({".pbfck"}));
+  removed += remove_stale_temporaries(paths.dir / "surface", false, with_extension({".vdb"}));
+  removed += remove_stale_temporaries(paths.dir / "preview", false, with_extension({".png"}));
+  if (removed) say(note, "removed " + std::to_string(removed) + " temporary files left by killed jobs in " + paths.dir.string());
+}
+
+Scene physics_of(const Scene& scene) {
+  Scene physics = scene;
+  physics.source.clear();
+  physics.output = OutputSettings{};
+  physics.output.fps = scene.output.fps;
+  return physics;
+}
+
+void differing_keys(const YAML::Node& a, const YAML::Node& b, const std::string& path, std::vector<std::string>& keys) {
+  if (a.IsMap() && b.IsMap()) {
+    std::set<std::string> names;
+    for (const auto& entry : a) names.insert(entry.first.as<std::string>());
+    for (const auto& entry : b) names.insert(entry.first.as<std::string>());
+    for (const std::string& name : names) {
+      const std::string key = path.empty() ? name : path + "." + name;
+      const YAML::Node x = a[name], y = b[name];
+      if (!x.IsDefined() || !y.IsDefined()) keys.push_back(key);
+      else differing_keys(x, y, key, keys);
+    }
+  } else if (a.IsSequence() && b.IsSequence() && a.size() == b.size()) {
+    for (std::size_t i = 0; i < a.size(); ++i) differing_keys(a[i], b[i], path + "[" + std::to_string(i) + "]", keys);
+  } else if (YAML::Dump(a) != YAML::Dump(b)) {
+    keys.push_back(path);
+  }
+}
+
+/// ": <keys> differ from DIR/scene.yaml", or "" when DIR/scene.yaml cannot say.
+std::string keys_that_differ(const Scene& scene, const OutputPaths& paths) {
+  try {
+    const Scene before = resolve_solver_defaults(load_scene((paths.dir / "scene.yaml").string()));
+    std::vector<std::string> keys;
+    differing_keys(YAML::Load(to_yaml(physics_of(before))), YAML::Load(to_yaml(physics_of(scene))), "", keys);
+    if (keys.empty()) return "";
+    std::string list;
+    for (std::size_t i = 0; i < keys.size() && i < 8; ++i) list += (i ? ", " : "") + keys[i];
+    if (keys.size() > 8) list += ", ...";
+    return " (" + list + " differ from " + (paths.dir / "scene.yaml").string() + ")";
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+/// Files pbf wrote for another version of the scene (another hash), still in the folder.
+std::vector<std::string> files_of_other_versions(const Manifest& manifest, std::uint64_t hash, const OutputPaths& paths) {
+  std::vector<std::string> other;
+  for (const auto& [path, h] : manifest.files())
+    if (h != hash && exists_at_all(paths.dir / path)) other.push_back(path);
+  return other;
+}
+
+/// A fresh full run owns the folder: it removes what pbf wrote there for another version of the
+/// scene, and frames past its last one left by an earlier, longer run, so that every sequence
+/// and the PVD hold this run only. Files pbf did not write stay.
+void start_clean(const Scene& scene, const OutputPaths& paths, Manifest& manifest, std::uint64_t hash, int last,
+                 const Note& note, const Note& warn) {
+  const std::vector<std::string> other = files_of_other_versions(manifest, hash, paths);
+  const std::string keys = other.empty() ? "" : keys_that_differ(scene, paths);
+  std::size_t removed_other = 0, removed_later = 0;
+  const std::map<std::string, std::uint64_t> files = manifest.files();
+  for (const auto& [path, h] : files) {
+    if (path == "scene.yaml" || path == "stats.csv") continue;  // rewritten below
+    bool later = false;
+    const fs::path rel(path);
+    for (const auto& [folder, ext] : kSequences)
+      if (rel.parent_path() == folder && frame_of_file_name(rel.filename().string(), scene.name, ext) > last) later = true;
+    if (h == hash && !later) continue;
+    std::error_code ec;
+    if (fs::remove(paths.dir / path, ec)) ++(h == hash ? removed_later : removed_other);
+    manifest.forget(path);
+  }
+  if (removed_other)
+    say(warn, "starting clean: removed " + std::to_string(removed_other) + " files of another version of the scene" +
+                  keys + " from " + paths.dir.string());
+  if (removed_later)
+    say(note, "removed " + std::to_string(removed_later) + " files of frames after " + std::to_string(last) +
+                  " left by an earlier run in " + paths.dir.string());
+}
+
+/// Ranges and resumes add to what is in the folder, so it must hold only this scene's frames.
+void refuse_other_versions(const Scene& scene, const OutputPaths& paths, const Manifest& manifest, std::uint64_t hash) {
+  const std::vector<std::string> other = files_of_other_versions(manifest, hash, paths);
+  if (other.empty()) return;
+  throw InputError(paths.dir.string() + ": holds " + std::to_string(other.size()) +
+                   " files of another version of the scene (" + other.front() + ", ...)" +
+                   keys_that_differ(scene, paths) +
+                   "; --frames and --resume add to a folder's sequences, which must be of one scene: run the whole "
+                   "scene without --frames and --resume to start the folder clean, or choose another output folder");
+}
+
+/// Every file this run may write that is already there must be one pbf wrote.
+void refuse_files_in_the_way(const Scene& scene, const OutputPaths& paths, const Manifest& manifest, FrameSpan span) {
+  const auto check = [&](const fs::path& path) {
+    if (exists_at_all(path) && !manifest.wrote(manifest_path(paths.dir, path)))
+      throw InputError(path.string() + ": is in the way and pbf did not write it (it is not listed in " +
+                       (paths.dir / ".pbf/run.txt").string() + "); move it away or choose another output folder");
+  };
+  check(paths.dir / "scene.yaml");
+  check(paths.dir / "stats.csv");
+  if (scene.output.particles) check(paths.dir / "particles" / (scene.name + ".pvd"));
+  for (const auto& [folder, ext] : kSequences) {
+    if (!sequence_enabled(scene, folder)) continue;
+    const int first = std::string(folder) == "checkpoints" ? 0 : span.first;
+    std::error_code ec;
+    for (fs::directory_iterator it(paths.dir / folder, ec), end; !ec && it != end; it.increment(ec)) {
+      const int f = frame_of_file_name(it->path().filename().string(), scene.name, ext);
+      if (f >= first && f <= span.last) check(it->path());
+    }
+  }
 }
 
 // The solver, or the refusal of a scene that does not fit the device at the position of the key
@@ -178,6 +358,58 @@ bool outputs_present(const Scene& scene, const OutputPaths& paths, FrameSpan spa
   return true;
 }
 
+/// "device X" / "driver Y" / "build Z" for the fields that differ.
+std::string device_difference(const DeviceRecord& then, const DeviceRecord& now) {
+  std::string text;
+  const auto add = [&](const char* what, const std::string& a, const std::string& b) {
+    if (a != b) text += std::string(text.empty() ? "" : "; ") + what + " '" + a + "', this run has '" + b + "'";
+  };
+  add("device", then.device, now.device);
+  add("platform and driver", then.driver, now.driver);
+  add("kernel build", then.build, now.build);
+  return text;
+}
+
+/// The sequence's PVD and stats.csv: appended per frame, rewritten whole (atomically) when the
+/// frames since the last rewrite reach 1/16 of the total, and at the end, so the cost per frame
+/// stays constant however long the run.
+class SequenceFiles {
+ public:
+  /// The PVD lists the frames pbf wrote (a user's file named like a frame is not one of them).
+  SequenceFiles(const Scene& scene, const OutputPaths& paths, StatsTable stats, const Manifest& manifest)
+      : scene_(scene), paths_(paths), stats_(std::move(stats)) {
+    if (!scene_.output.particles) return;
+    for (int f : list_frames(paths_.dir / "particles", scene_.name, "vtu"))
+      if (manifest.wrote("particles/" + frame_file_name(scene_.name, f, "vtu"))) pvd_frames_.push_back(f);
+  }
+  const StatsTable& stats() const { return stats_; }
+
+  void rewrite() {
+    if (scene_.output.particles) write_pvd(paths_.dir / "particles", scene_.name, scene_.output.fps, pvd_frames_);
+    stats_.write(stats_path());
+    since_rewrite_ = 0;
+  }
+  /// After frame `row.frame` was written; `last`: the last frame of this run.
+  void add(const FrameStats& row, bool last) {
+    if (scene_.output.particles) {
+      const auto at = std::lower_bound(pvd_frames_.begin(), pvd_frames_.end(), row.frame);
+      if (at == pvd_frames_.end() || *at != row.frame) pvd_frames_.insert(at, row.frame);
+    }
+    stats_.upsert(row);
+    ++since_rewrite_;
+    if (last || since_rewrite_ * 16 >= stats_.rows().size()) rewrite();
+    else StatsTable::append(stats_path(), row);
+  }
+
+ private:
+  fs::path stats_path() const { return paths_.dir / "stats.csv"; }
+  const Scene& scene_;
+  const OutputPaths& paths_;
+  StatsTable stats_;
+  std::vector<int> pvd_frames_;
+  std::size_t since_rewrite_ = 0;
+};
+
 }  // namespace
 
 RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
@@ -192,6 +424,8 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   ClContext cl(options.device, options.profile);
   const std::unique_ptr<Solver> solver_owner = make_solver(scene, cl);  // refuses before anything is written
   Solver& solver = *solver_owner;
+  const Note note = options.on_note;
+  const Note warn = options.on_warning ? options.on_warning : options.on_note;
 
   RunSummary summary;
   summary.particles = solver.num_particles();
@@ -200,107 +434,172 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   const OutputPaths paths{summary.output_dir, summary.output_dir / "checkpoints"};
   const fs::path stats_path = paths.dir / "stats.csv";
   const std::uint64_t hash = scene_hash(scene);
+  const DeviceRecord here = device_record(cl);
+
+  // The folder is this run's for as long as it runs; what is in it is checked before anything is
+  // written to it.
+  refuse_to_overwrite_the_input(scene, paths);
+  std::error_code mkdir_error;
+  fs::create_directories(paths.dir, mkdir_error);
+  if (mkdir_error) throw IoError(paths.dir.string() + ": cannot create folder (" + mkdir_error.message() + ")");
+  const FolderLock lock(paths.dir);
+  if (!lock.unsupported().empty()) say(warn, lock.unsupported());
+  Manifest manifest = Manifest::load(paths.dir);
+  remove_stale_temporaries_of(scene, paths, note);
+  const bool fresh = !options.resume && !options.frames;
+  if (fresh) start_clean(scene, paths, manifest, hash, span.last, note, warn);
+  else refuse_other_versions(scene, paths, manifest, hash);
+  refuse_files_in_the_way(scene, paths, manifest, span);
+  manifest.compact(hash);
+
   // A fresh full run owns stats.csv; ranges and resumes add their rows to what is there.
-  StatsTable stats = (options.resume || options.frames) ? StatsTable::load(stats_path) : StatsTable{};
+  StatsTable stats = fresh ? StatsTable{} : StatsTable::load(stats_path);
 
   int current = 0;
   if (options.resume) {
     const int target = options.frames ? span.first : last_frame_written(stats);
-    if (std::optional<Checkpoint> c = newest_valid_checkpoint(scene, paths, target, hash, options.on_note)) {
-      if (!options.frames) span.first = c->frame;
-      // Finished before: every output of the range is there and so is the range's last checkpoint.
-      const bool finished = outputs_present(scene, paths, span) &&
-                            (c->frame == span.last || valid_checkpoint_at(scene, paths, span.last, hash, nullptr));
-      if (finished) {
-        if (options.on_note)
-          options.on_note("frames " + std::to_string(span.first) + ".." + std::to_string(span.last) +
-                          " are already simulated and written (checkpoint at frame " + std::to_string(span.last) +
-                          "): nothing to do");
-        summary.already_done = true;
-        summary.first_frame = span.first;
-        summary.last_frame = span.last;
-        return summary;
+    const FrameSpan asked = options.frames ? span : FrameSpan{0, scene.output.frames};
+    // Finished before: a run of this scene recorded the range as done and its outputs are there
+    // (checkpoints of finished chunks may have been pruned since).
+    const bool recorded_done = manifest.done(hash, asked.first, asked.last) && outputs_present(scene, paths, asked);
+    std::optional<Checkpoint> c;
+    if (!recorded_done) c = newest_valid_checkpoint(scene, paths, target, hash, solver.num_particles(), warn);
+    if (c && !options.frames) span.first = c->frame;
+    const bool finished =
+        recorded_done ||
+        (c && outputs_present(scene, paths, span) &&
+         (c->frame == span.last || valid_checkpoint_at(scene, paths, span.last, hash, solver.num_particles(), nullptr)));
+    if (finished) {
+      if (recorded_done) span = asked;
+      say(note, "frames " + std::to_string(span.first) + ".." + std::to_string(span.last) +
+                    " are already simulated and written: nothing to do");
+      summary.already_done = true;
+      summary.first_frame = span.first;
+      summary.last_frame = span.last;
+      return summary;
+    }
+    if (c) {
+      if (c->made_by != here) {
+        const std::string what = paths.checkpoint(scene, c->frame).string() + ": written by another device or build (" +
+                                 device_difference(c->made_by, here) + ")";
+        if (!options.allow_device_change)
+          throw InputError(what + "; resuming would not be bitwise identical to an uninterrupted run: run on a node "
+                                  "like the one that wrote it, or pass --allow-device-change");
+        say(warn, what + "; resuming anyway (--allow-device-change): frames from " + std::to_string(c->frame) +
+                      " on are no longer bitwise reproducible");
       }
       solver.load_state(c->state, c->frame);
       current = c->frame;
       summary.resumed_from = c->frame;
-      if (options.on_note) options.on_note("resuming from the checkpoint at frame " + std::to_string(c->frame));
-    } else if (target > 0 && options.on_note) {
-      options.on_note("no valid checkpoint at or before frame " + std::to_string(target) + ": starting from frame 0");
+      say(note, "resuming from the checkpoint at frame " + std::to_string(c->frame));
+    } else if (target > 0) {
+      say(warn, "no valid checkpoint at or before frame " + std::to_string(target) + ": starting from frame 0");
     }
   }
   summary.first_frame = span.first;
   summary.last_frame = span.last;
 
-  fs::create_directories(paths.dir);
-  if (!options.resume && !options.frames) remove_stale_frames(scene, paths, span.last, options);
+  const auto write_checkpoint_of = [&](int f, SolverState state) {
+    const fs::path path = paths.checkpoint(scene, f);
+    manifest.record_run_files({manifest_path(paths.dir, path)}, hash);
+    write_checkpoint(path, Checkpoint{f, hash, here, std::move(state)});
+    prune_checkpoints(scene, paths, f, manifest);
+  };
+
+  std::vector<std::string> folder_files{"scene.yaml", "stats.csv"};
+  if (scene.output.particles) folder_files.push_back("particles/" + scene.name + ".pvd");
+  manifest.record_run_files(folder_files, hash);
   write_text_atomically(paths.dir / "scene.yaml", to_yaml(scene));
+  SequenceFiles sequence(scene, paths, std::move(stats), manifest);
+  sequence.rewrite();
 
   const auto stepping = Clock::now();
   const std::uint64_t steps_at_start = solver.steps_taken();
-  for (; current < span.first; ++current) solver.advance_frame();  // frames before the range: not written
+  // Frames before the range are simulated, not written; a stop request is honoured between them.
+  for (; current < span.first; ++current) {
+    if (options.stop && options.stop->load()) {
+      if (current != summary.resumed_from) write_checkpoint_of(current, solver.save_state());
+      throw Interrupted("interrupted while simulating up to frame " + std::to_string(span.first) +
+                            " (no frame written), checkpoint at frame " + std::to_string(current),
+                        span.first);
+    }
+    solver.advance_frame();
+    try {
+      cl.queue().finish();  // so that a stop request waits for one frame, not for the whole catch-up
+    } catch (const cl::Error& e) {
+      throw_device_error(e, "simulating up to the first frame");
+    }
+  }
   ParticleFrame frame = solver.read_frame(current);
   const double tolerance = 1e-3 * scene.solver.particle_spacing;
   std::uint32_t capacity_noted = solver.neighbor_capacity();
   FrameSolveStats solve = current > 0 ? solver.last_frame_stats() : FrameSolveStats{};  // how `frame` was reached
   auto frame_started = Clock::now();
-  for (int f = span.first; f <= span.last; ++f) {
-    check_frame_is_sane(frame, scene.domain.box, tolerance, 1.0 / (scene.output.fps * std::max(1, solve.substeps)));
-    const bool stopping = options.stop && options.stop->load();
-    const int every = scene.output.checkpoint_every;
-    const bool checkpoint_due = stopping || f == span.last || (every > 0 && f > 0 && f % every == 0);
-    // The state of frame f must be saved before the next frame's steps are enqueued.
-    std::optional<SolverState> state;
-    if (checkpoint_due) state = solver.save_state();
-    // Enqueue the next frame's steps first, so the device works while the host writes this one.
-    const bool more = f < span.last && !stopping;
-    if (more) solver.advance_frame();
+  try {
+    for (int f = span.first; f <= span.last; ++f) {
+      check_frame_is_sane(frame, scene.domain.box, tolerance,
+                          1.0 / (scene.output.fps * std::max(1, solve.substeps)));
+      const bool stopping = options.stop && options.stop->load();
+      const int every = scene.output.checkpoint_every;
+      const bool checkpoint_due = stopping || f == span.last || (every > 0 && f > 0 && f % every == 0);
+      // The state of frame f must be saved before the next frame's steps are enqueued.
+      std::optional<SolverState> state;
+      if (checkpoint_due) state = solver.save_state();
+      // Enqueue the next frame's steps first, so the device works while the host writes this one.
+      const bool more = f < span.last && !stopping;
+      if (more) solver.advance_frame();
 
-    write_frame_outputs(scene, frame, paths.dir);
-    FrameStats row = compute_stats(frame, scene.solver.rest_density, solver.constants().mass, scene.solver.gravity,
-                                   scene.domain.box.min);
-    row.substeps = solve.substeps;
-    row.iterations_mean = solve.mean_iterations();
-    row.iterations_max = solve.max_iterations;
-    row.solve_error = 100 * solve.max_density_error;
-    if (state) {
-      write_checkpoint(paths.checkpoint(scene, f), Checkpoint{f, hash, std::move(*state)});
-      prune_checkpoints(scene, paths, f);
-    }
-    const double sim_time = frame.time;
-    if (more) {
-      frame = solver.read_frame(f + 1);
-      solve = solver.last_frame_stats();
-    }
-    if (solver.neighbor_capacity() > capacity_noted && options.on_note) {
-      capacity_noted = solver.neighbor_capacity();
-      options.on_note("frame " + std::to_string(f + 1) + ": neighbor lists grew to " + std::to_string(capacity_noted) +
+      std::vector<std::string> frame_files;
+      for (const auto& [folder, ext] : kSequences)
+        if (std::string(folder) != "checkpoints" && sequence_enabled(scene, folder))
+          frame_files.push_back(std::string(folder) + "/" + frame_file_name(scene.name, f, ext));
+      manifest.record_run_files(frame_files, hash);
+      write_frame_outputs(scene, frame, paths.dir);
+      FrameStats row = compute_stats(frame, scene.solver.rest_density, solver.constants().mass, scene.solver.gravity,
+                                     scene.domain.box.min);
+      row.substeps = solve.substeps;
+      row.iterations_mean = solve.mean_iterations();
+      row.iterations_max = solve.max_iterations;
+      row.solve_error = 100 * solve.max_density_error;
+      if (state) write_checkpoint_of(f, std::move(*state));
+      const double sim_time = frame.time;
+      if (more) {
+        frame = solver.read_frame(f + 1);
+        solve = solver.last_frame_stats();
+      }
+      if (solver.neighbor_capacity() > capacity_noted) {
+        capacity_noted = solver.neighbor_capacity();
+        say(note, "frame " + std::to_string(f + 1) + ": neighbor lists grew to " + std::to_string(capacity_noted) +
                       " slots per particle (the frame was redone; nothing was truncated)");
+      }
+      row.seconds = seconds_since(frame_started);
+      sequence.add(row, !more);
+      ++summary.frames_written;
+
+      FrameReport report;
+      report.frame = f;
+      report.first_frame = span.first;
+      report.last_frame = span.last;
+      report.sim_time = sim_time;
+      report.seconds = row.seconds;
+      report.elapsed = seconds_since(started);
+      const double stepping_seconds = seconds_since(stepping);
+      report.steps_per_second =
+          stepping_seconds > 0 ? static_cast<double>(solver.steps_taken() - steps_at_start) / stepping_seconds : 0;
+      report.stats = row;
+      if (options.on_frame) options.on_frame(report);
+      frame_started = Clock::now();
+
+      if (stopping && f < span.last)
+        throw Interrupted("interrupted: frames " + std::to_string(span.first) + ".." + std::to_string(f) +
+                              " written, checkpoint at frame " + std::to_string(f),
+                          f);
     }
-    row.seconds = seconds_since(frame_started);
-    stats.upsert(row);
-    stats.write(stats_path);
-    ++summary.frames_written;
-
-    FrameReport report;
-    report.frame = f;
-    report.first_frame = span.first;
-    report.last_frame = span.last;
-    report.sim_time = sim_time;
-    report.seconds = row.seconds;
-    report.elapsed = seconds_since(started);
-    const double stepping_seconds = seconds_since(stepping);
-    report.steps_per_second =
-        stepping_seconds > 0 ? static_cast<double>(solver.steps_taken() - steps_at_start) / stepping_seconds : 0;
-    report.stats = row;
-    if (options.on_frame) options.on_frame(report);
-    frame_started = Clock::now();
-
-    if (stopping && f < span.last)
-      throw Interrupted("interrupted: frames " + std::to_string(span.first) + ".." + std::to_string(f) +
-                            " written, checkpoint at frame " + std::to_string(f),
-                        f);
+  } catch (const DivergenceError&) {
+    sequence.rewrite();  // the PVD and stats.csv list every frame written before it diverged
+    throw;
   }
+  manifest.record_done(hash, span.first, span.last);
   summary.steps = solver.steps_taken() - steps_at_start;
   summary.seconds = seconds_since(started);
   return summary;

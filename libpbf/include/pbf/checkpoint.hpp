@@ -4,6 +4,7 @@
 /// output bitwise identical to the uninterrupted one.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,13 +22,25 @@ struct SolverState {
   std::vector<std::uint32_t> ids;
 };
 
+/// What made a checkpoint, beyond the scene: results are bitwise reproducible only on the same
+/// device, driver and kernel build.
+struct DeviceRecord {
+  std::string device;  ///< CL_DEVICE_NAME
+  std::string driver;  ///< CL_DRIVER_VERSION (and the platform's name and version)
+  std::string build;   ///< kernel build options and a hash of the kernel sources
+  bool operator==(const DeviceRecord& o) const { return device == o.device && driver == o.driver && build == o.build; }
+  bool operator!=(const DeviceRecord& o) const { return !(*this == o); }
+};
+
 struct Checkpoint {
   int frame = 0;
   std::uint64_t scene_hash = 0;
+  DeviceRecord made_by;
   SolverState state;
 };
 
-/// A checkpoint that is corrupt, truncated, of another version, or of another scene.
+/// A checkpoint that is corrupt, truncated, of another version, or of another scene, or not a
+/// regular file at all.
 class CheckpointError : public IoError {
  public:
   using IoError::IoError;
@@ -39,7 +52,15 @@ std::uint64_t scene_hash(const Scene& scene);
 
 /// Versioned, checksummed, written atomically.
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
-/// Throws CheckpointError naming the file and what is wrong with it.
-Checkpoint read_checkpoint(const std::filesystem::path& path);
+/// Throws CheckpointError naming the file and what is wrong with it. Every header field is
+/// checked against the file's size (and against `particles`, the scene's count, when given)
+/// before anything is allocated, and the state is checked with validate_state().
+Checkpoint read_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> particles = {});
+
+/// Throws CheckpointError (prefixed by `where`) unless every array of the state holds the
+/// values of `particles` particles, the ids are a permutation of 0..particles-1 and every float
+/// is finite. Generic over the state's arrays, so that fields added to SolverState are checked
+/// by adding them here.
+void validate_state(const SolverState& state, std::size_t particles, const std::string& where);
 
 }  // namespace pbf

@@ -26,6 +26,8 @@ struct DeviceInfo {
   std::string name;
   std::string type;      ///< "GPU", "CPU", "accelerator", ...
   std::string version;   ///< CL_DEVICE_VERSION
+  std::string driver;    ///< CL_DRIVER_VERSION
+  std::string platform_version;  ///< CL_PLATFORM_VERSION
   std::uint64_t global_memory = 0;
   std::uint64_t max_allocation = 0;
   std::uint32_t compute_units = 0;
@@ -68,6 +70,10 @@ class ClContext {
   bool built_ = false;
   bool profiling_ = false;
 };
+
+/// The options every kernel program is built with (they change results: FMA contraction,
+/// denormals), recorded in checkpoints.
+const char* kernel_build_options();
 
 /// The embedded sources as one program text: each .cl file preceded by `#line 1 "name.cl"`,
 /// `#include "x.h"` of embedded headers expanded in place (once each) with #line markers.

@@ -23,7 +23,11 @@ void write_text_atomically(const fs::path& final_path, const std::string& text);
 /// "<name>.<FFFF>.<ext>": frame zero-padded to 4 digits (more when needed), the pattern
 /// Houdini, Blender and ParaView recognise as a sequence. ext without the dot.
 std::string frame_file_name(const std::string& name, int frame, const std::string& ext);
-/// Frames present in dir as <name>.<digits>.<ext>, sorted ascending. Empty when dir is missing.
+/// The frame number of file_name when it is exactly frame_file_name(name, frame, ext), padding
+/// included; -1 for any other name.
+int frame_of_file_name(const std::string& file_name, const std::string& name, const std::string& ext);
+/// Frames present in dir as <name>.<digits>.<ext> regular files (symlinks followed), sorted
+/// ascending. Empty when dir is missing.
 std::vector<int> list_frames(const fs::path& dir, const std::string& name, const std::string& ext);
 
 /// Binary, zlib-compressed appended VTU: points, vertex cells, point data velocity (3), density,
@@ -36,6 +40,8 @@ ParticleFrame read_vtu(const fs::path& path);
 
 /// (Re)writes dir/<name>.pvd listing every <name>.<FFFF>.vtu in dir with timestep = frame / fps.
 void write_pvd(const fs::path& dir, const std::string& name, double fps);
+/// (Re)writes dir/<name>.pvd, atomically, listing `frames` (ascending) without looking at dir.
+void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::vector<int>& frames);
 
 /// One row of stats.csv.
 struct FrameStats {
@@ -56,11 +62,17 @@ struct FrameStats {
 /// stats.csv: one row per frame, ordered by frame; rows of other frames survive a resume.
 class StatsTable {
  public:
-  static StatsTable load(const fs::path& path);  ///< empty table when the file is missing
+  /// Empty table when the file is missing. Rows may come in any order and repeat (appended by a
+  /// later run): the last row of a frame wins. A last line without its newline and not a valid
+  /// row (a job killed while appending) is ignored.
+  static StatsTable load(const fs::path& path);
   void upsert(const FrameStats& row);            ///< replaces the row of the same frame
   void erase_after(int frame);                   ///< drops rows of later frames
   const std::vector<FrameStats>& rows() const { return rows_; }
-  void write(const fs::path& path) const;        ///< atomically
+  void write(const fs::path& path) const;        ///< atomically, ordered by frame
+  /// Appends one row to the file `write` made, by one synced write (O(1) per frame); on a short
+  /// write the file is cut back, so it never holds half a row. Throws IoError.
+  static void append(const fs::path& path, const FrameStats& row);
 
  private:
   std::vector<FrameStats> rows_;

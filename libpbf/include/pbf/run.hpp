@@ -37,9 +37,13 @@ struct RunOptions {
   std::optional<FrameSpan> frames;   ///< simulate up to last, write first..last (default: the scene's)
   bool resume = false;               ///< start from the newest valid checkpoint at or before the first frame
   bool profile = false;              ///< collect per-kernel device times
+  /// Resume from a checkpoint another device, driver or kernel build wrote (warns that the run is
+  /// no longer bitwise reproducible) instead of refusing it.
+  bool allow_device_change = false;
   const std::atomic<bool>* stop = nullptr;  ///< when set (SIGTERM), finish the frame, checkpoint, throw Interrupted
   std::function<void(const FrameReport&)> on_frame;  ///< progress callback
-  std::function<void(const std::string&)> on_note;   ///< warnings and notes (resume point, skipped work)
+  std::function<void(const std::string&)> on_note;     ///< notes (resume point, skipped work)
+  std::function<void(const std::string&)> on_warning;  ///< warnings (refused checkpoints, ...); on_note when unset
 };
 
 struct RunSummary {
@@ -60,6 +64,8 @@ class Interrupted : public std::runtime_error {
  public:
   Interrupted(const std::string& what, int checkpoint_frame)
       : std::runtime_error(what), checkpoint_frame_(checkpoint_frame) {}
+  /// The first frame of the range that resumes the run (`--resume --frames F:B`): the checkpoint's
+  /// frame, or the range's first frame when the run stopped while catching up to it.
   int checkpoint_frame() const { return checkpoint_frame_; }
 
  private:
@@ -71,8 +77,11 @@ class Interrupted : public std::runtime_error {
 FrameStats compute_stats(const ParticleFrame& frame, double rest_density, double particle_mass, const Vec3& gravity,
                          const Vec3& origin);
 
-/// Runs the scene and writes its outputs. Throws InputError (bad range, scene does not fit the
-/// device), DeviceError, DivergenceError (frames already written are kept), IoError, Interrupted.
+/// Runs the scene and writes its outputs. Holds the output folder's lock (FolderLock) for its
+/// whole length. Throws InputError (bad range, scene does not fit the device, folder busy, a file
+/// in the way that pbf did not write, frames of another version of the scene in the folder, a
+/// checkpoint of another device), DeviceError, DivergenceError (frames already written are
+/// kept), IoError, Interrupted.
 RunSummary run_scene(const Scene& scene, const RunOptions& options);
 
 }  // namespace pbf
