@@ -319,20 +319,25 @@ void refuse_other_versions(const Scene& scene, const OutputPaths& paths, const M
 /// Every file this run may write that is already there must be one pbf wrote.
 void refuse_files_in_the_way(const Scene& scene, const OutputPaths& paths, const Manifest& manifest, FrameSpan span) {
   const auto check = [&](const fs::path& path) {
-    if (exists_at_all(path) && !manifest.wrote(manifest_path(paths.dir, path)))
+    std::error_code ec;
+    const fs::file_status status = fs::symlink_status(path, ec);
+    if (!fs::exists(status)) return;
+    if (!manifest.wrote(manifest_path(paths.dir, path)))
       throw InputError(path.string() + ": is in the way and pbf did not write it (it is not listed in " +
                        (paths.dir / ".pbf/run.txt").string() + "); move it away or choose another output folder");
+    if (!fs::is_regular_file(status))
+      throw InputError(path.string() + ": is in the way: pbf wrote a file there and it is now a folder or a link; "
+                       "move it away or choose another output folder");
   };
   check(paths.dir / "scene.yaml");
   check(paths.dir / "stats.csv");
   if (scene.output.particles) check(paths.dir / "particles" / (scene.name + ".pvd"));
   for (const auto& [folder, ext] : kSequences) {
     if (!sequence_enabled(scene, folder)) continue;
-    const int first = std::string(folder) == "checkpoints" ? 0 : span.first;
     std::error_code ec;
     for (fs::directory_iterator it(paths.dir / folder, ec), end; !ec && it != end; it.increment(ec)) {
       const int f = frame_of_file_name(it->path().filename().string(), scene.name, ext);
-      if (f >= first && f <= span.last) check(it->path());
+      if (f >= span.first && f <= span.last) check(it->path());
     }
   }
 }

@@ -9,3 +9,5 @@ pbf_add_test(test_motion LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_moti
 add_executable(pbf-update-goldens ${CMAKE_CURRENT_LIST_DIR}/update_goldens.cpp)
 target_link_libraries(pbf-update-goldens PRIVATE pbf_run)
 pbf_add_test(test_physics LABEL physics SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_physics.cpp LIBS pbf_validation)
+pbf_add_test(test_farm_hardening LABEL farm SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_farm_hardening.cpp LIBS pbf_run)
+add_dependencies(test_farm_hardening pbf)

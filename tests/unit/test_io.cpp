@@ -164,7 +164,10 @@ TEST_CASE("write_atomically writes through a hidden temporary beside the final f
     write_text(temp, "new content");
   });
   CHECK(seen_temp.parent_path() == final_path.parent_path());
-  CHECK(seen_temp.filename().string() == ".result.txt.tmp." + std::to_string(::getpid()));
+  // .result.txt.tmp.<host tag>.<pid>.<random>: unique across hosts and containers
+  const std::string temp_name = seen_temp.filename().string();
+  CHECK(temp_name.rfind(".result.txt.tmp.", 0) == 0);
+  CHECK(temp_name.find("." + std::to_string(::getpid()) + ".") != std::string::npos);
   CHECK(read_text(final_path) == "new content");
   CHECK(file_names_in(final_path.parent_path()) == std::vector<std::string>{"result.txt"});
 }
