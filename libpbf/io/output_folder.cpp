@@ -166,13 +166,14 @@ std::string manifest_path(const fs::path& dir, const fs::path& path) {
 Manifest Manifest::load(const fs::path& dir) {
   Manifest m;
   m.dir_ = dir;
-  std::vector<fs::path> sources{run_manifest(dir)};
+  // Post-processing records first, run.txt last: a run's record of a path is the newer one (a
+  // fresh run removes, and then may write again, what post-processing wrote for another version).
+  std::vector<fs::path> sources;
   std::error_code ec;
-  std::vector<fs::path> tools;
   for (fs::directory_iterator it(bookkeeping(dir) / "files", ec), end; !ec && it != end; it.increment(ec))
-    if (it->path().extension() == ".txt") tools.push_back(it->path());
-  std::sort(tools.begin(), tools.end());
-  sources.insert(sources.end(), tools.begin(), tools.end());
+    if (it->path().extension() == ".txt") sources.push_back(it->path());
+  std::sort(sources.begin(), sources.end());
+  sources.push_back(run_manifest(dir));
   for (const fs::path& source : sources) {
     for (const std::string& line : complete_lines(source)) {
       std::istringstream in(line);
