@@ -450,11 +450,12 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   const FolderLock lock(paths.dir);
   if (!lock.unsupported().empty()) say(warn, lock.unsupported());
   Manifest manifest = Manifest::load(paths.dir);
-  remove_stale_temporaries_of(scene, paths, note);
   const bool fresh = !options.resume && !options.frames;
-  if (fresh) start_clean(scene, paths, manifest, hash, span.last, note, warn);
-  else refuse_other_versions(scene, paths, manifest, hash);
   refuse_files_in_the_way(scene, paths, manifest, span);
+  if (!fresh) refuse_other_versions(scene, paths, manifest, hash);
+  // Refusals are over: from here on the run changes the folder.
+  remove_stale_temporaries_of(scene, paths, note);
+  if (fresh) start_clean(scene, paths, manifest, hash, span.last, note, warn);
   manifest.compact(hash);
 
   // A fresh full run owns stats.csv; ranges and resumes add their rows to what is there.
