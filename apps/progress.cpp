@@ -58,7 +58,7 @@ void Progress::note(const std::string& message) {
   if (!quiet_) print(message, "note");
 }
 
-void Progress::warning(const std::string& message) { print("warning: " + message, "warning"); }
+void Progress::warning(const std::string& message) { print(message, "warning"); }
 
 void Progress::print(const std::string& message, const char* kind) {
   if (bar_open_) std::cerr << "\n";
@@ -68,7 +68,7 @@ void Progress::print(const std::string& message, const char* kind) {
     for (char c : message) escaped += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
     std::cerr << "{\"" << kind << "\": \"" << escaped << "\"}\n";
   } else {
-    std::cerr << "pbf: " << message << "\n";
+    std::cerr << "pbf: " << (std::string(kind) == "warning" ? "warning: " : "") << message << "\n";
   }
 }
 

@@ -201,9 +201,15 @@ std::optional<std::uint64_t> Manifest::hash_of(const std::string& path) const {
 }
 
 bool Manifest::done(std::uint64_t hash, int first, int last) const {
+  // Finished ranges of this scene, joined: chunks 0:10 and 10:20 together finish 0..20.
+  std::vector<std::pair<int, int>> ranges;
   for (const auto& [h, range] : done_)
-    if (h == hash && range.first <= first && last <= range.second) return true;
-  return false;
+    if (h == hash) ranges.push_back(range);
+  std::sort(ranges.begin(), ranges.end());
+  long long covered = static_cast<long long>(first) - 1;  // frames first..covered are finished
+  for (const auto& [a, b] : ranges)
+    if (a <= covered + 1 && b > covered) covered = b;
+  return covered >= last;
 }
 
 void Manifest::record_run_files(const std::vector<std::string>& paths, std::uint64_t hash) {

@@ -210,8 +210,7 @@ void refuse_to_overwrite_the_input(const Scene& scene, const OutputPaths& paths)
 /// Removes hidden temporaries of killed jobs: in the folders only a lock holder writes, all of
 /// them; in surface/ and preview/, which `pbf surface` and `pbf preview` write without the lock,
 /// those of this host whose process is gone.
-void remove_stale_temporaries_of(const Scene& scene, const OutputPaths& paths, const Note& note) {
-  (void)scene;
+void remove_stale_temporaries_of(const OutputPaths& paths, const Note& note) {
   const auto with_extension = [](std::vector<std::string> exts) {
     return [exts](const std::string& final_name) {
       const std::string ext = fs::path(final_name).extension().string();
@@ -454,7 +453,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   refuse_files_in_the_way(scene, paths, manifest, span);
   if (!fresh) refuse_other_versions(scene, paths, manifest, hash);
   // Refusals are over: from here on the run changes the folder.
-  remove_stale_temporaries_of(scene, paths, note);
+  remove_stale_temporaries_of(paths, note);
   if (fresh) start_clean(scene, paths, manifest, hash, span.last, note, warn);
   manifest.compact(hash);
 

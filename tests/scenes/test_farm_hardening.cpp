@@ -304,6 +304,9 @@ TEST_CASE("resubmitting a finished chain of chunks does nothing, however few che
     CHECK(r.summary.steps == 0u);
   }
   CHECK(run(scene, dir, {}, true).summary.already_done);  // --resume without a range too
+  fs::remove(dir / "checkpoints/chunked.0040.pbfck");      // even without the last checkpoint
+  CHECK(run(scene, dir, {}, true).summary.already_done);
+  CHECK(run(scene, dir, FrameSpan{35, 40}, true).summary.already_done);
   CHECK(read_file(dir / "particles/chunked.0040.vtu") == last);
 }
 

@@ -30,6 +30,7 @@
 
 #include "failing_writes.hpp"
 #include "pbf/checkpoint.hpp"
+#include "pbf/output_folder.hpp"
 #include "pbf/io.hpp"
 
 using namespace pbf;
@@ -347,7 +348,7 @@ TEST_CASE("write_vtu reports a file VTK cannot write as IoError naming the final
   TempDir dir;
   const fs::path path = dir / "blocked.0001.vtu";
   // Occupy the temporary's name with a non-empty folder so that VTK cannot open it.
-  const fs::path temp = dir / (".blocked.0001.vtu.tmp." + std::to_string(::getpid()));
+  const fs::path temp = dir / (".blocked.0001.vtu.tmp." + process_tag());
   fs::create_directories(temp / "inside");
   StderrCapture stderr_text(dir / "stderr.txt");
   try {

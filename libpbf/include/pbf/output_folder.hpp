@@ -72,7 +72,8 @@ class Manifest {
   std::optional<std::uint64_t> hash_of(const std::string& path) const;
   bool wrote(const std::string& path) const { return hash_of(path).has_value(); }
   const std::map<std::string, std::uint64_t>& files() const { return files_; }
-  /// A run of the scene with this hash finished frames first..last (inclusive) or a range around them.
+  /// Runs of the scene with this hash finished every frame first..last (inclusive), in one range
+  /// or in several that join up.
   bool done(std::uint64_t hash, int first, int last) const;
 
   /// Appends `file` lines to DIR/.pbf/run.txt (sync'd) before the files are written, so that a
