@@ -470,3 +470,18 @@ fluid:
   CHECK(pvd.find("many.0300.vtu") != std::string::npos);  // complete at the end
   CHECK(StatsTable::load(dir / "stats.csv").rows().size() == 301);
 }
+
+TEST_CASE("a row or record cut short by a kill is ignored and the folder resumes", "[farm][hardening]") {
+  const Scene scene = chunked_scene();
+  const fs::path dir = fresh_dir("torn");
+  run(scene, dir, FrameSpan{0, 5});
+  std::ofstream(dir / "stats.csv", std::ios::app) << "6,0.2,12";        // an append stopped mid-row
+  std::ofstream(dir / ".pbf/run.txt", std::ios::app) << "file 0123";    // and mid-record
+  CHECK(StatsTable::load(dir / "stats.csv").rows().size() == 6);
+  const Run r = run(scene, dir, FrameSpan{5, 8}, true);
+  CHECK(r.summary.resumed_from == 5);
+  const StatsTable stats = StatsTable::load(dir / "stats.csv");
+  REQUIRE(stats.rows().size() == 9);
+  CHECK(stats.rows().back().frame == 8);
+  CHECK(read_file(dir / "stats.csv").find("6,0.2,12\n") == std::string::npos);
+}
