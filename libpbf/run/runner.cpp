@@ -109,15 +109,16 @@ struct OutputPaths {
   }
 };
 
-/// The frame sequences `pbf run` writes: folder under DIR, extension.
+/// The frame sequences `pbf run` writes: folder under DIR, extension. A new output format is a
+/// line here and one in sequence_enabled().
 constexpr std::pair<const char*, const char*> kSequences[] = {
     {"particles", "vtu"}, {"surface", "vdb"}, {"preview", "png"}, {"checkpoints", "pbfck"}};
 
-bool sequence_enabled(const Scene& scene, const std::string& folder) {
-  if (folder == "particles") return scene.output.particles;
+bool sequence_enabled(const Scene& scene, const std::string& folder, const std::string& ext) {
+  if (folder == "particles" && ext == "vtu") return scene.output.particles;
   if (folder == "surface") return scene.output.surface.enabled;
   if (folder == "preview") return scene.output.preview.enabled;
-  return true;  // checkpoints
+  return folder == "checkpoints";
 }
 
 using Note = std::function<void(const std::string&)>;
@@ -332,7 +333,7 @@ void refuse_files_in_the_way(const Scene& scene, const OutputPaths& paths, const
   check(paths.dir / "stats.csv");
   if (scene.output.particles) check(paths.dir / "particles" / (scene.name + ".pvd"));
   for (const auto& [folder, ext] : kSequences) {
-    if (!sequence_enabled(scene, folder)) continue;
+    if (!sequence_enabled(scene, folder, ext)) continue;
     std::error_code ec;
     for (fs::directory_iterator it(paths.dir / folder, ec), end; !ec && it != end; it.increment(ec)) {
       const int f = frame_of_file_name(it->path().filename().string(), scene.name, ext);
@@ -556,7 +557,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
 
       std::vector<std::string> frame_files;
       for (const auto& [folder, ext] : kSequences)
-        if (std::string(folder) != "checkpoints" && sequence_enabled(scene, folder))
+        if (std::string(folder) != "checkpoints" && sequence_enabled(scene, folder, ext))
           frame_files.push_back(std::string(folder) + "/" + frame_file_name(scene.name, f, ext));
       manifest.record_run_files(frame_files, hash);
       write_frame_outputs(scene, frame, paths.dir);
