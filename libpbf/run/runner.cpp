@@ -253,7 +253,7 @@ void differing_keys(const YAML::Node& a, const YAML::Node& b, const std::string&
   }
 }
 
-/// ": <keys> differ from DIR/scene.yaml", or "" when DIR/scene.yaml cannot say.
+/// " (keys that differ from DIR/scene.yaml: a, b)", or "" when DIR/scene.yaml cannot say.
 std::string keys_that_differ(const Scene& scene, const OutputPaths& paths) {
   try {
     const Scene before = resolve_solver_defaults(load_scene((paths.dir / "scene.yaml").string()));
@@ -263,7 +263,7 @@ std::string keys_that_differ(const Scene& scene, const OutputPaths& paths) {
     std::string list;
     for (std::size_t i = 0; i < keys.size() && i < 8; ++i) list += (i ? ", " : "") + keys[i];
     if (keys.size() > 8) list += ", ...";
-    return " (" + list + " differ from " + (paths.dir / "scene.yaml").string() + ")";
+    return " (keys that differ from " + (paths.dir / "scene.yaml").string() + ": " + list + ")";
   } catch (const std::exception&) {
     return "";
   }
