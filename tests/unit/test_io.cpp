@@ -561,7 +561,7 @@ TEST_CASE("write_pvd lists every frame file of the run with its time", "[io][pvd
     const std::vector<PvdEntry> more = parse_pvd(dir / "dam.pvd");
     REQUIRE(more.size() == 4);
     CHECK(more[3].timestep == 3 / fps);
-    const std::string our_temp_suffix = ".tmp." + std::to_string(::getpid());
+    const std::string our_temp_suffix = ".tmp." + process_tag();
     for (const std::string& name : file_names_in(dir.path())) {
       CHECK_FALSE(Catch::endsWith(name, our_temp_suffix));
     }
