@@ -215,6 +215,7 @@ bool Manifest::done(std::uint64_t hash, int first, int last) const {
 void Manifest::record_run_files(const std::vector<std::string>& paths, std::uint64_t hash) {
   std::string text;
   for (const std::string& p : paths) {
+    if (hash_of(p) == hash) continue;  // listed already: a frame written again, scene.yaml
     text += file_line(hash, p);
     files_[p] = hash;
   }

@@ -77,7 +77,8 @@ class Manifest {
   bool done(std::uint64_t hash, int first, int last) const;
 
   /// Appends `file` lines to DIR/.pbf/run.txt (sync'd) before the files are written, so that a
-  /// file under a final name is always listed. Only the lock holder calls these.
+  /// file under a final name is always listed (paths listed with this hash already are not
+  /// appended again). Only the lock holder calls these.
   void record_run_files(const std::vector<std::string>& paths, std::uint64_t hash);
   void record_done(std::uint64_t hash, int first, int last);
   /// Rewrites run.txt atomically with one line per existing file and the `done` lines of `hash`.
