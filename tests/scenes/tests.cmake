@@ -12,3 +12,5 @@ pbf_add_test(test_physics LABEL physics SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_p
 # Inputs that once crashed, hung or exhausted memory, and the messages a user can act on.
 pbf_add_test(test_input_limits LABEL cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_input_limits.cpp LIBS pbf_run)
 add_dependencies(test_input_limits pbf)
+pbf_add_test(test_farm_hardening LABEL farm SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_farm_hardening.cpp LIBS pbf_run)
+add_dependencies(test_farm_hardening pbf)

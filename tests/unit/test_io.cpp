@@ -35,6 +35,7 @@
 
 #include "failing_writes.hpp"
 #include "pbf/checkpoint.hpp"
+#include "pbf/output_folder.hpp"
 #include "pbf/io.hpp"
 
 using namespace pbf;
@@ -169,7 +170,10 @@ TEST_CASE("write_atomically writes through a hidden temporary beside the final f
     write_text(temp, "new content");
   });
   CHECK(seen_temp.parent_path() == final_path.parent_path());
-  CHECK(seen_temp.filename().string() == ".result.txt.tmp." + std::to_string(::getpid()));
+  // .result.txt.tmp.<host tag>.<pid>.<random>: unique across hosts and containers
+  const std::string temp_name = seen_temp.filename().string();
+  CHECK(temp_name.rfind(".result.txt.tmp.", 0) == 0);
+  CHECK(temp_name.find("." + std::to_string(::getpid()) + ".") != std::string::npos);
   CHECK(read_text(final_path) == "new content");
   CHECK(file_names_in(final_path.parent_path()) == std::vector<std::string>{"result.txt"});
 }
@@ -349,7 +353,7 @@ TEST_CASE("write_vtu reports a file VTK cannot write as IoError naming the final
   TempDir dir;
   const fs::path path = dir / "blocked.0001.vtu";
   // Occupy the temporary's name with a non-empty folder so that VTK cannot open it.
-  const fs::path temp = dir / (".blocked.0001.vtu.tmp." + std::to_string(::getpid()));
+  const fs::path temp = dir / (".blocked.0001.vtu.tmp." + process_tag());
   fs::create_directories(temp / "inside");
   StderrCapture stderr_text(dir / "stderr.txt");
   try {
@@ -563,7 +567,7 @@ TEST_CASE("write_pvd lists every frame file of the run with its time", "[io][pvd
     const std::vector<PvdEntry> more = parse_pvd(dir / "dam.pvd");
     REQUIRE(more.size() == 4);
     CHECK(more[3].timestep == 3 / fps);
-    const std::string our_temp_suffix = ".tmp." + std::to_string(::getpid());
+    const std::string our_temp_suffix = ".tmp." + process_tag();
     for (const std::string& name : file_names_in(dir.path())) {
       CHECK_FALSE(Catch::endsWith(name, our_temp_suffix));
     }
