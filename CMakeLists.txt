@@ -51,6 +51,7 @@ add_subdirectory(kernels)
 add_subdirectory(libpbf)
 add_subdirectory(apps)
 add_subdirectory(validation)
+add_subdirectory(bench)
 
 if(PBF_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,7 @@
 /// @file cmd_surface.cpp
-/// @brief `pbf surface DIR [--frames A:B]`: VDB level sets from the particle frames already in
-/// an output folder, one file per frame, so a render farm can split surfacing frame by frame.
+/// @brief `pbf surface DIR [--frames A:B] [--mesh]` and `pbf mesh DIR [--frames A:B]`: VDB level
+/// sets and/or triangle meshes from the particle frames already in an output folder, one file per
+/// frame and format, so a render farm can split surfacing frame by frame.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -35,19 +36,36 @@ struct SurfaceOptions {
   std::optional<double> voxel_size;
   std::optional<double> iso;
   std::optional<int> smoothing;
+  std::string method;  ///< empty: output.surface.method
+  bool vdb = true;     ///< write DIR/surface/<name>.<FFFF>.vdb
+  bool mesh = false;   ///< write DIR/mesh/<name>.<FFFF>.<ext> (output.mesh.formats)
 };
 
 constexpr const char* kFooter =
     "Reads DIR/scene.yaml (the resolved scene `pbf run` wrote there) and the particle frames\n"
     "DIR/particles/<name>.<FFFF>.vtu; writes DIR/surface/<name>.<FFFF>.vdb with the level set\n"
     "\"surface\" (plus \"density\" and \"velocity\" when output.surface asks), each atomically.\n"
-    "Settings come from output.surface in DIR/scene.yaml; --voxel-size, --iso, --smoothing\n"
-    "override them for this run. Frames are independent: give each farm job its own --frames.\n"
+    "With --mesh, also DIR/mesh/<name>.<FFFF>.{ply,vtp,obj} (output.mesh.formats, default ply\n"
+    "and vtp) and DIR/mesh/<name>.pvd; `pbf mesh DIR` writes only the meshes.\n"
+    "Settings come from output.surface in DIR/scene.yaml; --method, --voxel-size, --iso,\n"
+    "--smoothing override them for this run. Frames are independent: give each farm job its\n"
+    "own --frames.\n"
     "Exit status: 0 every frame written; 1 some frames failed (the others are still written);\n"
     "2 bad arguments, folder or scene.";
 
 /// This run's overrides of output.surface.
 void apply_overrides(Scene& scene, const SurfaceOptions& o) {
+  if (!o.method.empty()) {
+    static const char* const kNames[] = {"density", "spray", "anisotropic"};
+    int found = -1;
+    for (int m = 0; m < 3; ++m)
+      if (o.method == kNames[m]) found = m;
+    if (found < 0) throw InputError("--method: expected density, spray or anisotropic, got " + o.method);
+    const auto method = static_cast<SurfaceOutput::Method>(found);
+    // The scene's iso was resolved for its own method: a new method brings its own default.
+    if (method != scene.output.surface.method) scene.output.surface.iso = surface_default_iso(method);
+    scene.output.surface.method = method;
+  }
   if (o.voxel_size) {
     if (!(*o.voxel_size > 0)) throw InputError("--voxel-size: expected a length > 0");
     scene.output.surface.voxel_size = *o.voxel_size;
@@ -82,11 +100,32 @@ int run_surface(const SurfaceOptions& o) {
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
 #endif
 
-  return process_frames("surface", folder, frames, o.quiet, [&](const ParticleFrame& frame) {
-    const fs::path vdb = folder.dir / "surface" / frame_file_name(folder.scene.name, frame.frame, "vdb");
-    write_surface(folder.scene, frame, vdb);
-    return vdb;
+  return process_frames(o.vdb ? "surface" : "mesh", folder, frames, o.quiet, [&](const ParticleFrame& frame) {
+    return write_surface_outputs(folder.scene, frame, folder.dir, o.vdb, o.mesh).front();
   });
+}
+
+}  // namespace
+
+namespace {
+
+void add_options(CLI::App* sub, const std::shared_ptr<SurfaceOptions>& o) {
+  sub->add_option("DIR", o->dir, "Output folder of `pbf run` (holds scene.yaml and particles/)")->required();
+  sub->add_option("--frames", o->frames, "Only frames A..B (or just A); missing ones are reported as failed")
+      ->type_name("A:B");
+  sub->add_flag("-q,--quiet", o->quiet, "No progress lines on stderr (failures are still reported)");
+  sub->add_option("-j,--threads", o->threads, "Worker threads for one frame (default 0: all cores)")->type_name("N");
+  sub->add_option("--method", o->method, "Override output.surface.method")
+      ->check(CLI::IsMember({"density", "spray", "anisotropic"}));
+  sub->add_option_function<double>("--voxel-size", [o](double v) { o->voxel_size = v; },
+                                   "Override output.surface.voxel_size (metres)")
+      ->type_name("M");
+  sub->add_option_function<double>("--iso", [o](double v) { o->iso = v; },
+                                   "Override output.surface.iso (fraction of the bulk's field value)")
+      ->type_name("F");
+  sub->add_option_function<int>("--smoothing", [o](int v) { o->smoothing = v; },
+                                "Override output.surface.smoothing (filter passes)")
+      ->type_name("N");
 }
 
 }  // namespace
@@ -94,23 +133,19 @@ int run_surface(const SurfaceOptions& o) {
 void add_surface_command(CLI::App& app, Commands& commands) {
   auto o = std::make_shared<SurfaceOptions>();
   CLI::App* sub = app.add_subcommand(
-      "surface", "Build OpenVDB level sets from the particle frames already in an output folder");
+      "surface", "Build OpenVDB level sets (and meshes) from the particle frames already in an output folder");
   sub->footer(kFooter);
-  sub->add_option("DIR", o->dir, "Output folder of `pbf run` (holds scene.yaml and particles/)")->required();
-  sub->add_option("--frames", o->frames, "Only frames A..B (or just A); missing ones are reported as failed")
-      ->type_name("A:B");
-  sub->add_flag("-q,--quiet", o->quiet, "No progress lines on stderr (failures are still reported)");
-  sub->add_option("-j,--threads", o->threads, "Worker threads for one frame (default 0: all cores)")->type_name("N");
-  sub->add_option_function<double>("--voxel-size", [o](double v) { o->voxel_size = v; },
-                                   "Override output.surface.voxel_size (metres)")
-      ->type_name("M");
-  sub->add_option_function<double>("--iso", [o](double v) { o->iso = v; },
-                                   "Override output.surface.iso (fraction of rest density)")
-      ->type_name("F");
-  sub->add_option_function<int>("--smoothing", [o](int v) { o->smoothing = v; },
-                                "Override output.surface.smoothing (filter passes)")
-      ->type_name("N");
+  add_options(sub, o);
+  sub->add_flag("--mesh", o->mesh, "Also write triangle meshes to DIR/mesh/ (formats from output.mesh)");
   commands.push_back({sub, [o] { return run_surface(*o); }});
+
+  auto m = std::make_shared<SurfaceOptions>();
+  m->vdb = false;
+  m->mesh = true;
+  CLI::App* mesh = app.add_subcommand("mesh", "Build triangle meshes (PLY, VTP + PVD, OBJ) of the surface per frame");
+  mesh->footer(kFooter);
+  add_options(mesh, m);
+  commands.push_back({mesh, [m] { return run_surface(*m); }});
 }
 
 }  // namespace pbf::app

@@ -8,4 +8,4 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
 cmake --build "$build" --target pbf-bench-preview >/dev/null
 echo "cores: $(nproc), LP_NUM_THREADS=${LP_NUM_THREADS:-unset}"
-"$build/libpbf/preview/pbf-bench-preview" --particles 100000 --particles 1000000 --width 1280 --height 720 --frames 5
+"$build/bench/pbf-bench-preview" --particles 100000 --particles 1000000 --width 1280 --height 720 --frames 5

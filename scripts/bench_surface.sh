@@ -11,7 +11,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
 shift || true
-bench="$build/apps/pbf-bench-surface"
+bench="$build/bench/pbf-bench-surface"
 
 if [[ ! -x "$bench" ]]; then
   cmake --build "$build" --target pbf-bench-surface -j2

@@ -32,14 +32,14 @@ std::string xml_attribute(const std::string& raw) {
   return out;
 }
 
-std::string data_set_line(const std::string& name, int frame, double fps) {
+std::string data_set_line(const std::string& name, int frame, double fps, const std::string& ext) {
   return "    <DataSet timestep=\"" + exact_number(frame / fps) + "\" group=\"\" part=\"0\" file=\"" +
-         xml_attribute(frame_file_name(name, frame, "vtu")) + "\"/>\n";
+         xml_attribute(frame_file_name(name, frame, ext)) + "\"/>\n";
 }
 
 }  // namespace
 
-void write_pvd(const fs::path& dir, const std::string& name, double fps) {
+void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::string& ext) {
   const fs::path pvd = dir / (name + ".pvd");
   if (!(fps > 0) || !std::isfinite(fps)) {
     throw IoError(pvd.string() + ": frame rate must be positive, got " + exact_number(fps));
@@ -48,7 +48,7 @@ void write_pvd(const fs::path& dir, const std::string& name, double fps) {
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       "  <Collection>\n";
-  for (const int frame : list_frames(dir, name, "vtu")) xml += data_set_line(name, frame, fps);
+  for (const int frame : list_frames(dir, name, ext)) xml += data_set_line(name, frame, fps, ext);
   xml +=
       "  </Collection>\n"
       "</VTKFile>\n";

@@ -22,6 +22,3 @@ target_include_directories(pbf_preview PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/inclu
 target_compile_definitions(pbf_preview PUBLIC PBF_PREVIEW_AVAILABLE=1)
 target_link_libraries(pbf_preview PUBLIC pbf_scene pbf_io PRIVATE PkgConfig::OSMESA PNG::PNG)
 
-# Seconds per frame at 1280x720 for synthetic frames (scripts/bench_preview.sh drives it).
-add_executable(pbf-bench-preview ${PROJECT_SOURCE_DIR}/apps/bench_preview.cpp)
-target_link_libraries(pbf-bench-preview PRIVATE pbf_preview)

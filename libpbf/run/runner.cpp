@@ -56,6 +56,9 @@ void check_outputs_available(const Scene& scene) {
   if (scene.output.surface.enabled && !surface_available())
     throw SceneError(FileLoc{scene.source}, "output.surface.enabled",
                      "expected false: this pbf was built without OpenVDB (rebuild with libopenvdb-dev installed)");
+  if (scene.output.mesh.enabled && !surface_available())
+    throw SceneError(FileLoc{scene.source}, "output.mesh.enabled",
+                     "expected false: this pbf was built without OpenVDB (rebuild with libopenvdb-dev installed)");
   if (scene.output.preview.enabled && !preview_available())
     throw SceneError(FileLoc{scene.source}, "output.preview.enabled",
                      "expected false: this pbf was built without OSMesa (rebuild with libosmesa6-dev installed)");
@@ -67,7 +70,8 @@ void write_frame_outputs(const Scene& scene, const ParticleFrame& frame, const f
     write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
     write_pvd(dir / "particles", scene.name, scene.output.fps);
   }
-  if (scene.output.surface.enabled) write_surface(scene, frame, dir / "surface" / frame_file_name(scene.name, f, "vdb"));
+  // One level set serves the VDB and the meshes.
+  write_surface_outputs(scene, frame, dir, scene.output.surface.enabled, scene.output.mesh.enabled);
   if (scene.output.preview.enabled) write_preview(scene, frame, dir / "preview" / frame_file_name(scene.name, f, "png"));
 }
 
@@ -148,7 +152,8 @@ void prune_checkpoints(const Scene& scene, const OutputPaths& paths, int frame) 
 void remove_stale_frames(const Scene& scene, const OutputPaths& paths, int last, const RunOptions& options) {
   std::size_t removed = 0;
   const std::pair<const char*, const char*> sequences[] = {
-      {"particles", "vtu"}, {"surface", "vdb"}, {"preview", "png"}, {"checkpoints", "pbfck"}};
+      {"particles", "vtu"}, {"surface", "vdb"}, {"mesh", "ply"}, {"mesh", "vtp"}, {"mesh", "obj"},
+      {"preview", "png"},   {"checkpoints", "pbfck"}};
   for (const auto& [folder, ext] : sequences)
     for (int f : list_frames(paths.dir / folder, scene.name, ext))
       if (f > last) removed += fs::remove(paths.dir / folder / frame_file_name(scene.name, f, ext)) ? 1 : 0;

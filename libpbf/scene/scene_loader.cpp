@@ -34,6 +34,8 @@ constexpr std::size_t kMaxColliders = PBF_MAX_COLLIDERS;  // what the kernels ho
 
 using scene_text::format_number;
 using scene_text::kAnimationTypes;
+using scene_text::kMeshFormats;
+using scene_text::kSurfaceMethods;
 using scene_text::kWalls;
 
 // ------------------------------------------------------------------------------ text
@@ -570,17 +572,42 @@ SolverSettings read_solver(const MapReader& m, const Box& domain) {
   return s;
 }
 
-SurfaceOutput read_surface(const MapReader& m, double particle_spacing) {
+SurfaceOutput read_surface(const MapReader& m, const SolverSettings& solver) {
   SurfaceOutput s;
   opt_bool(m, "enabled", s.enabled);
-  s.voxel_size = particle_spacing / 2;
-  opt_number(m, "voxel_size", s.voxel_size, above(0));
+  if (auto f = m.get("method")) s.method = static_cast<SurfaceOutput::Method>(to_choice(*f, kSurfaceMethods));
+  opt_number(m, "resolution", s.resolution, interval(0.25, 16, "[]", "voxels per particle spacing"));
+  s.voxel_size = solver.particle_spacing / s.resolution;
+  if (auto f = m.get("voxel_size")) {
+    if (m.get("resolution")) m.key_of("resolution").fail("give either resolution or voxel_size, not both");
+    s.voxel_size = to_number(*f, above(0));
+  }
+  s.kernel_scale = solver.kernel_radius / solver.particle_spacing;
+  opt_number(m, "kernel_scale", s.kernel_scale, interval(1, 4, "[]", "kernel radius in particle spacings"));
+  s.iso = surface_default_iso(s.method);
   opt_number(m, "iso", s.iso, interval(0, 1, "()"));
   opt_integer(m, "smoothing", s.smoothing, interval(0, 100, "[]"));
   opt_bool(m, "density_grid", s.density_grid);
   opt_bool(m, "velocity_grid", s.velocity_grid);
   opt_bool(m, "half_float", s.half_float);
   return s;
+}
+
+MeshOutput read_mesh(const MapReader& m) {
+  MeshOutput o;
+  opt_bool(m, "enabled", o.enabled);
+  if (auto f = m.get("formats")) {
+    if (!f->node.IsSequence() || f->node.size() == 0) f->expected("a non-empty sequence of ply, vtp, obj");
+    o.formats.clear();
+    for (std::size_t i = 0; i < f->node.size(); ++i) {
+      const auto format = static_cast<MeshOutput::Format>(to_choice(f->item(i), kMeshFormats));
+      if (std::find(o.formats.begin(), o.formats.end(), format) != o.formats.end())
+        f->item(i).fail("format listed twice");
+      o.formats.push_back(format);
+    }
+  }
+  opt_number(m, "adaptivity", o.adaptivity, interval(0, 1, "[]"));
+  return o;
 }
 
 Camera read_camera(const Field& f) {
@@ -606,14 +633,15 @@ PreviewOutput read_preview(const MapReader& m) {
   return p;
 }
 
-OutputSettings read_output(const MapReader& m, double particle_spacing) {
+OutputSettings read_output(const MapReader& m, const SolverSettings& solver) {
   OutputSettings o;
   opt_number(m, "fps", o.fps, interval(0, 1000, "(]"));
   opt_integer(m, "frames", o.frames, interval(0, 1000000, "[]"));
   opt_bool(m, "particles", o.particles);
-  o.surface = read_surface(m.map("surface", {"enabled", "voxel_size", "iso", "smoothing", "density_grid",
-                                             "velocity_grid", "half_float"}),
-                           particle_spacing);
+  o.surface = read_surface(m.map("surface", {"enabled", "method", "resolution", "voxel_size", "kernel_scale", "iso",
+                                             "smoothing", "density_grid", "velocity_grid", "half_float"}),
+                           solver);
+  o.mesh = read_mesh(m.map("mesh", {"enabled", "formats", "adaptivity"}));
   o.preview = read_preview(m.map("preview", {"enabled", "width", "height", "camera"}));
   opt_integer(m, "checkpoint_every", o.checkpoint_every, at_least(0));
   opt_integer(m, "checkpoint_keep", o.checkpoint_keep, at_least(1));
@@ -637,9 +665,9 @@ Scene read_scene(const Field& root) {
                                                 "kernel_radius", "rest_density", "relaxation",
                                                 "artificial_pressure", "vorticity", "viscosity"}),
                              scene.domain.box);
-  scene.output = read_output(top.map("output", {"fps", "frames", "particles", "surface", "preview",
+  scene.output = read_output(top.map("output", {"fps", "frames", "particles", "surface", "mesh", "preview",
                                                 "checkpoint_every", "checkpoint_keep"}),
-                             scene.solver.particle_spacing);
+                             scene.solver);
   scene.fluid = read_fluid(top.require("fluid"), scene.domain.box);
   if (auto c = top.get("colliders")) scene.colliders = read_colliders(*c, scene.domain.box);
   return scene;

@@ -10,6 +10,8 @@ namespace pbf::scene_text {
 // Names in the same order as the enums in scene.hpp.
 inline const std::vector<std::string> kAnimationTypes = {"sine", "ramp", "compress"};
 inline const std::vector<std::string> kWalls = {"min_x", "max_x", "min_z", "max_z", "both_x", "both_z"};
+inline const std::vector<std::string> kSurfaceMethods = {"density", "spray", "anisotropic"};
+inline const std::vector<std::string> kMeshFormats = {"ply", "vtp", "obj"};
 
 /// Shortest text that reads back as the same double ("0.02", not "0.020000000000000000"),
 /// with whole numbers in plain digits ("100000", not "1e+05").

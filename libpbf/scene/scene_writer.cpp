@@ -20,6 +20,8 @@ namespace {
 
 using scene_text::format_number;
 using scene_text::kAnimationTypes;
+using scene_text::kMeshFormats;
+using scene_text::kSurfaceMethods;
 using scene_text::kWalls;
 
 
@@ -61,12 +63,22 @@ void write_output(YAML::Emitter& out, const OutputSettings& o) {
 
   out << YAML::Key << "surface" << YAML::Value << YAML::BeginMap;
   put(out, "enabled", o.surface.enabled);
+  put(out, "method", kSurfaceMethods[static_cast<std::size_t>(o.surface.method)]);
   if (o.surface.voxel_size > 0) put(out, "voxel_size", o.surface.voxel_size);
-  put(out, "iso", o.surface.iso);
+  if (o.surface.kernel_scale > 0) put(out, "kernel_scale", o.surface.kernel_scale);
+  if (o.surface.iso > 0) put(out, "iso", o.surface.iso);
   put(out, "smoothing", o.surface.smoothing);
   put(out, "density_grid", o.surface.density_grid);
   put(out, "velocity_grid", o.surface.velocity_grid);
   put(out, "half_float", o.surface.half_float);
+  out << YAML::EndMap;
+
+  out << YAML::Key << "mesh" << YAML::Value << YAML::BeginMap;
+  put(out, "enabled", o.mesh.enabled);
+  out << YAML::Key << "formats" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (MeshOutput::Format f : o.mesh.formats) out << kMeshFormats[static_cast<std::size_t>(f)];
+  out << YAML::EndSeq;
+  put(out, "adaptivity", o.mesh.adaptivity);
   out << YAML::EndMap;
 
   out << YAML::Key << "preview" << YAML::Value << YAML::BeginMap;

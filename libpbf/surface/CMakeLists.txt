@@ -9,16 +9,14 @@ if(NOT PBF_WITH_OPENVDB)
 endif()
 
 add_library(pbf_surface STATIC
-  rasterize.cpp     # particles -> normalised SPH density (+ velocity), parallel over leaf nodes
+  particle_kernels.cpp # per-particle kernels: own densities, Yu & Turk ellipsoids (host neighbour grid)
+  rasterize.cpp     # kernels -> field (+ velocity) on a sparse grid, parallel over leaf nodes
   level_set.cpp     # density -> re-distanced narrow-band level set, smoothing
   vdb_file.cpp      # grids -> .vdb, atomic and byte-for-byte deterministic
-  surface.cpp       # scene settings, build_surface, write_surface
+  mesh.cpp          # level set -> triangle mesh, PLY / VTP / OBJ writers
+  surface.cpp       # scene settings, build_surface, write_surface(_outputs)
 )
 target_include_directories(pbf_surface PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include)
 target_compile_definitions(pbf_surface PUBLIC PBF_WITH_OPENVDB=1)
 target_link_libraries(pbf_surface PUBLIC OpenVDB::openvdb TBB::tbb pbf_io pbf_scene)
 
-# Benchmark against OpenVDB's own tools on the same particles (scripts/bench_surface.sh).
-add_executable(pbf-bench-surface ${PROJECT_SOURCE_DIR}/apps/bench_surface.cpp)
-target_link_libraries(pbf-bench-surface PRIVATE pbf_surface)
-set_target_properties(pbf-bench-surface PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps)

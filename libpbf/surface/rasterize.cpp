@@ -11,6 +11,8 @@
 /// node that some kernel can reach is filled by one task, which sums the particles of the
 /// neighbouring bins in a fixed order into a dense 8^3 buffer. No locks, no per-thread trees to
 /// merge, and the same sums in the same order whatever the thread count.
+#include <openvdb/tools/Composite.h>
+#include <openvdb/tools/Interpolation.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
@@ -22,6 +24,7 @@
 #include <vector>
 
 #include "pbf/surface.hpp"
+#include "poly6.hpp"
 
 namespace pbf {
 namespace {
@@ -55,27 +58,22 @@ Coord leaf_origin(LeafKey key) {
   return Coord(axis(2 * kKeyBits), axis(kKeyBits), axis(0));
 }
 
-/// Sum of (1 - r^2/h^2)^3 over the rest lattice around one of its points: the poly6 kernel up
-/// to its constant factor, which cancels in the normalised density.
-double lattice_kernel_sum(double spacing, double kernel_radius) {
-  const double ratio = spacing / kernel_radius;
-  const int reach = static_cast<int>(std::ceil(kernel_radius / spacing));
-  double sum = 0;
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b)
-      for (int c = -reach; c <= reach; ++c) {
-        const double t = 1.0 - ratio * ratio * (a * a + b * b + c * c);
-        if (t > 0) sum += t * t * t;
-      }
-  return sum;
-}
-
 /// The particles sorted into bins, one per leaf node they lie in, positions in index space.
 struct Bins {
   std::vector<LeafKey> keys;           ///< distinct leaf keys, ascending
   std::vector<std::uint32_t> starts;   ///< bin b is particles [starts[b], starts[b+1])
   std::vector<float> positions;        ///< 3 per particle, in bin order, voxel units
   std::vector<float> velocities;       ///< 3 per particle, in bin order; empty unless asked
+  std::vector<float> weights;          ///< 1 per particle, in bin order; empty: all 1
+  std::vector<float> metrics;          ///< 6 per particle (voxel units), in bin order; empty: spheres
+};
+
+/// What is splatted, in particle (id) order: centres in metres, optional weights and metrics.
+struct SplatInput {
+  const std::vector<float>& centres;
+  const std::vector<float>* weights = nullptr;
+  const std::vector<float>* metrics = nullptr;
+  bool max_combine = false;  ///< each voxel keeps its largest kernel value instead of the sum
 };
 
 [[noreturn]] void throw_bad_position(std::size_t i, const ParticleFrame& frame) {
@@ -83,8 +81,9 @@ struct Bins {
                    " has a position that is not finite or too far from the origin for the voxel size");
 }
 
-Bins bin_particles(const ParticleFrame& frame, double voxel_size, bool with_velocity) {
-  const std::size_t n = frame.positions.size() / 3;
+Bins bin_particles(const ParticleFrame& frame, const SplatInput& input, double voxel_size, bool with_velocity) {
+  const std::vector<float>& centres = input.centres;
+  const std::size_t n = centres.size() / 3;
   const double limit = static_cast<double>(kKeyBias / 2) * kLeafDim;
   struct Tagged {
     LeafKey key;
@@ -96,7 +95,7 @@ Bins bin_particles(const ParticleFrame& frame, double voxel_size, bool with_velo
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       std::int64_t leaf[3];
       for (int a = 0; a < 3; ++a) {
-        const double q = frame.positions[3 * i + a] / voxel_size;
+        const double q = centres[3 * i + a] / voxel_size;
         if (!(std::abs(q) < limit)) throw_bad_position(i, frame);
         leaf[a] = static_cast<std::int64_t>(std::floor(q)) >> kLeafLog2;
       }
@@ -108,14 +107,22 @@ Bins bin_particles(const ParticleFrame& frame, double voxel_size, bool with_velo
   Bins bins;
   bins.positions.resize(3 * n);
   if (with_velocity) bins.velocities.resize(3 * n);
+  if (input.weights) bins.weights.resize(n);
+  if (input.metrics) bins.metrics.resize(6 * n);
+
+  const float metric_scale = static_cast<float>(voxel_size * voxel_size);  // 1/m^2 -> 1/voxel^2
   const bool have_velocity = with_velocity && frame.velocities.size() == 3 * n;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
       const std::size_t i = tagged[k].index;
       for (int a = 0; a < 3; ++a) {
-        bins.positions[3 * k + a] = static_cast<float>(frame.positions[3 * i + a] / voxel_size);
+        bins.positions[3 * k + a] = static_cast<float>(centres[3 * i + a] / voxel_size);
         if (with_velocity) bins.velocities[3 * k + a] = have_velocity ? frame.velocities[3 * i + a] : 0.f;
       }
+      if (input.weights) bins.weights[k] = (*input.weights)[i];
+
+      if (input.metrics)
+        for (int m = 0; m < 6; ++m) bins.metrics[6 * k + m] = (*input.metrics)[6 * i + m] * metric_scale;
     }
   });
   for (std::size_t k = 0; k < n; ++k) {
@@ -165,8 +172,9 @@ inline int ceil_to_int(float x) {
 /// Buffer offsets follow OpenVDB's leaf layout (z fastest), so the inner loop runs over a
 /// contiguous row, branch-free (weights clamp at 0 outside the support), and vectorises.
 /// With velocity, also adds w * v into vel (3 floats per voxel).
-template <bool kWithVelocity>
-void splat_particle(const float* q, const float* v, const Coord& origin, const VoxelKernel& k, float* acc, float* vel) {
+template <bool kWithVelocity, bool kMax = false>
+void splat_particle(const float* q, const float* v, float weight, const Coord& origin, const VoxelKernel& k, float* acc,
+                    float* vel) {
   const int lo[3] = {origin.x(), origin.y(), origin.z()};
   int first[3], last[3];
   for (int a = 0; a < 3; ++a) {
@@ -191,7 +199,52 @@ void splat_particle(const float* q, const float* v, const Coord& origin, const V
       float* out = acc + row;
       for (int i = 0; i < nz; ++i) {
         const float t = std::max(0.f, exy - ez[i]);
-        const float w = t * t * t;
+        const float w = weight * (t * t * t);
+        if constexpr (kMax) {
+          out[i] = std::max(out[i], w);
+        } else {
+          out[i] += w;
+        }
+        if constexpr (kWithVelocity) {
+          float* o = vel + 3 * (row + i);
+          o[0] += w * v[0];
+          o[1] += w * v[1];
+          o[2] += w * v[2];
+        }
+      }
+    }
+  }
+}
+
+/// Adds one ellipsoid, weight (1 - d^T M d)^3 for d = x - q, to the voxels of the leaf at
+/// `origin` inside its bounding box `extent` (per axis half-size, voxels). Same layout and
+/// inner loop shape as splat_particle: along z, d^T M d is a quadratic in dz.
+template <bool kWithVelocity>
+void splat_ellipsoid(const float* q, const float* v, float weight, const float* m, const float* extent,
+                     const Coord& origin, float* acc, float* vel) {
+  const int lo[3] = {origin.x(), origin.y(), origin.z()};
+  int first[3], last[3];
+  for (int a = 0; a < 3; ++a) {
+    first[a] = std::max(lo[a], ceil_to_int(q[a] - extent[a]));
+    last[a] = std::min(lo[a] + kLeafDim - 1, floor_to_int(q[a] + extent[a]));
+    if (first[a] > last[a]) return;
+  }
+  const float mxx = m[0], mxy = m[1], mxz = m[2], myy = m[3], myz = m[4], mzz = m[5];
+  const float inv_mzz = 1.f / mzz;
+  const int nz = last[2] - first[2] + 1;
+  for (int x = first[0]; x <= last[0]; ++x) {
+    const float dx = x - q[0];
+    for (int y = first[1]; y <= last[1]; ++y) {
+      const float dy = y - q[1];
+      const float base = mxx * dx * dx + 2 * mxy * dx * dy + myy * dy * dy;
+      const float lin = 2 * (mxz * dx + myz * dy);
+      if (base - 0.25f * lin * lin * inv_mzz >= 1.f) continue;  // the row misses the ellipsoid
+      const int row = ((x - lo[0]) << (2 * kLeafLog2)) | ((y - lo[1]) << kLeafLog2) | (first[2] - lo[2]);
+      float* out = acc + row;
+      for (int i = 0; i < nz; ++i) {
+        const float dz = first[2] + i - q[2];
+        const float t = std::max(0.f, 1.f - (base + dz * (lin + mzz * dz)));
+        const float w = weight * (t * t * t);
         out[i] += w;
         if constexpr (kWithVelocity) {
           float* o = vel + 3 * (row + i);
@@ -204,9 +257,21 @@ void splat_particle(const float* q, const float* v, const Coord& origin, const V
   }
 }
 
+/// Half-sizes of the box around {d : d^T M d <= 1}: sqrt of the diagonal of M^-1.
+std::array<float, 3> ellipsoid_extent(const float* m, float fallback) {
+  const double a = m[0], b = m[1], c = m[2], d = m[3], e = m[4], f = m[5];  // xx xy xz yy yz zz
+  const double cof[3] = {d * f - e * e, a * f - c * c, a * d - b * b};   // diagonal cofactors
+  const double det = a * cof[0] - b * (b * f - c * e) + c * (b * e - c * d);
+  std::array<float, 3> extent{fallback, fallback, fallback};
+  if (!(det > 0)) return extent;
+  for (int k = 0; k < 3; ++k) extent[k] = static_cast<float>(std::sqrt(std::max(0.0, cof[k] / det)));
+  return extent;
+}
+
 /// Splats every particle of the bins around one target leaf into dense buffers.
 template <bool kWithVelocity>
-void gather_leaf(const Bins& bins, LeafKey target, int reach, const VoxelKernel& k, float* acc, float* vel) {
+void gather_leaf(const Bins& bins, const std::vector<float>& extents, bool max_combine, LeafKey target, int reach,
+                 const VoxelKernel& k, float* acc, float* vel) {
   const Coord origin = leaf_origin(target);
   const std::int64_t l[3] = {origin.x() >> kLeafLog2, origin.y() >> kLeafLog2, origin.z() >> kLeafLog2};
   for (int dx = -reach; dx <= reach; ++dx)
@@ -218,7 +283,14 @@ void gather_leaf(const Bins& bins, LeafKey target, int reach, const VoxelKernel&
         const std::size_t b = static_cast<std::size_t>(it - bins.keys.begin());
         for (std::uint32_t p = bins.starts[b]; p < bins.starts[b + 1]; ++p) {
           const float* v = kWithVelocity ? &bins.velocities[3 * p] : nullptr;
-          splat_particle<kWithVelocity>(&bins.positions[3 * p], v, origin, k, acc, vel);
+          const float weight = bins.weights.empty() ? 1.f : bins.weights[p];
+          if (max_combine)
+            splat_particle<false, true>(&bins.positions[3 * p], v, weight, origin, k, acc, vel);
+          else if (bins.metrics.empty())
+            splat_particle<kWithVelocity>(&bins.positions[3 * p], v, weight, origin, k, acc, vel);
+          else
+            splat_ellipsoid<kWithVelocity>(&bins.positions[3 * p], v, weight, &bins.metrics[6 * p], &extents[3 * p],
+                                           origin, acc, vel);
         }
       }
 }
@@ -230,10 +302,11 @@ struct LeafPair {
 };
 
 template <bool kWithVelocity>
-LeafPair fill_leaf(const Bins& bins, LeafKey target, int reach, const VoxelKernel& k, float norm) {
+LeafPair fill_leaf(const Bins& bins, const std::vector<float>& extents, bool max_combine, LeafKey target, int reach,
+                   const VoxelKernel& k, float norm) {
   std::array<float, kLeafVoxels> acc{};
   std::vector<float> vel(kWithVelocity ? 3 * kLeafVoxels : 0, 0.f);
-  gather_leaf<kWithVelocity>(bins, target, reach, k, acc.data(), vel.data());
+  gather_leaf<kWithVelocity>(bins, extents, max_combine, target, reach, k, acc.data(), vel.data());
   if (std::all_of(acc.begin(), acc.end(), [](float w) { return w <= 0; })) return {};
 
   const Coord origin = leaf_origin(target);
@@ -253,7 +326,12 @@ LeafPair fill_leaf(const Bins& bins, LeafKey target, int reach, const VoxelKerne
 
 }  // namespace
 
-DensityField rasterize_density(const ParticleFrame& frame, const SurfaceParams& params, bool with_velocity) {
+namespace {
+
+/// The leaf gather of any splat input: kernels of `radius` metres (spheres) or of their own
+/// extents (metrics), scaled by norm.
+DensityField rasterize(const ParticleFrame& frame, const SplatInput& input, double radius_m, float norm,
+                       const SurfaceParams& params, bool with_velocity) {
   const double vs = params.voxel_size;
   const auto transform = openvdb::math::Transform::createLinearTransform(vs);
   DensityField field;
@@ -267,21 +345,32 @@ DensityField rasterize_density(const ParticleFrame& frame, const SurfaceParams& 
     field.velocity->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
     field.velocity->setName("velocity");
   }
-  if (frame.positions.size() < 3) return field;
+  if (input.centres.size() < 3) return field;
 
-  const double radius = params.kernel_radius / vs;
+  const Bins bins = bin_particles(frame, input, vs, with_velocity);
+  double radius = radius_m / vs;
+  std::vector<float> extents;
+  if (!bins.metrics.empty()) {
+    const std::size_t n = bins.positions.size() / 3;
+    extents.resize(3 * n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t p = r.begin(); p != r.end(); ++p) {
+        const std::array<float, 3> e = ellipsoid_extent(&bins.metrics[6 * p], static_cast<float>(radius));
+        for (int a = 0; a < 3; ++a) extents[3 * p + a] = e[a];
+      }
+    });
+    radius = 0;
+    for (float e : extents) radius = std::max(radius, static_cast<double>(e));
+  }
   const VoxelKernel kernel{static_cast<float>(radius), static_cast<float>(radius * radius),
                            static_cast<float>(1.0 / (radius * radius))};
   const int reach = static_cast<int>(std::ceil((radius + 1.0) / kLeafDim));
-  const float norm = static_cast<float>(1.0 / lattice_kernel_sum(params.particle_spacing, params.kernel_radius));
-
-  const Bins bins = bin_particles(frame, vs, with_velocity);
   const std::vector<LeafKey> targets = target_leaves(bins, reach);
   std::vector<LeafPair> leaves(targets.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, targets.size(), 8), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t t = r.begin(); t != r.end(); ++t) {
-      leaves[t] = with_velocity ? fill_leaf<true>(bins, targets[t], reach, kernel, norm)
-                                : fill_leaf<false>(bins, targets[t], reach, kernel, norm);
+      leaves[t] = with_velocity ? fill_leaf<true>(bins, extents, input.max_combine, targets[t], reach, kernel, norm)
+                                : fill_leaf<false>(bins, extents, input.max_combine, targets[t], reach, kernel, norm);
     }
   });
 
@@ -291,6 +380,61 @@ DensityField rasterize_density(const ParticleFrame& frame, const SurfaceParams& 
     if (pair.velocity) field.velocity->tree().addLeaf(pair.velocity);
   }
   return field;
+}
+
+}  // namespace
+
+double lattice_kernel_sum(double spacing, double kernel_radius) {
+  const double ratio = spacing / kernel_radius;
+  const int reach = static_cast<int>(std::ceil(kernel_radius / spacing));
+  double sum = 0;
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b)
+      for (int c = -reach; c <= reach; ++c) {
+        const double t = 1.0 - ratio * ratio * (a * a + b * b + c * c);
+        if (t > 0) sum += t * t * t;
+      }
+  return sum;
+}
+
+DensityField rasterize_density(const ParticleFrame& frame, const SurfaceParams& params, bool with_velocity) {
+  const float norm = static_cast<float>(1.0 / lattice_kernel_sum(params.particle_spacing, params.kernel_radius));
+  return rasterize(frame, SplatInput{frame.positions}, params.kernel_radius, norm, params, with_velocity);
+}
+
+DensityField rasterize_kernels(const SplatKernels& kernels, const ParticleFrame& frame, const SurfaceParams& params,
+                               bool with_velocity) {
+  SplatInput input{kernels.centres, &kernels.weights, kernels.metrics.empty() ? nullptr : &kernels.metrics};
+  return rasterize(frame, input, kernels.radius, 1.f, params, with_velocity);
+}
+
+std::size_t add_spray_drops(openvdb::FloatGrid& field, const ParticleFrame& frame, const SurfaceParams& params) {
+  const std::size_t n = frame.positions.size() / 3;
+  if (n == 0) return 0;
+  // Which particles the field leaves outside: its trilinear value at them below iso.
+  std::vector<char> outside(n, 0);
+  const float iso = static_cast<float>(params.iso);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    openvdb::tools::GridSampler<openvdb::FloatTree, openvdb::tools::BoxSampler> sample(field.tree(), field.transform());
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const openvdb::Vec3d p(frame.positions[3 * i], frame.positions[3 * i + 1], frame.positions[3 * i + 2]);
+      outside[i] = sample.wsSample(p) < iso;
+    }
+  });
+  std::vector<float> centres;
+  for (std::size_t i = 0; i < n; ++i)
+    if (outside[i]) centres.insert(centres.end(), &frame.positions[3 * i], &frame.positions[3 * i] + 3);
+  if (centres.empty()) return 0;
+
+  // Bumps w (1 - r^2/h^2)^3 that cross iso at the radius of a sphere of volume s^3.
+  const double h = params.kernel_radius;
+  const double r0 = std::cbrt(3.0 / (4.0 * M_PI)) * params.particle_spacing;
+  const double t = 1 - (r0 * r0) / (h * h);
+  const std::vector<float> weights(centres.size() / 3, static_cast<float>(params.iso / (t * t * t)));
+  SplatInput input{centres, &weights, nullptr, true};
+  DensityField drops = rasterize(frame, input, h, 1.f, params, false);
+  openvdb::tools::compMax(field, *drops.density);  // field = max(field, drops), voxel by voxel
+  return centres.size() / 3;
 }
 
 }  // namespace pbf

@@ -1,8 +1,10 @@
 /// @file surface.cpp
-/// @brief The surfacing stage's entry points: scene settings -> grids -> one .vdb per frame.
+/// @brief The surfacing stage's entry points: scene settings -> kernels -> field -> level set
+/// -> one .vdb and/or meshes per frame.
 #include <cmath>
 #include <string>
 
+#include "pbf/io.hpp"
 #include "pbf/surface.hpp"
 
 namespace pbf {
@@ -13,9 +15,13 @@ SurfaceParams surface_params(const Scene& scene) {
   const SurfaceOutput& out = scene.output.surface;
   SurfaceParams p;
   p.particle_spacing = scene.solver.particle_spacing;
-  p.kernel_radius = scene.solver.kernel_radius > 0 ? scene.solver.kernel_radius : 2 * p.particle_spacing;
-  p.voxel_size = out.voxel_size > 0 ? out.voxel_size : p.particle_spacing / 2;
-  p.iso = out.iso;
+  p.method = out.method;
+  const double scale = out.kernel_scale > 0 ? out.kernel_scale
+                       : scene.solver.kernel_radius > 0 ? scene.solver.kernel_radius / p.particle_spacing
+                                                        : 2.0;
+  p.kernel_radius = scale * p.particle_spacing;
+  p.voxel_size = out.voxel_size > 0 ? out.voxel_size : p.particle_spacing / (out.resolution > 0 ? out.resolution : 2);
+  p.iso = out.iso > 0 ? out.iso : surface_default_iso(out.method);
   p.smoothing = out.smoothing;
   p.density_grid = out.density_grid;
   p.velocity_grid = out.velocity_grid;
@@ -23,26 +29,33 @@ SurfaceParams surface_params(const Scene& scene) {
   const std::string where = scene.source.empty() ? "scene" : scene.source;
   if (!(p.particle_spacing > 0) || !(p.voxel_size > 0) || !(p.kernel_radius >= p.particle_spacing))
     throw InputError(where + ": surfacing needs solver.particle_spacing > 0, output.surface.voxel_size > 0 and "
-                     "solver.kernel_radius >= particle_spacing");
+                     "a kernel radius >= particle_spacing");
   if (!(p.iso > 0) || p.smoothing < 0)
     throw InputError(where + ": output.surface: iso must be > 0 and smoothing >= 0");
   return p;
 }
 
-SurfaceGrids build_surface(const ParticleFrame& frame, const SurfaceParams& params) {
+SurfaceGrids build_surface(const ParticleFrame& frame, const SurfaceParams& params, bool with_velocity) {
   openvdb::initialize();
-  DensityField field = rasterize_density(frame, params, params.velocity_grid);
+  const bool velocity = params.velocity_grid || with_velocity;
+  DensityField field = params.method == SurfaceMethod::Anisotropic
+                           ? rasterize_kernels(particle_kernels(frame, params), frame, params, velocity)
+                           : rasterize_density(frame, params, velocity);
+  if (params.method != SurfaceMethod::Density) add_spray_drops(*field.density, frame, params);
   SurfaceGrids grids;
   grids.surface = density_to_level_set(*field.density, params);
   grids.surface->setCreator("pbf");
   grids.surface->insertMeta("pbf_iso", openvdb::FloatMetadata(static_cast<float>(params.iso)));
   grids.surface->insertMeta("pbf_kernel_radius", openvdb::FloatMetadata(static_cast<float>(params.kernel_radius)));
   grids.surface->insertMeta("pbf_smoothing", openvdb::Int32Metadata(params.smoothing));
+  static const char* const kMethodNames[] = {"density", "spray", "anisotropic"};
+  grids.surface->insertMeta("pbf_method",
+                            openvdb::StringMetadata(kMethodNames[static_cast<int>(params.method)]));
   if (params.density_grid) {
-    grids.density = field.density;  // rho / rho_rest: 1 in the bulk, a fog volume for renderers
+    grids.density = field.density;  // the method's field: 1 in the bulk, a fog volume for renderers
     grids.density->setCreator("pbf");
   }
-  if (params.velocity_grid) {
+  if (velocity) {
     grids.velocity = field.velocity;  // m/s, world space
     grids.velocity->setCreator("pbf");
   }
@@ -52,6 +65,31 @@ SurfaceGrids build_surface(const ParticleFrame& frame, const SurfaceParams& para
 void write_surface(const Scene& scene, const ParticleFrame& frame, const std::filesystem::path& vdb_path) {
   const SurfaceParams params = surface_params(scene);
   write_vdb(build_surface(frame, params), params, vdb_path);
+}
+
+std::vector<std::filesystem::path> write_surface_outputs(const Scene& scene, const ParticleFrame& frame,
+                                                         const std::filesystem::path& dir, bool vdb, bool mesh) {
+  std::vector<std::filesystem::path> written;
+  if (!vdb && !mesh) return written;
+  const SurfaceParams params = surface_params(scene);
+  SurfaceGrids grids = build_surface(frame, params, mesh);
+  if (mesh) {
+    const SurfaceMesh m = level_set_to_mesh(*grids.surface, grids.velocity.get(), scene.output.mesh.adaptivity);
+    static const char* const kExt[] = {"ply", "vtp", "obj"};
+    for (MeshOutput::Format format : scene.output.mesh.formats) {
+      const auto path = dir / "mesh" / frame_file_name(scene.name, frame.frame, kExt[static_cast<int>(format)]);
+      write_mesh(m, format, frame.time, path);
+      written.push_back(path);
+      if (format == MeshOutput::Format::Vtp) write_pvd(dir / "mesh", scene.name, scene.output.fps, "vtp");
+    }
+  }
+  if (vdb) {
+    if (!params.velocity_grid) grids.velocity = nullptr;  // sampled for the mesh only
+    const auto path = dir / "surface" / frame_file_name(scene.name, frame.frame, "vdb");
+    write_vdb(grids, params, path);
+    written.insert(written.begin(), path);
+  }
+  return written;
 }
 
 }  // namespace pbf

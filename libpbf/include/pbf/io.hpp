@@ -34,8 +34,9 @@ void write_vtu(const ParticleFrame& frame, const fs::path& path);
 /// TimeValue. Throws IoError naming the file on any problem.
 ParticleFrame read_vtu(const fs::path& path);
 
-/// (Re)writes dir/<name>.pvd listing every <name>.<FFFF>.vtu in dir with timestep = frame / fps.
-void write_pvd(const fs::path& dir, const std::string& name, double fps);
+/// (Re)writes dir/<name>.pvd listing every <name>.<FFFF>.<ext> in dir with timestep = frame / fps
+/// (ext "vtu" for particles, "vtp" for surface meshes).
+void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::string& ext = "vtu");
 
 /// One row of stats.csv.
 struct FrameStats {

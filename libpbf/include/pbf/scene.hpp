@@ -47,13 +47,39 @@ struct WallAnimation {
 };
 
 struct SurfaceOutput {
+  /// Which field the level set is drawn from (docs/surface.md): the SPH density, the
+  /// spray-preserving field (each particle weighted by 1 / its own density) or Yu & Turk's
+  /// anisotropic kernels.
+  enum class Method { Density, Spray, Anisotropic };
   bool enabled = false;
-  double voxel_size = 0;  ///< resolved: particle_spacing / 2 when not given
-  double iso = 0.5;       ///< zero crossing at iso x rest density (issue 3 may refine)
+  Method method = Method::Spray;
+  double resolution = 2;    ///< voxels per particle spacing
+  double voxel_size = 0;    ///< resolved: particle_spacing / resolution when not given
+  double kernel_scale = 0;  ///< splat kernel radius in particle spacings; resolved: the solver's
+  double iso = 0;           ///< resolved: the method's default (surface_default_iso)
   int smoothing = 0;
   bool density_grid = false;
   bool velocity_grid = false;
   bool half_float = false;
+};
+
+/// The iso each method uses unless output.surface.iso says otherwise: where a resting pool's
+/// surface and a lone particle's volume come out right (measured in docs/surface.md).
+inline double surface_default_iso(SurfaceOutput::Method m) {
+  switch (m) {
+    case SurfaceOutput::Method::Density: return 0.5;
+    case SurfaceOutput::Method::Spray: return 0.5;
+    case SurfaceOutput::Method::Anisotropic: return 0.5;
+  }
+  return 0.5;
+}
+
+/// Triangle meshes of the surface per frame (output.mesh), from the same level set.
+struct MeshOutput {
+  enum class Format { Ply, Vtp, Obj };
+  bool enabled = false;
+  std::vector<Format> formats{Format::Ply, Format::Vtp};
+  double adaptivity = 0;  ///< tools::volumeToMesh adaptivity, 0 (uniform) to 1
 };
 
 struct Camera {
@@ -74,6 +100,7 @@ struct OutputSettings {
   int frames = 90;          ///< frames 0..frames are written; frame f is time f/fps
   bool particles = true;    ///< VTU per frame + PVD index
   SurfaceOutput surface;
+  MeshOutput mesh;
   PreviewOutput preview;
   int checkpoint_every = 0;  ///< 0 = only at the end
   int checkpoint_keep = 3;   ///< newest checkpoints kept, older ones pruned

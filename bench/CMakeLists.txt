@@ -1,0 +1,13 @@
+# Benchmark programs (scripts/bench_*.sh drive them); built into build/bench/, never installed.
+# Each needs the optional part it measures.
+if(PBF_WITH_OPENVDB)
+  # Seconds per frame and peak memory of each surfacing method (scripts/bench_surface.sh).
+  add_executable(pbf-bench-surface bench_surface.cpp)
+  target_link_libraries(pbf-bench-surface PRIVATE pbf_surface)
+endif()
+
+if(PBF_WITH_OSMESA)
+  # Seconds per frame at 1280x720 for synthetic frames (scripts/bench_preview.sh).
+  add_executable(pbf-bench-preview bench_preview.cpp)
+  target_link_libraries(pbf-bench-preview PRIVATE pbf_preview)
+endif()

@@ -1,0 +1,205 @@
+/// @file particle_kernels.cpp
+/// @brief Per-particle kernels of the anisotropic method (Yu & Turk 2013), and own densities.
+///
+/// Both need each particle's neighbours within the kernel radius h. A ParticleFrame carries no
+/// neighbour structure (the solver's grid lives on the device and is rebuilt every substep), so
+/// a uniform grid of h-sized cells is built here: particles sorted by (cell, index), each one
+/// visiting the 27 cells around it in a fixed order. Every sum is then in the same order on any
+/// thread count, so the kernels, and the files, are bitwise reproducible.
+///
+/// Anisotropic kernels (Yu & Turk 2013, section 5), with w_ij = 1 - (r_ij / h)^3 the weighted
+/// mean xbar_i and covariance C_i of the neighbours: centre (1 - lambda) x_i + lambda xbar_i
+/// (lambda = 0.9); C_i = R diag(s1 >= s2 >= s3) R^T with s2, s3 raised to s1 / kr (kr = 4); the
+/// ellipsoid's semi-axes are h s_k / s_rest, where s_rest is the variance of a full rest
+/// neighbourhood, so a particle inside the fluid keeps the sphere of radius h (Yu & Turk's ks
+/// with the scale taken out: their ks = 1400 is 1 / s_rest for their spacing). Particles with
+/// fewer than a fifth of a full neighbourhood (Yu & Turk: Neps = 25 of their larger one) get a
+/// sphere of kn h (kn = 0.5). Each kernel is weighted h^3 / (a1 a2 a3) / L, so that it keeps the
+/// integral of the density method's sphere: the field is a density, 1 in the resting bulk, and
+/// its integral is the particles' rest volume whatever their shapes.
+#include <openvdb/math/Mat3.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pbf/surface.hpp"
+#include "poly6.hpp"
+
+namespace pbf {
+namespace {
+
+constexpr double kSmoothing = 0.9;       ///< Yu & Turk's lambda: centre moved 90% to the weighted mean
+constexpr double kMaxStretch = 4.0;      ///< kr: largest over smallest semi-axis
+constexpr double kFewNeighbours = 0.2;   ///< Neps as a fraction of a full rest neighbourhood
+constexpr double kLongestAxis = 2.0;     ///< semi-axes capped at 2 h (a lone filament)
+constexpr double kIsolatedScale = 0.5;   ///< kn: sphere of kn h for particles with few neighbours
+
+constexpr int kKeyBits = 21;
+constexpr std::int64_t kKeyBias = std::int64_t(1) << (kKeyBits - 1);
+
+std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
+  return (static_cast<std::uint64_t>(x + kKeyBias) << (2 * kKeyBits)) |
+         (static_cast<std::uint64_t>(y + kKeyBias) << kKeyBits) | static_cast<std::uint64_t>(z + kKeyBias);
+}
+
+/// Particles sorted into cells of size h.
+class NeighbourGrid {
+ public:
+  NeighbourGrid(const ParticleFrame& frame, double h) : positions_(frame.positions), inv_h_(1.0 / h) {
+    const std::size_t n = positions_.size() / 3;
+    const double limit = static_cast<double>(kKeyBias / 2);
+    struct Tagged {
+      std::uint64_t key;
+      std::uint32_t index;
+      bool operator<(const Tagged& o) const { return key < o.key || (key == o.key && index < o.index); }
+    };
+    std::vector<Tagged> tagged(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        std::int64_t c[3];
+        for (int a = 0; a < 3; ++a) {
+          const double q = positions_[3 * i + a] * inv_h_;
+          if (!(std::abs(q) < limit))
+            throw InputError("frame " + std::to_string(frame.frame) + ": particle " + std::to_string(i) +
+                             " has a position that is not finite or too far from the origin for the kernel radius");
+          c[a] = static_cast<std::int64_t>(std::floor(q));
+        }
+        tagged[i] = {pack(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
+      }
+    });
+    tbb::parallel_sort(tagged.begin(), tagged.end());
+    order_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      order_[k] = tagged[k].index;
+      if (k == 0 || tagged[k].key != tagged[k - 1].key) {
+        keys_.push_back(tagged[k].key);
+        starts_.push_back(static_cast<std::uint32_t>(k));
+      }
+    }
+    starts_.push_back(static_cast<std::uint32_t>(n));
+  }
+
+  /// Calls visit(j) for every particle j in the 27 cells around particle i (i itself included),
+  /// in a fixed order; the caller tests the distance.
+  template <class Visit>
+  void for_each_near(std::size_t i, Visit&& visit) const {
+    std::int64_t c[3];
+    for (int a = 0; a < 3; ++a) c[a] = static_cast<std::int64_t>(std::floor(positions_[3 * i + a] * inv_h_));
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::uint64_t key = pack(c[0] + dx, c[1] + dy, c[2] + dz);
+          const auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+          if (it == keys_.end() || *it != key) continue;
+          const std::size_t b = static_cast<std::size_t>(it - keys_.begin());
+          for (std::uint32_t k = starts_[b]; k < starts_[b + 1]; ++k) visit(order_[k]);
+        }
+  }
+
+ private:
+  const std::vector<float>& positions_;
+  double inv_h_;
+  std::vector<std::uint64_t> keys_;
+  std::vector<std::uint32_t> starts_;
+  std::vector<std::uint32_t> order_;
+};
+
+/// Yu & Turk's PCA weight 1 - (r/h)^3 summed over a full rest neighbourhood: the variance per
+/// axis (m^2) and the neighbour count.
+struct RestNeighbourhood {
+  double variance = 0;
+  double count = 0;
+};
+
+RestNeighbourhood rest_neighbourhood(double spacing, double h) {
+  const int reach = static_cast<int>(std::ceil(h / spacing));
+  double w_sum = 0, wx2 = 0;
+  RestNeighbourhood rest;
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b)
+      for (int c = -reach; c <= reach; ++c) {
+        const double r = spacing * std::sqrt(double(a * a + b * b + c * c));
+        if (r >= h) continue;
+        const double w = 1 - std::pow(r / h, 3);
+        w_sum += w;
+        wx2 += w * spacing * spacing * a * a;
+        rest.count += 1;
+      }
+  rest.variance = wx2 / w_sum;
+  return rest;
+}
+
+}  // namespace
+
+SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& params) {
+  const std::size_t n = frame.positions.size() / 3;
+  const double h = params.kernel_radius;
+  const double lattice = lattice_kernel_sum(params.particle_spacing, h);
+  SplatKernels k;
+  k.radius = h;
+  k.centres = frame.positions;
+  k.weights.assign(n, static_cast<float>(1.0 / lattice));
+  if (n == 0 || params.method != SurfaceMethod::Anisotropic) return k;  // the density method's spheres
+
+  const RestNeighbourhood rest = rest_neighbourhood(params.particle_spacing, h);
+  const double few = kFewNeighbours * rest.count;
+  const double rest_variance = rest.variance / (h * h);
+  const double inv_h = 1.0 / h;
+  const NeighbourGrid grid(frame, h);
+  const std::vector<float>& x = frame.positions;
+  k.metrics.resize(6 * n);
+  std::vector<float> longest(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 512), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const openvdb::Vec3d xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+      double w_sum = 0, count = 0;
+      openvdb::Vec3d w_x(0.0);
+      openvdb::Mat3d w_xx = openvdb::Mat3d::zero();
+      grid.for_each_near(i, [&](std::uint32_t j) {
+        // Offsets in units of h: no cancellation, and the Jacobi tolerances see numbers near 1.
+        const openvdb::Vec3d d = (openvdb::Vec3d(x[3 * j], x[3 * j + 1], x[3 * j + 2]) - xi) * inv_h;
+        const double r2 = d.lengthSqr();
+        if (r2 >= 1) return;
+        const double w = 1 - r2 * std::sqrt(r2);
+        w_sum += w;
+        w_x += w * d;
+        w_xx += w * openvdb::math::outerProduct(d, d);
+        count += 1;
+      });
+      const openvdb::Vec3d mean = w_x * (1.0 / w_sum);
+      const openvdb::Vec3d centre = xi + (kSmoothing * h) * mean;
+      openvdb::Vec3d axes(kIsolatedScale * h);
+      openvdb::Mat3d rotation = openvdb::Mat3d::identity();
+      if (count >= few) {
+        const openvdb::Mat3d cov = w_xx * (1.0 / w_sum) - openvdb::math::outerProduct(mean, mean);
+        openvdb::Vec3d sigma;
+        openvdb::math::diagonalizeSymmetricMatrix(cov, rotation, sigma);
+        const double s1 = std::max({sigma[0], sigma[1], sigma[2]});
+        for (int a = 0; a < 3; ++a)
+          axes[a] = h * std::min(kLongestAxis, std::max(sigma[a], s1 / kMaxStretch) / rest_variance);
+      }
+      // h^3 / (a1 a2 a3) / L: the ellipsoid keeps the integral of the sphere of radius h.
+      const double weight = h * h * h / (axes[0] * axes[1] * axes[2] * lattice);
+      // M = R diag(1 / a^2) R^T, R's columns the eigenvectors.
+      openvdb::Mat3d m = openvdb::Mat3d::zero();
+      for (int a = 0; a < 3; ++a) {
+        const openvdb::Vec3d col(rotation(0, a), rotation(1, a), rotation(2, a));
+        m += openvdb::math::outerProduct(col, col) * (1.0 / (axes[a] * axes[a]));
+      }
+      const double packed[6] = {m(0, 0), m(0, 1), m(0, 2), m(1, 1), m(1, 2), m(2, 2)};
+      for (int c = 0; c < 6; ++c) k.metrics[6 * i + c] = static_cast<float>(packed[c]);
+      for (int a = 0; a < 3; ++a) k.centres[3 * i + a] = static_cast<float>(centre[a]);
+      k.weights[i] = static_cast<float>(weight);
+      longest[i] = static_cast<float>(std::max({axes[0], axes[1], axes[2]}));
+    }
+  });
+  k.radius = *std::max_element(longest.begin(), longest.end());
+  return k;
+}
+
+}  // namespace pbf
