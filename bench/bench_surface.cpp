@@ -4,15 +4,21 @@
 ///
 /// Methods, each run in its own forked child so that its peak resident memory (ru_maxrss from
 /// wait4) is its own:
-///   pbf        rasterize_density + density_to_level_set (+ write_vdb, timed apart)
-///   pbf-smooth the same with one smoothing pass
-///   pbf-fsm    the same re-distanced with OpenVDB's fast sweeping (tools::fogToSdf) instead
-///   p2ls       tools::ParticlesToLevelSet, one sphere of radius = spacing per particle
-///   rebuild    pbf's density splat + tools::levelSetRebuild at the same iso (mesh + re-scan)
-/// The particle set is synthetic but dam-break-like: a tall column and a shallow pool on
-/// the rest lattice, plus 10% splash particles at random (fixed seed) positions above the pool.
+///   density     output.surface.method density: build_surface (+ mesh and write_vdb, timed apart)
+///   spray       the same with method spray (the default)
+///   anisotropic the same with method anisotropic
+///   pbf-smooth  density with one smoothing pass
+///   pbf-fsm     density re-distanced with OpenVDB's fast sweeping (tools::fogToSdf) instead
+///   p2ls        tools::ParticlesToLevelSet, one sphere of radius = spacing per particle
+///   rebuild     pbf's density splat + tools::levelSetRebuild at the same iso (mesh + re-scan)
+/// The particles are a frame read from a VTU (--frame, e.g. a dam-break splash written by
+/// `pbf run`) or synthetic but dam-break-like: a tall column and a shallow pool on the rest
+/// lattice, plus 10% splash particles at random (fixed seed) positions above the pool.
+/// The method rows also measure their level set: volume over N s^3, area, pieces.
 /// Nothing here starts TBB before forking (children would inherit a dead thread pool).
+#include <openvdb/tools/LevelSetMeasure.h>
 #include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/ParticlesToLevelSet.h>
 #include <openvdb/tools/ValueTransformer.h>
 #include <sys/resource.h>
@@ -31,8 +37,10 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "pbf/io.hpp"
 #include "pbf/surface.hpp"
 
 namespace {
@@ -44,15 +52,18 @@ struct Options {
   int repeat = 3;
   int threads = 0;  ///< 0: TBB's default
   double spacing = 0.01;
-  std::string methods = "pbf,pbf-smooth,pbf-fsm,p2ls,rebuild";
+  std::string frame;  ///< a VTU to surface instead of the synthetic frame
+  std::string methods = "density,spray,anisotropic,pbf-smooth,pbf-fsm,p2ls,rebuild";
 };
 
 void usage() {
   std::fprintf(stderr,
-               "usage: pbf-bench-surface [--particles N] [--repeat R] [--threads T] [--spacing S]\n"
-               "                         [--methods pbf,pbf-smooth,pbf-fsm,p2ls,rebuild]\n"
+               "usage: pbf-bench-surface [--particles N | --frame FILE.vtu] [--repeat R] [--threads T]\n"
+               "                         [--spacing S] [--methods density,spray,anisotropic,pbf-smooth,\n"
+               "                         pbf-fsm,p2ls,rebuild]\n"
                "Seconds per frame (median of R) and peak memory of each surfacing method on one\n"
-               "synthetic dam-break-like frame of N particles, voxel = spacing / 2.\n");
+               "frame (FILE.vtu, particle spacing S; or a synthetic dam-break-like frame of N\n"
+               "particles), voxel = spacing / 2.\n");
 }
 
 Options parse(int argc, char** argv) {
@@ -71,6 +82,7 @@ Options parse(int argc, char** argv) {
     else if (arg == "--threads") o.threads = std::stoi(value());
     else if (arg == "--spacing") o.spacing = std::stod(value());
     else if (arg == "--methods") o.methods = value();
+    else if (arg == "--frame") o.frame = value();
     else {
       usage();
       std::exit(arg == "--help" || arg == "-h" ? 0 : 2);
@@ -144,24 +156,36 @@ struct Sample {
   double total = 0;
   double part[3] = {0, 0, 0};
   double active_voxels = 0;
+  double volume = 0;  ///< level set volume over N s^3 (method rows)
+  double area = 0;    ///< m^2
+  double pieces = 0;
+  double triangles = 0;
 };
 
 /// The methods. Each returns its timing; the grid is dropped at the end of the call.
-Sample run_pbf(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p, const std::string& vdb_path) {
+/// part 0: build_surface (kernels, splat, level set); 1: mesh; 2: writing the VDB.
+Sample run_pbf(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p, const std::string& vdb_path, bool measure) {
   Sample s;
   auto t0 = Clock::now();
-  pbf::DensityField field = pbf::rasterize_density(f, p, false);
+  pbf::SurfaceGrids grids = pbf::build_surface(f, p, true);
   s.part[0] = seconds_since(t0);
   auto t1 = Clock::now();
-  pbf::SurfaceGrids grids;
-  grids.surface = pbf::density_to_level_set(*field.density, p);
+  const pbf::SurfaceMesh mesh = pbf::level_set_to_mesh(*grids.surface, grids.velocity.get(), 0);
   s.part[1] = seconds_since(t1);
-  field = {};  // the density is not written: free it before writing, as build_surface would
+  grids.velocity = nullptr;
   auto t2 = Clock::now();
   pbf::write_vdb(grids, p, vdb_path);
   s.part[2] = seconds_since(t2);
-  s.total = s.part[0] + s.part[1];
+  s.total = s.part[0];
   s.active_voxels = static_cast<double>(grids.surface->activeVoxelCount());
+  s.triangles = static_cast<double>(mesh.triangles.size());
+  if (measure && s.active_voxels > 0) {
+    s.volume = openvdb::tools::levelSetVolume(*grids.surface) / (f.size() * std::pow(p.particle_spacing, 3));
+    s.area = openvdb::tools::levelSetArea(*grids.surface);
+    std::vector<openvdb::FloatGrid::Ptr> pieces;
+    openvdb::tools::segmentSDF(*grids.surface, pieces);
+    s.pieces = static_cast<double>(pieces.size());
+  }
   return s;
 }
 
@@ -222,7 +246,9 @@ Report in_child(const Options& o, const std::function<Sample()>& body) {
     openvdb::initialize();
     std::vector<Sample> samples;
     for (int r = 0; r < o.repeat; ++r) samples.push_back(body());
-    const Sample m = median_of(samples);
+    Sample m = median_of(samples);
+    for (const Sample& x : samples)  // measured once, on the first run
+      if (x.pieces > 0) m.volume = x.volume, m.area = x.area, m.pieces = x.pieces;
     const bool written = write(fds[1], &m, sizeof m) == static_cast<ssize_t>(sizeof m);
     close(fds[1]);
     _exit(written ? 0 : 1);
@@ -249,7 +275,17 @@ bool wanted(const Options& o, const std::string& method) {
 
 int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
-  const pbf::ParticleFrame frame = dam_break_frame(o.particles, o.spacing);
+  pbf::ParticleFrame frame;
+  if (o.frame.empty()) {
+    frame = dam_break_frame(o.particles, o.spacing);
+  } else {
+    try {
+      frame = pbf::read_vtu(o.frame);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "pbf-bench-surface: %s\n", e.what());
+      return 2;
+    }
+  }
   pbf::SurfaceParams params;
   params.particle_spacing = o.spacing;
   params.kernel_radius = 2 * o.spacing;
@@ -257,14 +293,23 @@ int main(int argc, char** argv) {
   const std::string vdb_path =
       (std::filesystem::temp_directory_path() / ("pbf-bench-surface-" + std::to_string(getpid()) + ".vdb")).string();
 
-  std::printf("particles %zu, spacing %g, voxel %g (spacing/2), kernel radius %g, threads %s, median of %d\n",
-              frame.positions.size() / 3, o.spacing, params.voxel_size, params.kernel_radius,
+  std::printf("%s: particles %zu, spacing %g, voxel %g (spacing/2), kernel radius %g, threads %s, median of %d\n",
+              o.frame.empty() ? "synthetic" : o.frame.c_str(), frame.positions.size() / 3, o.spacing, params.voxel_size, params.kernel_radius,
               o.threads > 0 ? std::to_string(o.threads).c_str() : "default", o.repeat);
   std::printf("%-12s %9s %9s %9s %12s %s\n", "method", "s/frame", "cpu s", "peak MB", "band voxels", "notes");
+  auto with_method = [&params](pbf::SurfaceMethod m) {
+    pbf::SurfaceParams q = params;
+    q.method = m;
+    q.iso = pbf::surface_default_iso(m);
+    return q;
+  };
+  const pbf::SurfaceParams density = with_method(pbf::SurfaceMethod::Density);
+  const pbf::SurfaceParams spray = with_method(pbf::SurfaceMethod::Spray);
+  const pbf::SurfaceParams anisotropic = with_method(pbf::SurfaceMethod::Anisotropic);
 
-  pbf::SurfaceParams smooth = params;
+  pbf::SurfaceParams smooth = density;
   smooth.smoothing = 1;
-  pbf::SurfaceParams sweeping = params;
+  pbf::SurfaceParams sweeping = density;
   sweeping.redistance = pbf::Redistance::FastSweeping;
   struct Row {
     std::string name;
@@ -272,9 +317,12 @@ int main(int argc, char** argv) {
     Report report;
   };
   std::vector<Row> rows = {
-      {"pbf", [&] { return run_pbf(frame, params, vdb_path); }, {}},
-      {"pbf-smooth", [&] { return run_pbf(frame, smooth, vdb_path); }, {}},
-      {"pbf-fsm", [&] { return run_pbf(frame, sweeping, vdb_path); }, {}},
+      {"density", [&, first = true]() mutable { return run_pbf(frame, density, vdb_path, std::exchange(first, false)); }, {}},
+      {"spray", [&, first = true]() mutable { return run_pbf(frame, spray, vdb_path, std::exchange(first, false)); }, {}},
+      {"anisotropic",
+       [&, first = true]() mutable { return run_pbf(frame, anisotropic, vdb_path, std::exchange(first, false)); }, {}},
+      {"pbf-smooth", [&] { return run_pbf(frame, smooth, vdb_path, false); }, {}},
+      {"pbf-fsm", [&] { return run_pbf(frame, sweeping, vdb_path, false); }, {}},
       {"p2ls", [&] { return run_p2ls(frame, params); }, {}},
       {"rebuild", [&] { return run_rebuild(frame, params); }, {}},
   };
@@ -286,9 +334,12 @@ int main(int argc, char** argv) {
       std::printf("%-12s failed\n", row.name.c_str());
       continue;
     }
-    char notes[160] = "";
-    if (row.name.rfind("pbf", 0) == 0)
-      std::snprintf(notes, sizeof notes, "splat %.3f + level set %.3f; write %.3f s more", m.part[0], m.part[1], m.part[2]);
+    char notes[240] = "";
+    if (row.name != "p2ls" && row.name != "rebuild" && m.pieces > 0)
+      std::snprintf(notes, sizeof notes, "mesh %.3f, write %.3f s more; volume %.3f N s^3, area %.2f m^2, %.0f pieces, %.0f tris",
+                    m.part[1], m.part[2], m.volume, m.area, m.pieces, m.triangles);
+    else if (row.name != "p2ls" && row.name != "rebuild")
+      std::snprintf(notes, sizeof notes, "mesh %.3f, write %.3f s more", m.part[1], m.part[2]);
     else if (row.name == "rebuild")
       std::snprintf(notes, sizeof notes, "splat %.3f + levelSetRebuild %.3f", m.part[0], m.part[1]);
     std::printf("%-12s %9.3f %9.3f %9.0f %12.0f %s\n", row.name.c_str(), m.total, row.report.cpu_per_frame,
@@ -297,14 +348,14 @@ int main(int argc, char** argv) {
   }
   std::remove(vdb_path.c_str());
   std::printf("s/frame: wall seconds to build the level set (median); cpu s: user + system seconds per frame of\n"
-              "the method's process (pbf rows include writing the file); peak MB: that process's ru_maxrss.\n");
+              "the method's process (pbf rows include the mesh and writing the file); peak MB: its ru_maxrss.\n");
 
   // Ratios: how many times faster (time) and leaner (memory) pbf is than each OpenVDB tool.
   const Report& ours = rows[0].report;
   if (ours.ok) {
     for (const Row& row : rows) {
       if ((row.name != "p2ls" && row.name != "rebuild") || !row.report.ok) continue;
-      std::printf("ratio pbf/%-8s time %.2f (%.1fx faster), cpu %.2f, peak memory %.2f\n", row.name.c_str(),
+      std::printf("ratio density/%-8s time %.2f (%.1fx faster), cpu %.2f, peak memory %.2f\n", row.name.c_str(),
                   ours.median.total / row.report.median.total, row.report.median.total / ours.median.total,
                   ours.cpu_per_frame / row.report.cpu_per_frame, ours.peak_mb / row.report.peak_mb);
     }

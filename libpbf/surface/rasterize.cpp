@@ -411,30 +411,35 @@ DensityField rasterize_kernels(const SplatKernels& kernels, const ParticleFrame&
 std::size_t add_spray_drops(openvdb::FloatGrid& field, const ParticleFrame& frame, const SurfaceParams& params) {
   const std::size_t n = frame.positions.size() / 3;
   if (n == 0) return 0;
-  // Which particles the field leaves outside: its trilinear value at them below iso.
-  std::vector<char> outside(n, 0);
-  const float iso = static_cast<float>(params.iso);
+  // How much of each particle the field leaves out: 0 where the field at the particle is at
+  // least iso, 1 where it is only the particle's own kernel (1 / L), linear between.
+  const double iso = params.iso;
+  const double own = 1.0 / lattice_kernel_sum(params.particle_spacing, params.kernel_radius);
+  std::vector<float> missing(n, 0.f);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
     openvdb::tools::GridSampler<openvdb::FloatTree, openvdb::tools::BoxSampler> sample(field.tree(), field.transform());
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const openvdb::Vec3d p(frame.positions[3 * i], frame.positions[3 * i + 1], frame.positions[3 * i + 2]);
-      outside[i] = sample.wsSample(p) < iso;
+      missing[i] = static_cast<float>(std::clamp((iso - sample.wsSample(p)) / std::max(iso - own, 1e-6), 0.0, 1.0));
     }
   });
-  std::vector<float> centres;
-  for (std::size_t i = 0; i < n; ++i)
-    if (outside[i]) centres.insert(centres.end(), &frame.positions[3 * i], &frame.positions[3 * i] + 3);
-  if (centres.empty()) return 0;
-
-  // Bumps w (1 - r^2/h^2)^3 that cross iso at the radius of a sphere of volume s^3.
+  // A drop of the missing volume m s^3: a bump w (1 - r^2/h^2)^3 crossing iso at
+  // r = (3 m / 4 pi)^(1/3) s. Drops grow from nothing as a particle leaves the water, so a
+  // sequence does not pop.
   const double h = params.kernel_radius;
-  const double r0 = std::cbrt(3.0 / (4.0 * M_PI)) * params.particle_spacing;
-  const double t = 1 - (r0 * r0) / (h * h);
-  const std::vector<float> weights(centres.size() / 3, static_cast<float>(params.iso / (t * t * t)));
+  std::vector<float> centres, weights;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(missing[i] > 0)) continue;
+    const double r = std::cbrt(3.0 * std::sqrt(missing[i]) / (4.0 * M_PI)) * params.particle_spacing;
+    const double t = 1 - (r * r) / (h * h);
+    centres.insert(centres.end(), &frame.positions[3 * i], &frame.positions[3 * i] + 3);
+    weights.push_back(static_cast<float>(iso / (t * t * t)));
+  }
+  if (centres.empty()) return 0;
   SplatInput input{centres, &weights, nullptr, true};
   DensityField drops = rasterize(frame, input, h, 1.f, params, false);
   openvdb::tools::compMax(field, *drops.density);  // field = max(field, drops), voxel by voxel
-  return centres.size() / 3;
+  return weights.size();
 }
 
 }  // namespace pbf

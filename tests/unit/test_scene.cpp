@@ -70,6 +70,11 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
   CHECK(oa.surface.density_grid == ob.surface.density_grid);
   CHECK(oa.surface.velocity_grid == ob.surface.velocity_grid);
   CHECK(oa.surface.half_float == ob.surface.half_float);
+  CHECK(oa.surface.method == ob.surface.method);
+  CHECK(oa.surface.kernel_scale == ob.surface.kernel_scale);
+  CHECK(oa.mesh.enabled == ob.mesh.enabled);
+  CHECK(oa.mesh.formats == ob.mesh.formats);
+  CHECK(oa.mesh.adaptivity == ob.mesh.adaptivity);
   CHECK(oa.preview.enabled == ob.preview.enabled);
   CHECK(oa.preview.width == ob.preview.width);
   CHECK(oa.preview.height == ob.preview.height);
@@ -189,6 +194,11 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   CHECK(s.output.surface.density_grid);
   CHECK(s.output.surface.velocity_grid);
   CHECK(s.output.surface.half_float);
+  CHECK(s.output.surface.method == pbf::SurfaceOutput::Method::Anisotropic);
+  CHECK(s.output.surface.kernel_scale == 3);
+  CHECK(s.output.mesh.enabled);
+  CHECK(s.output.mesh.formats == std::vector<pbf::MeshOutput::Format>{pbf::MeshOutput::Format::Obj, pbf::MeshOutput::Format::Ply});
+  CHECK(s.output.mesh.adaptivity == 0.25);
   CHECK(s.output.preview.enabled);
   CHECK(s.output.preview.width == 320);
   CHECK(s.output.preview.height == 240);
@@ -248,7 +258,12 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.output.particles);
   CHECK_FALSE(s.output.surface.enabled);
   CHECK(s.output.surface.voxel_size == 0.01);  // particle_spacing / 2
-  CHECK(s.output.surface.iso == 0.5);
+  CHECK(s.output.surface.iso == 0.5);  // the spray method's default
+  CHECK(s.output.surface.method == pbf::SurfaceOutput::Method::Spray);
+  CHECK(s.output.surface.kernel_scale == 2);  // the solver's kernel_radius / particle_spacing
+  CHECK_FALSE(s.output.mesh.enabled);
+  CHECK(s.output.mesh.formats == std::vector<pbf::MeshOutput::Format>{pbf::MeshOutput::Format::Ply, pbf::MeshOutput::Format::Vtp});
+  CHECK(s.output.mesh.adaptivity == 0);
   CHECK(s.output.surface.smoothing == 0);
   CHECK_FALSE(s.output.preview.enabled);
   CHECK(s.output.preview.width == 640);

@@ -6,10 +6,21 @@
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetMeasure.h>
 #include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/ValueTransformer.h>
 #include <sys/wait.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
+#include <vtkCellArray.h>
+#include <vtkDataArray.h>
+#include <vtkFieldData.h>
+#include <vtkNew.h>
+#include <vtkOBJReader.h>
+#include <vtkPLYReader.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkSmartPointer.h>
+#include <vtkXMLPolyDataReader.h>
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -18,6 +29,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -342,7 +354,10 @@ TEST_CASE("ball of radius R: zero crossing at R on the axes, signs, enclosed vol
   const pbf::ParticleFrame ball = lattice_ball(centre, radius);
   const double tolerance = std::max(kVoxel, kSpacing / 2);
 
+  // The density method (the spray method gives the six lone pole particles of this lattice
+  // ball their own drops; its radius is checked below, on a ball centred between lattice points).
   pbf::SurfaceParams params = pbf::surface_params(surface_scene());
+  params.method = pbf::SurfaceMethod::Density;
   int smoothing = GENERATE(0, 2);
   params.smoothing = smoothing;
   INFO("smoothing " << smoothing);
@@ -559,7 +574,8 @@ TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-ze
   }
 }
 
-TEST_CASE("pbf run with output.surface.enabled, then pbf surface: the same files", "[surface][cli][run]") {
+TEST_CASE("pbf run with output.surface and output.mesh, then pbf surface --mesh and pbf mesh: the same files",
+          "[surface][cli][run]") {
   TempDir tmp("inline");
   const fs::path scene_file = tmp.path / "drop.yaml";
   std::ofstream(scene_file) << R"(name: drop
@@ -568,6 +584,9 @@ output:
   frames: 2
   surface:
     enabled: true
+  mesh:
+    enabled: true
+    formats: [ply, vtp, obj]
 solver:
   particle_spacing: 0.04
 domain:
@@ -581,15 +600,386 @@ fluid:
   const Run sim = run_pbf("run \"" + scene_file.string() + "\" -o \"" + dir.string() + "\" --quiet", tmp.path / "run.txt");
   INFO(sim.output);
   REQUIRE(sim.status == 0);
-  fs::rename(dir / "surface", tmp.path / "inline");
+  fs::rename(dir / "surface", tmp.path / "inline_surface");
+  fs::rename(dir / "mesh", tmp.path / "inline_mesh");
 
-  const Run post = run_pbf("surface \"" + dir.string() + "\" --quiet", tmp.path / "surface.txt");
+  const Run post = run_pbf("surface \"" + dir.string() + "\" --quiet --mesh", tmp.path / "surface.txt");
   INFO(post.output);
   REQUIRE(post.status == 0);
   for (int f = 0; f <= 2; ++f) {
     const std::string name = pbf::frame_file_name("drop", f, "vdb");
     INFO(name);
-    REQUIRE(fs::exists(tmp.path / "inline" / name));
-    CHECK(file_bytes(dir / "surface" / name) == file_bytes(tmp.path / "inline" / name));
+    REQUIRE(fs::exists(tmp.path / "inline_surface" / name));
+    CHECK(file_bytes(dir / "surface" / name) == file_bytes(tmp.path / "inline_surface" / name));
+    for (const char* ext : {"ply", "vtp", "obj"}) {
+      const std::string mesh = pbf::frame_file_name("drop", f, ext);
+      INFO(mesh);
+      REQUIRE(fs::exists(tmp.path / "inline_mesh" / mesh));
+      CHECK(file_bytes(dir / "mesh" / mesh) == file_bytes(tmp.path / "inline_mesh" / mesh));
+    }
+  }
+  CHECK(file_bytes(dir / "mesh" / "drop.pvd") == file_bytes(tmp.path / "inline_mesh" / "drop.pvd"));
+
+  // `pbf mesh` writes the same meshes and no VDB.
+  fs::remove_all(dir / "surface");
+  fs::remove_all(dir / "mesh");
+  const Run mesh = run_pbf("mesh \"" + dir.string() + "\" --frames 1", tmp.path / "mesh.txt");
+  INFO(mesh.output);
+  REQUIRE(mesh.status == 0);
+  CHECK(mesh.output.find("frame 1") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "surface"));
+  CHECK(file_bytes(dir / "mesh" / "drop.0001.ply") == file_bytes(tmp.path / "inline_mesh" / "drop.0001.ply"));
+
+  // --method overrides the scene's method (and so changes the file).
+  const Run density = run_pbf("surface \"" + dir.string() + "\" --frames 1 --quiet --method density", tmp.path / "d.txt");
+  INFO(density.output);
+  REQUIRE(density.status == 0);
+  CHECK(file_bytes(dir / "surface" / "drop.0001.vdb") != file_bytes(tmp.path / "inline_surface" / "drop.0001.vdb"));
+  CHECK(run_pbf("surface \"" + dir.string() + "\" --method splash", tmp.path / "e.txt").status == 2);
+}
+
+// ------------------------------------------------------------------------------------------
+// Surface methods (density, spray, anisotropic) and meshes
+
+namespace {
+
+const pbf::SurfaceMethod kMethods[] = {pbf::SurfaceMethod::Density, pbf::SurfaceMethod::Spray,
+                                       pbf::SurfaceMethod::Anisotropic};
+const char* const kMethodNames[] = {"density", "spray", "anisotropic"};
+
+pbf::Scene method_scene(pbf::SurfaceMethod method) {
+  pbf::Scene scene = surface_scene();
+  scene.output.surface.method = method;
+  scene.output.surface.iso = pbf::surface_default_iso(method);
+  return scene;
+}
+
+/// The level set of `frame` as written to a .vdb by the method and read back with OpenVDB.
+openvdb::FloatGrid::Ptr surface_via_file(const pbf::Scene& scene, const pbf::ParticleFrame& frame, const fs::path& dir) {
+  const fs::path path = dir / "s.vdb";
+  pbf::write_surface(scene, frame, path);
+  auto grid = find_grid<openvdb::FloatGrid>(read_all(path), "surface");
+  REQUIRE(grid);
+  return grid;
+}
+
+double volume_of(const openvdb::FloatGrid& grid) {
+  return grid.activeVoxelCount() ? openvdb::tools::levelSetVolume(grid) : 0.0;
+}
+
+/// Drops of one particle each, 5 spacings apart (beyond every kernel), jittered.
+pbf::ParticleFrame spray_cloud(int per_axis) {
+  pbf::ParticleFrame f;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> offset(-kSpacing, kSpacing);
+  for (int i = 0; i < per_axis; ++i)
+    for (int j = 0; j < per_axis; ++j)
+      for (int k = 0; k < per_axis; ++k)
+        add_particle(f, Vec3d(0.1 + 5 * kSpacing * i + offset(rng), 0.1 + 5 * kSpacing * j + offset(rng),
+                              0.1 + 5 * kSpacing * k + offset(rng)));
+  return f;
+}
+
+/// A sheet one particle thick in the plane y = 0.2, jittered by 5% of a spacing.
+pbf::ParticleFrame thin_sheet() {
+  pbf::ParticleFrame f;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> offset(-0.05 * kSpacing, 0.05 * kSpacing);
+  for (int i = 0; i < 25; ++i)
+    for (int k = 0; k < 25; ++k)
+      add_particle(f, Vec3d(kSpacing * (i + 0.5) + offset(rng), 0.2 + offset(rng), kSpacing * (k + 0.5) + offset(rng)));
+  return f;
+}
+
+/// rms deviation from their mean of the pool's surface heights (voxels), and that mean (metres).
+std::pair<double, double> pool_flatness(const openvdb::FloatGrid& surface) {
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (double x = 0.1; x <= 0.5; x += 0.0137)
+    for (double z = 0.1; z <= 0.3; z += 0.0113) {
+      const double height = zero_crossing(surface, Vec3d(x, 0.1, z), Vec3d(0, 1, 0), 0.2) + 0.1;
+      sum += height;
+      sum2 += height * height;
+      ++n;
+    }
+  const double mean = sum / n;
+  return {std::sqrt(std::max(0.0, sum2 / n - mean * mean)) / kVoxel, mean};
+}
+
+}  // namespace
+
+TEST_CASE("spray method: volume within 5% of N s^3 on a resting block, a ball and a spray cloud", "[surface][methods]") {
+  TempDir tmp("volume");
+  const double s3 = std::pow(kSpacing, 3);
+  const pbf::ParticleFrame block = lattice_box(Vec3d(0), Vec3d(0.4, 0.3, 0.4), 0.1);
+  const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.51, 0.51, 0.51), 0.15);
+  const pbf::ParticleFrame cloud = spray_cloud(5);
+
+  const pbf::Scene spray = method_scene(pbf::SurfaceMethod::Spray);
+  CHECK(volume_of(*surface_via_file(spray, block, tmp.path)) == Approx(block.size() * s3).epsilon(0.05));
+  CHECK(volume_of(*surface_via_file(spray, ball, tmp.path)) == Approx(ball.size() * s3).epsilon(0.05));
+
+  // Lone drops are 2.5 voxels across at the default resolution, too few for any level set to
+  // hold their volume (docs/surface.md); at 8 voxels per spacing the file holds it.
+  pbf::Scene fine = spray;
+  fine.output.surface.voxel_size = kSpacing / 8;
+  const auto drops = surface_via_file(fine, cloud, tmp.path);
+  CHECK(volume_of(*drops) == Approx(cloud.size() * s3).epsilon(0.05));
+  std::vector<openvdb::FloatGrid::Ptr> pieces;
+  openvdb::tools::segmentSDF(*drops, pieces);
+  CHECK(pieces.size() == cloud.size());  // one drop per particle, none merged, none lost
+
+  // The density method loses every lone drop: what the spray method is for.
+  pbf::Scene density = method_scene(pbf::SurfaceMethod::Density);
+  density.output.surface.voxel_size = kSpacing / 8;
+  CHECK(volume_of(*surface_via_file(density, cloud, tmp.path)) < 0.01 * cloud.size() * s3);
+}
+
+TEST_CASE("surface methods: resting block and ball keep their volume", "[surface][methods]") {
+  TempDir tmp("volume_methods");
+  const double s3 = std::pow(kSpacing, 3);
+  const int m = GENERATE(0, 1, 2);
+  INFO("method " << kMethodNames[m]);
+  // The anisotropic method's position smoothing pulls the surface layer in by ~0.3 spacing:
+  // 9% of this small block (20 x 15 x 20 particles).
+  const double tolerance = kMethods[m] == pbf::SurfaceMethod::Anisotropic ? 0.12 : 0.05;
+  const pbf::ParticleFrame block = lattice_box(Vec3d(0), Vec3d(0.4, 0.3, 0.4), 0.1);
+  const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.51, 0.51, 0.51), 0.15);
+  const pbf::Scene scene = method_scene(kMethods[m]);
+  CHECK(volume_of(*surface_via_file(scene, block, tmp.path)) == Approx(block.size() * s3).epsilon(tolerance));
+  CHECK(volume_of(*surface_via_file(scene, ball, tmp.path)) == Approx(ball.size() * s3).epsilon(tolerance));
+}
+
+TEST_CASE("ball: radius within half a voxel on every axis (density and spray)", "[surface][methods]") {
+  TempDir tmp("radius");
+  // Centred between lattice points: no single particle sits on a pole at exactly R (centred on
+  // a lattice point, six lone particles would; the spray method gives each its drop).
+  const Vec3d centre(0.5, 0.5, 0.5);
+  const double radius = 0.2;
+  const pbf::ParticleFrame ball = lattice_ball(centre, radius);
+  const int m = GENERATE(0, 1);
+  INFO("method " << kMethodNames[m]);
+  const auto surface = surface_via_file(method_scene(kMethods[m]), ball, tmp.path);
+  const Vec3d axes[6] = {Vec3d(1, 0, 0), Vec3d(-1, 0, 0), Vec3d(0, 1, 0), Vec3d(0, -1, 0), Vec3d(0, 0, 1), Vec3d(0, 0, -1)};
+  for (const Vec3d& dir : axes) {
+    INFO("direction " << dir);
+    CHECK(zero_crossing(*surface, centre, dir, 2 * radius) == Approx(radius).margin(0.5 * kVoxel));
+  }
+}
+
+TEST_CASE("flat pool comes out flat with every method", "[surface][methods]") {
+  TempDir tmp("flat");
+  const pbf::ParticleFrame pool = lattice_box(Vec3d(0), Vec3d(0.6, 0.2, 0.4), 0.1);  // true surface at 0.2
+  const int m = GENERATE(0, 1, 2);
+  INFO("method " << kMethodNames[m]);
+  const auto [rms, height] = pool_flatness(*surface_via_file(method_scene(kMethods[m]), pool, tmp.path));
+  INFO("rms " << rms << " voxels, mean height " << height);
+  CHECK(rms < 0.15);
+  // Anisotropic: the smoothed centres sit lower, so does the surface (less than a voxel).
+  CHECK(height == Approx(0.2).margin(kMethods[m] == pbf::SurfaceMethod::Anisotropic ? kVoxel : 0.5 * kVoxel));
+}
+
+TEST_CASE("thin sheet, one particle thick: one connected piece (spray, anisotropic)", "[surface][methods]") {
+  TempDir tmp("sheet");
+  const pbf::ParticleFrame sheet = thin_sheet();
+  const int m = GENERATE(1, 2);
+  INFO("method " << kMethodNames[m]);
+  const auto surface = surface_via_file(method_scene(kMethods[m]), sheet, tmp.path);
+  std::vector<openvdb::FloatGrid::Ptr> pieces;
+  openvdb::tools::segmentSDF(*surface, pieces);
+  CHECK(pieces.size() == 1);
+}
+
+TEST_CASE("anisotropic kernels: spheres inside, flat discs at the surface, small spheres alone", "[surface][methods]") {
+  pbf::SurfaceParams params = pbf::surface_params(method_scene(pbf::SurfaceMethod::Anisotropic));
+  pbf::ParticleFrame pool = lattice_box(Vec3d(0), Vec3d(0.4, 0.2, 0.4));
+  add_particle(pool, Vec3d(1, 1, 1));  // alone
+  const pbf::SplatKernels k = pbf::particle_kernels(pool, params);
+  REQUIRE(k.metrics.size() == 6 * pool.size());
+  const double h = params.kernel_radius;
+  auto index_of = [&](const Vec3d& p) {
+    for (std::size_t i = 0; i < pool.size(); ++i)
+      if ((Vec3d(pool.positions[3 * i], pool.positions[3 * i + 1], pool.positions[3 * i + 2]) - p).length() < 1e-6) return i;
+    FAIL("no particle at " << p.x() << " " << p.y() << " " << p.z());
+    return std::size_t(0);
+  };
+  auto metric = [&](std::size_t i) {
+    const float* m = &k.metrics[6 * i];
+    return openvdb::Mat3d(m[0], m[1], m[2], m[1], m[3], m[4], m[2], m[4], m[5]);
+  };
+  // Inside (5 spacings from every face): the sphere of radius h, centre unmoved.
+  const std::size_t inner = index_of(Vec3d(0.21, 0.11, 0.21));
+  const openvdb::Mat3d mi = metric(inner);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) CHECK(mi(a, b) * h * h == Approx(a == b ? 1.0 : 0.0).margin(0.03));
+  CHECK(k.centres[3 * inner + 1] == Approx(0.11).margin(1e-5));
+  // Top layer: thinner along y (the normal) than along x and z, moved down by the smoothing.
+  const std::size_t top = index_of(Vec3d(0.21, 0.19, 0.21));
+  const openvdb::Mat3d mt = metric(top);
+  const double ay = 1 / std::sqrt(mt(1, 1)), ax = 1 / std::sqrt(mt(0, 0)), az = 1 / std::sqrt(mt(2, 2));
+  CHECK(ay < 0.7 * ax);
+  CHECK(ax == Approx(az).epsilon(0.02));
+  CHECK(std::abs(mt(0, 1)) * h * h < 0.01);
+  CHECK(k.centres[3 * top + 1] < 0.19 - 0.1 * kSpacing);
+  // Alone: a sphere of half the kernel radius (Yu & Turk's kn = 0.5), weighted to keep the integral.
+  const std::size_t lone = pool.size() - 1;
+  const openvdb::Mat3d ml = metric(lone);
+  CHECK(ml(0, 0) * h * h == Approx(4.0).epsilon(1e-4));
+  CHECK(ml(1, 1) == Approx(ml(0, 0)));
+  CHECK(k.weights[lone] == Approx(8 * k.weights[inner]).epsilon(0.1));
+}
+
+namespace {
+
+/// Edges of a triangle mesh read back with VTK: closed, manifold and consistently oriented when
+/// every directed edge appears exactly once and its reverse exactly once.
+struct MeshCheck {
+  std::size_t triangles = 0;
+  std::size_t bad_edges = 0;  ///< directed edges seen twice, or without their reverse
+  double volume = 0;          ///< signed (divergence theorem): > 0 when faces wind outward
+  double normals_agree = 0;   ///< fraction of triangles whose winding normal agrees with the vertex normals
+};
+
+MeshCheck check_mesh(vtkPolyData* data) {
+  MeshCheck c;
+  std::map<std::pair<vtkIdType, vtkIdType>, int> directed;
+  vtkCellArray* polys = data->GetPolys();
+  vtkDataArray* normals = data->GetPointData()->GetNormals();
+  auto point = [&](vtkIdType i) {
+    double p[3];
+    data->GetPoint(i, p);
+    return Vec3d(p[0], p[1], p[2]);
+  };
+  std::size_t agree = 0;
+  const vtkIdType* ids = nullptr;
+  vtkIdType count = 0;
+  for (polys->InitTraversal(); polys->GetNextCell(count, ids);) {
+    REQUIRE(count == 3);
+    ++c.triangles;
+    for (int a = 0; a < 3; ++a) ++directed[{ids[a], ids[(a + 1) % 3]}];
+    const Vec3d p0 = point(ids[0]), p1 = point(ids[1]), p2 = point(ids[2]);
+    c.volume += p0.dot(p1.cross(p2)) / 6;
+    if (normals) {
+      Vec3d n(0.0);
+      for (int a = 0; a < 3; ++a) n += Vec3d(normals->GetTuple3(ids[a]));
+      agree += n.dot((p1 - p0).cross(p2 - p0)) > 0;
+    }
+  }
+  for (const auto& [edge, seen] : directed) {
+    const auto reverse = directed.find({edge.second, edge.first});
+    if (seen != 1 || reverse == directed.end() || reverse->second != 1) ++c.bad_edges;
+  }
+  c.normals_agree = c.triangles ? double(agree) / c.triangles : 0;
+  return c;
+}
+
+template <class Reader>
+vtkSmartPointer<vtkPolyData> read_poly(const fs::path& path) {
+  vtkNew<Reader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkSmartPointer<vtkPolyData> data = reader->GetOutput();
+  REQUIRE(data);
+  return data;
+}
+
+pbf::Scene mesh_scene(const std::vector<pbf::MeshOutput::Format>& formats) {
+  pbf::Scene scene = surface_scene();
+  scene.output.mesh.enabled = true;
+  scene.output.mesh.formats = formats;
+  return scene;
+}
+
+}  // namespace
+
+TEST_CASE("meshes: closed, manifold, outward, with fluid velocity, PLY, VTP and OBJ read back with VTK", "[surface][mesh]") {
+  TempDir tmp("mesh");
+  using F = pbf::MeshOutput::Format;
+  const pbf::Scene scene = mesh_scene({F::Ply, F::Vtp, F::Obj});
+  const Vec3d velocity(0.5, -1, 0.25);
+  pbf::ParticleFrame frame = lattice_box(Vec3d(0), Vec3d(0.3, 0.2, 0.3), 0.1, velocity);
+  add_particle(frame, Vec3d(0.15, 0.4, 0.15), velocity);  // a lone drop above: its own closed piece
+  frame.frame = 3;
+  frame.time = 0.1;
+  const auto written = pbf::write_surface_outputs(scene, frame, tmp.path, true, true);
+  CHECK(written.size() == 4);
+  const fs::path mesh_dir = tmp.path / "mesh";
+  const double expected = frame.size() * std::pow(kSpacing, 3);
+  const auto level_set = find_grid<openvdb::FloatGrid>(read_all(tmp.path / "surface" / "test.0003.vdb"), "surface");
+  REQUIRE(level_set);
+
+  for (const char* ext : {"ply", "vtp", "obj"}) {
+    INFO(ext);
+    const fs::path path = mesh_dir / pbf::frame_file_name("test", 3, ext);
+    REQUIRE(fs::exists(path));
+    vtkSmartPointer<vtkPolyData> data = std::string(ext) == "ply"   ? read_poly<vtkPLYReader>(path)
+                                        : std::string(ext) == "vtp" ? read_poly<vtkXMLPolyDataReader>(path)
+                                                                    : read_poly<vtkOBJReader>(path);
+    const MeshCheck c = check_mesh(data);
+    CHECK(c.triangles > 1000);
+    CHECK(c.bad_edges == 0);
+    CHECK(c.volume > 0);  // outward
+    CHECK(c.volume == Approx(volume_of(*level_set)).epsilon(0.02));
+    CHECK(c.normals_agree > 0.99);
+  }
+
+  // The VTP carries the velocity and the time; every particle moves alike, so every vertex does.
+  vtkSmartPointer<vtkPolyData> vtp = read_poly<vtkXMLPolyDataReader>(mesh_dir / "test.0003.vtp");
+  vtkDataArray* v = vtp->GetPointData()->GetArray("velocity");
+  REQUIRE(v);
+  REQUIRE(v->GetNumberOfTuples() == vtp->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < v->GetNumberOfTuples(); ++i) {
+    const double* t = v->GetTuple3(i);
+    REQUIRE(Vec3d(t[0], t[1], t[2]).length() > 0.5 * velocity.length());  // no vertex outside the field
+    REQUIRE((Vec3d(t[0], t[1], t[2]) - velocity).length() < 1e-4);
+  }
+  vtkDataArray* time = vtp->GetFieldData()->GetArray("TimeValue");
+  REQUIRE(time);
+  CHECK(time->GetTuple1(0) == 0.1);
+  // The series index lists the frame.
+  const std::string pvd = file_bytes(mesh_dir / "test.pvd");
+  CHECK(pvd.find("file=\"test.0003.vtp\"") != std::string::npos);
+  CHECK(expected > 0);
+}
+
+TEST_CASE("mesh adaptivity: fewer triangles, still closed and outward", "[surface][mesh]") {
+  TempDir tmp("adaptive");
+  pbf::Scene scene = mesh_scene({pbf::MeshOutput::Format::Vtp});
+  const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.51, 0.51, 0.51), 0.2);
+  pbf::write_surface_outputs(scene, ball, tmp.path / "uniform", false, true);
+  scene.output.mesh.adaptivity = 0.25;
+  pbf::write_surface_outputs(scene, ball, tmp.path / "adaptive", false, true);
+  const MeshCheck uniform = check_mesh(read_poly<vtkXMLPolyDataReader>(tmp.path / "uniform" / "mesh" / "test.0000.vtp"));
+  const MeshCheck adaptive = check_mesh(read_poly<vtkXMLPolyDataReader>(tmp.path / "adaptive" / "mesh" / "test.0000.vtp"));
+  CHECK(adaptive.triangles < 0.8 * uniform.triangles);
+  CHECK(adaptive.bad_edges == 0);
+  CHECK(adaptive.volume == Approx(uniform.volume).epsilon(0.03));
+  CHECK_FALSE(fs::exists(tmp.path / "uniform" / "surface"));  // meshes only: no VDB asked for
+}
+
+TEST_CASE("meshes and VDBs of every method: bitwise identical on rerun and with one thread", "[surface][mesh]") {
+  TempDir tmp("mesh_determinism");
+  using F = pbf::MeshOutput::Format;
+  pbf::Scene scene = mesh_scene({F::Ply, F::Vtp, F::Obj});
+  const int m = GENERATE(0, 1, 2);
+  INFO("method " << kMethodNames[m]);
+  scene.output.surface.method = kMethods[m];
+  scene.output.surface.iso = pbf::surface_default_iso(kMethods[m]);
+  pbf::ParticleFrame frame = lattice_box(Vec3d(0), Vec3d(0.3, 0.2, 0.3), 0.2, Vec3d(0.1, 0, 0));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 0.3);
+  for (int i = 0; i < 200; ++i) add_particle(frame, Vec3d(u(rng), 0.25 + u(rng), u(rng)), Vec3d(0, 1, 0));
+  pbf::write_surface_outputs(scene, frame, tmp.path / "a", true, true);
+  pbf::write_surface_outputs(scene, frame, tmp.path / "b", true, true);
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    pbf::write_surface_outputs(scene, frame, tmp.path / "c", true, true);
+  }
+  for (const std::string rel : {"surface/test.0000.vdb", "mesh/test.0000.ply", "mesh/test.0000.vtp", "mesh/test.0000.obj"}) {
+    INFO(rel);
+    const std::string a = file_bytes(tmp.path / "a" / rel);
+    CHECK(a.size() > 1000);
+    CHECK(a == file_bytes(tmp.path / "b" / rel));
+    CHECK(a == file_bytes(tmp.path / "c" / rel));
   }
 }

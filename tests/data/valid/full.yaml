@@ -8,12 +8,18 @@ output:
   particles: false
   surface:
     enabled: true
+    method: anisotropic
     voxel_size: 0.015
+    kernel_scale: 3
     iso: 0.4
     smoothing: 2
     density_grid: true
     velocity_grid: true
     half_float: true
+  mesh:
+    enabled: true
+    formats: [obj, ply]
+    adaptivity: 0.25
   preview:
     enabled: true
     width: 320
