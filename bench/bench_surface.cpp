@@ -246,9 +246,7 @@ Report in_child(const Options& o, const std::function<Sample()>& body) {
     openvdb::initialize();
     std::vector<Sample> samples;
     for (int r = 0; r < o.repeat; ++r) samples.push_back(body());
-    Sample m = median_of(samples);
-    for (const Sample& x : samples)  // measured once, on the first run
-      if (x.pieces > 0) m.volume = x.volume, m.area = x.area, m.pieces = x.pieces;
+    const Sample m = median_of(samples);
     const bool written = write(fds[1], &m, sizeof m) == static_cast<ssize_t>(sizeof m);
     close(fds[1]);
     _exit(written ? 0 : 1);
@@ -315,20 +313,31 @@ int main(int argc, char** argv) {
     std::string name;
     std::function<Sample()> body;
     Report report;
+    std::function<Sample()> measure;  ///< method rows: one run that also measures the level set
   };
   std::vector<Row> rows = {
-      {"density", [&, first = true]() mutable { return run_pbf(frame, density, vdb_path, std::exchange(first, false)); }, {}},
-      {"spray", [&, first = true]() mutable { return run_pbf(frame, spray, vdb_path, std::exchange(first, false)); }, {}},
-      {"anisotropic",
-       [&, first = true]() mutable { return run_pbf(frame, anisotropic, vdb_path, std::exchange(first, false)); }, {}},
-      {"pbf-smooth", [&] { return run_pbf(frame, smooth, vdb_path, false); }, {}},
-      {"pbf-fsm", [&] { return run_pbf(frame, sweeping, vdb_path, false); }, {}},
-      {"p2ls", [&] { return run_p2ls(frame, params); }, {}},
-      {"rebuild", [&] { return run_rebuild(frame, params); }, {}},
+      {"density", [&] { return run_pbf(frame, density, vdb_path, false); }, {},
+       [&] { return run_pbf(frame, density, vdb_path, true); }},
+      {"spray", [&] { return run_pbf(frame, spray, vdb_path, false); }, {},
+       [&] { return run_pbf(frame, spray, vdb_path, true); }},
+      {"anisotropic", [&] { return run_pbf(frame, anisotropic, vdb_path, false); }, {},
+       [&] { return run_pbf(frame, anisotropic, vdb_path, true); }},
+      {"pbf-smooth", [&] { return run_pbf(frame, smooth, vdb_path, false); }, {}, {}},
+      {"pbf-fsm", [&] { return run_pbf(frame, sweeping, vdb_path, false); }, {}, {}},
+      {"p2ls", [&] { return run_p2ls(frame, params); }, {}, {}},
+      {"rebuild", [&] { return run_rebuild(frame, params); }, {}, {}},
   };
   for (Row& row : rows) {
     if (!wanted(o, row.name)) continue;
     row.report = in_child(o, row.body);
+    if (row.measure) {  // volume, area, pieces: in a child of their own, outside the timing and peak memory
+      Options once = o;
+      once.repeat = 1;
+      const Report measured = in_child(once, row.measure);
+      row.report.median.volume = measured.median.volume;
+      row.report.median.area = measured.median.area;
+      row.report.median.pieces = measured.median.pieces;
+    }
     const Sample& m = row.report.median;
     if (!row.report.ok) {
       std::printf("%-12s failed\n", row.name.c_str());

@@ -537,3 +537,16 @@ TEST_CASE("every broken scene is refused at the stated position with the stated 
     }
   }
 }
+
+TEST_CASE("surface sizes in particle spacings: resolution and kernel_scale resolve against the spacing", "[scene]") {
+  const pbf::Scene s = pbf::load_scene_from_string(
+      "solver: { particle_spacing: 0.04, kernel_radius: 0.1 }\n"
+      "output: { surface: { resolution: 4, method: density } }\n" + kMinimal, "t");
+  CHECK(s.output.surface.voxel_size == Approx(0.01));     // 0.04 / 4
+  CHECK(s.output.surface.kernel_scale == Approx(2.5));    // the solver's 0.1 / 0.04
+  CHECK(s.output.surface.iso == 0.5);                     // the density method's default
+  CHECK(s.output.surface.method == pbf::SurfaceOutput::Method::Density);
+  const pbf::Scene again = pbf::load_scene_from_string(pbf::to_yaml(s), "again");
+  CHECK(again.output.surface.voxel_size == s.output.surface.voxel_size);
+  CHECK(again.output.surface.kernel_scale == s.output.surface.kernel_scale);
+}
