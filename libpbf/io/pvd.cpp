@@ -32,18 +32,29 @@ std::string xml_attribute(const std::string& raw) {
   return out;
 }
 
-std::string data_set_line(const std::string& name, int frame, double fps) {
+std::string data_set_line(const std::string& name, int frame, double fps, const std::string& ext) {
   return "    <DataSet timestep=\"" + exact_number(frame / fps) + "\" group=\"\" part=\"0\" file=\"" +
-         xml_attribute(frame_file_name(name, frame, "vtu")) + "\"/>\n";
+         xml_attribute(frame_file_name(name, frame, ext)) + "\"/>\n";
 }
 
 }  // namespace
+void write_pvd_of(const fs::path& dir, const std::string& name, double fps, const std::vector<int>& frames,
+                  const std::string& ext);
 
 void write_pvd(const fs::path& dir, const std::string& name, double fps) {
   write_pvd(dir, name, fps, list_frames(dir, name, "vtu"));
 }
 
+void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::string& ext) {
+  write_pvd_of(dir, name, fps, list_frames(dir, name, ext), ext);
+}
+
 void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::vector<int>& frames) {
+  write_pvd_of(dir, name, fps, frames, "vtu");
+}
+
+void write_pvd_of(const fs::path& dir, const std::string& name, double fps, const std::vector<int>& frames,
+                  const std::string& ext) {
   const fs::path pvd = dir / (name + ".pvd");
   if (!(fps > 0) || !std::isfinite(fps)) {
     throw IoError(pvd.string() + ": frame rate must be positive, got " + exact_number(fps));
@@ -52,7 +63,7 @@ void write_pvd(const fs::path& dir, const std::string& name, double fps, const s
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       "  <Collection>\n";
-  for (const int frame : frames) xml += data_set_line(name, frame, fps);
+  for (const int frame : frames) xml += data_set_line(name, frame, fps, ext);
   xml +=
       "  </Collection>\n"
       "</VTKFile>\n";

@@ -63,6 +63,9 @@ void check_outputs_available(const Scene& scene) {
   if (scene.output.surface.enabled && !surface_available())
     throw SceneError(FileLoc{scene.source}, "output.surface.enabled",
                      "expected false: this pbf was built without OpenVDB (rebuild with libopenvdb-dev installed)");
+  if (scene.output.mesh.enabled && !surface_available())
+    throw SceneError(FileLoc{scene.source}, "output.mesh.enabled",
+                     "expected false: this pbf was built without OpenVDB (rebuild with libopenvdb-dev installed)");
   if (scene.output.preview.enabled && !preview_available())
     throw SceneError(FileLoc{scene.source}, "output.preview.enabled",
                      "expected false: this pbf was built without OSMesa (rebuild with libosmesa6-dev installed)");
@@ -71,7 +74,8 @@ void check_outputs_available(const Scene& scene) {
 void write_frame_outputs(const Scene& scene, const ParticleFrame& frame, const fs::path& dir) {
   const int f = frame.frame;
   if (scene.output.particles) write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
-  if (scene.output.surface.enabled) write_surface(scene, frame, dir / "surface" / frame_file_name(scene.name, f, "vdb"));
+  // One level set serves the VDB and the meshes.
+  write_surface_outputs(scene, frame, dir, scene.output.surface.enabled, scene.output.mesh.enabled);
   if (scene.output.preview.enabled) write_preview(scene, frame, dir / "preview" / frame_file_name(scene.name, f, "png"));
 }
 
@@ -113,11 +117,18 @@ struct OutputPaths {
 /// The frame sequences `pbf run` writes: folder under DIR, extension. A new output format is a
 /// line here and one in sequence_enabled().
 constexpr std::pair<const char*, const char*> kSequences[] = {
-    {"particles", "vtu"}, {"surface", "vdb"}, {"preview", "png"}, {"checkpoints", "pbfck"}};
+    {"particles", "vtu"}, {"surface", "vdb"}, {"mesh", "ply"},     {"mesh", "vtp"},
+    {"mesh", "obj"},      {"preview", "png"}, {"checkpoints", "pbfck"}};
 
 bool sequence_enabled(const Scene& scene, const std::string& folder, const std::string& ext) {
   if (folder == "particles" && ext == "vtu") return scene.output.particles;
   if (folder == "surface") return scene.output.surface.enabled;
+  if (folder == "mesh") {
+    const MeshOutput& m = scene.output.mesh;
+    const MeshOutput::Format format = ext == "ply" ? MeshOutput::Format::Ply
+                                      : ext == "vtp" ? MeshOutput::Format::Vtp : MeshOutput::Format::Obj;
+    return m.enabled && std::find(m.formats.begin(), m.formats.end(), format) != m.formats.end();
+  }
   if (folder == "preview") return scene.output.preview.enabled;
   return folder == "checkpoints";
 }

@@ -74,6 +74,11 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
   CHECK(oa.surface.density_grid == ob.surface.density_grid);
   CHECK(oa.surface.velocity_grid == ob.surface.velocity_grid);
   CHECK(oa.surface.half_float == ob.surface.half_float);
+  CHECK(oa.surface.method == ob.surface.method);
+  CHECK(oa.surface.kernel_scale == ob.surface.kernel_scale);
+  CHECK(oa.mesh.enabled == ob.mesh.enabled);
+  CHECK(oa.mesh.formats == ob.mesh.formats);
+  CHECK(oa.mesh.adaptivity == ob.mesh.adaptivity);
   CHECK(oa.preview.enabled == ob.preview.enabled);
   CHECK(oa.preview.width == ob.preview.width);
   CHECK(oa.preview.height == ob.preview.height);
@@ -194,6 +199,11 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   CHECK(s.output.surface.density_grid);
   CHECK(s.output.surface.velocity_grid);
   CHECK(s.output.surface.half_float);
+  CHECK(s.output.surface.method == pbf::SurfaceOutput::Method::Anisotropic);
+  CHECK(s.output.surface.kernel_scale == 3);
+  CHECK(s.output.mesh.enabled);
+  CHECK(s.output.mesh.formats == std::vector<pbf::MeshOutput::Format>{pbf::MeshOutput::Format::Obj, pbf::MeshOutput::Format::Ply});
+  CHECK(s.output.mesh.adaptivity == 0.25);
   CHECK(s.output.preview.enabled);
   CHECK(s.output.preview.width == 320);
   CHECK(s.output.preview.height == 240);
@@ -254,7 +264,12 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.output.particles);
   CHECK_FALSE(s.output.surface.enabled);
   CHECK(s.output.surface.voxel_size == 0.01);  // particle_spacing / 2
-  CHECK(s.output.surface.iso == 0.5);
+  CHECK(s.output.surface.iso == 0.5);  // the spray method's default
+  CHECK(s.output.surface.method == pbf::SurfaceOutput::Method::Spray);
+  CHECK(s.output.surface.kernel_scale == 2);  // the solver's kernel_radius / particle_spacing
+  CHECK_FALSE(s.output.mesh.enabled);
+  CHECK(s.output.mesh.formats == std::vector<pbf::MeshOutput::Format>{pbf::MeshOutput::Format::Ply, pbf::MeshOutput::Format::Vtp});
+  CHECK(s.output.mesh.adaptivity == 0);
   CHECK(s.output.surface.smoothing == 0);
   CHECK_FALSE(s.output.preview.enabled);
   CHECK(s.output.preview.width == 640);
@@ -622,4 +637,17 @@ TEST_CASE("the particle-count guard prints sane numbers for absurd spacings", "[
     CHECK(std::string(e.what()) == "t.yaml:1:1: solver.particle_spacing: expected a spacing giving fewer than 2^31 "
                                    "particles, got 1e-30 (about 1.25e+89 particles)");
   }
+}
+
+TEST_CASE("surface sizes in particle spacings: resolution and kernel_scale resolve against the spacing", "[scene]") {
+  const pbf::Scene s = pbf::load_scene_from_string(
+      "solver: { particle_spacing: 0.04, kernel_radius: 0.1 }\n"
+      "output: { surface: { resolution: 4, method: density } }\n" + kMinimal, "t");
+  CHECK(s.output.surface.voxel_size == Approx(0.01));     // 0.04 / 4
+  CHECK(s.output.surface.kernel_scale == Approx(2.5));    // the solver's 0.1 / 0.04
+  CHECK(s.output.surface.iso == 0.5);                     // the density method's default
+  CHECK(s.output.surface.method == pbf::SurfaceOutput::Method::Density);
+  const pbf::Scene again = pbf::load_scene_from_string(pbf::to_yaml(s), "again");
+  CHECK(again.output.surface.voxel_size == s.output.surface.voxel_size);
+  CHECK(again.output.surface.kernel_scale == s.output.surface.kernel_scale);
 }

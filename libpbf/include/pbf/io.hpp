@@ -45,6 +45,8 @@ ParticleFrame read_vtu(const fs::path& path);
 void write_pvd(const fs::path& dir, const std::string& name, double fps);
 /// (Re)writes dir/<name>.pvd, atomically, listing `frames` (ascending) without looking at dir.
 void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::vector<int>& frames);
+/// (Re)writes dir/<name>.pvd listing every <name>.<FFFF>.<ext> in dir (ext "vtp" for surface meshes).
+void write_pvd(const fs::path& dir, const std::string& name, double fps, const std::string& ext);
 
 /// One row of stats.csv.
 struct FrameStats {
