@@ -1,5 +1,5 @@
 /* Reports sizeof and field offsets of the shared structs as the device compiler lays them out;
- * tests/unit/test_layout.cpp compares them with the host's. */
+ * the "shared struct layout" test in tests/unit/test_kernels.cpp compares them with the host's. */
 #include "pbf_shared.h"
 
 #define PBF_REPORT_OFFSET(field) out[n++] = (uint)((__global const char*)&s->field - (__global const char*)s);

@@ -1,5 +1,5 @@
 /* Structs and constants shared by the host (C++) and the device (OpenCL C).
- * Both sides compile this file, so the layouts cannot drift; tests/unit/test_layout.cpp
+ * Both sides compile this file, so the layouts cannot drift; tests/unit/test_kernels.cpp
  * has a kernel report every offset and compares it with the host's.
  * Only 4-byte scalars and arrays of them: no float3 (16 bytes in OpenCL), bool, size_t
  * or pointers. */
