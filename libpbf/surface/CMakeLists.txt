@@ -22,3 +22,5 @@ target_link_libraries(pbf_surface PUBLIC OpenVDB::openvdb TBB::tbb pbf_io pbf_sc
 add_executable(pbf-bench-surface ${PROJECT_SOURCE_DIR}/apps/bench_surface.cpp)
 target_link_libraries(pbf-bench-surface PRIVATE pbf_surface)
 set_target_properties(pbf-bench-surface PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/apps)
+# The version goes into every .vdb's file metadata.
+set_source_files_properties(surface.cpp PROPERTIES COMPILE_DEFINITIONS PBF_VERSION="${PROJECT_VERSION}")

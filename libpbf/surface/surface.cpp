@@ -44,14 +44,39 @@ SurfaceGrids build_surface(const ParticleFrame& frame, const SurfaceParams& para
   }
   if (params.velocity_grid) {
     grids.velocity = field.velocity;  // m/s, world space
+    grids.velocity->setName("vel");   // the name Blender detects as velocity and Houdini expects
     grids.velocity->setCreator("pbf");
   }
   return grids;
 }
 
+std::string up_axis(const Vec3& gravity) {
+  int axis = 1;
+  for (int a = 0; a < 3; ++a)
+    if (std::abs(gravity[a]) > std::abs(gravity[axis])) axis = a;
+  const bool down_is_negative = !(gravity[axis] > 0);  // no gravity: +y
+  return std::string(down_is_negative ? "+" : "-") + "xyz"[axis];
+}
+
+openvdb::MetaMap surface_file_metadata(const Scene& scene, const ParticleFrame& frame) {
+  openvdb::MetaMap meta;
+  meta.insertMeta("frame", openvdb::Int32Metadata(frame.frame));
+  meta.insertMeta("time", openvdb::DoubleMetadata(frame.time));
+  meta.insertMeta("fps", openvdb::DoubleMetadata(scene.output.fps));
+  meta.insertMeta("scene", openvdb::StringMetadata(scene.name));
+  meta.insertMeta("creator", openvdb::StringMetadata(std::string("pbf ") + PBF_VERSION));
+  meta.insertMeta("pbf_version", openvdb::StringMetadata(PBF_VERSION));
+  meta.insertMeta("units", openvdb::StringMetadata("m"));
+  meta.insertMeta("velocity_units", openvdb::StringMetadata("m/s"));
+  meta.insertMeta("up_axis", openvdb::StringMetadata(up_axis(scene.solver.gravity)));
+  return meta;
+}
+
 void write_surface(const Scene& scene, const ParticleFrame& frame, const std::filesystem::path& vdb_path) {
   const SurfaceParams params = surface_params(scene);
-  write_vdb(build_surface(frame, params), params, vdb_path);
+  SurfaceGrids grids = build_surface(frame, params);
+  grids.metadata = surface_file_metadata(scene, frame);
+  write_vdb(grids, params, vdb_path);
 }
 
 }  // namespace pbf

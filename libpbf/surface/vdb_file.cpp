@@ -83,7 +83,7 @@ void stamp_content_uuid(const fs::path& path) {
 
 void write_vdb(const SurfaceGrids& grids, const SurfaceParams& params, const fs::path& path) {
   openvdb::initialize();
-  openvdb::GridPtrVec list;
+  openvdb::GridPtrVec list;  // `surface` first: tools that take a file's first grid take the level set
   for (openvdb::GridBase::Ptr grid : {openvdb::GridBase::Ptr(grids.surface), openvdb::GridBase::Ptr(grids.density),
                                       openvdb::GridBase::Ptr(grids.velocity)}) {
     if (!grid) continue;
@@ -97,7 +97,7 @@ void write_vdb(const SurfaceGrids& grids, const SurfaceParams& params, const fs:
       const std::uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
                                                                               : openvdb::io::COMPRESS_ZIP;
       file.setCompression(openvdb::io::COMPRESS_ACTIVE_MASK | codec);
-      file.write(list);
+      file.write(list, grids.metadata);
       file.close();
     } catch (const openvdb::Exception& e) {
       throw IoError(temp.string() + ": cannot write VDB (" + e.what() + ")");

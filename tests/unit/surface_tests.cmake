@@ -2,3 +2,6 @@
 if(PBF_WITH_OPENVDB)
   pbf_add_test(test_surface LABEL unit SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_surface.cpp LIBS pbf_surface)
 endif()
+if(PBF_WITH_OPENVDB)
+  target_compile_definitions(test_surface PRIVATE PBF_VERSION="${PROJECT_VERSION}")
+endif()

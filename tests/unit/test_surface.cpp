@@ -254,8 +254,20 @@ TEST_CASE("surface file: density fog and velocity grids when asked, halves when 
   pbf::write_surface(scene, block, tmp.path / "full.vdb");
 
   const auto grids = read_all(tmp.path / "full.vdb");
+  // Velocity named `vel`; `surface` stored first. OpenVDB's File API (and Blender) list grids by
+  // name, so the file order is read from the bytes: each grid descriptor starts with its name as
+  // a 32-bit length and the characters.
+  REQUIRE(grids->size() == 3);
+  const std::string bytes = file_bytes(tmp.path / "full.vdb");
+  auto descriptor = [&](const std::string& name) {
+    const char length[4] = {static_cast<char>(name.size()), 0, 0, 0};
+    return bytes.find(std::string(length, 4) + name);
+  };
+  REQUIRE(descriptor("surface") != std::string::npos);
+  CHECK(descriptor("surface") < descriptor("density"));
+  CHECK(descriptor("density") < descriptor("vel"));
   const auto density = find_grid<openvdb::FloatGrid>(grids, "density");
-  const auto vel = find_grid<openvdb::Vec3SGrid>(grids, "velocity");
+  const auto vel = find_grid<openvdb::Vec3SGrid>(grids, "vel");
   REQUIRE(find_grid<openvdb::FloatGrid>(grids, "surface"));
   REQUIRE(density);
   REQUIRE(vel);
@@ -283,6 +295,37 @@ TEST_CASE("surface file: density fog and velocity grids when asked, halves when 
   auto half_acc = halves->getConstAccessor();
   for (auto it = fulls->cbeginValueOn(); it; ++it)
     REQUIRE(half_acc.getValue(it.getCoord()) == Approx(*it).margin(4e-3 * kVoxel));  // 11-bit mantissa
+}
+
+TEST_CASE("surface file: file metadata says frame, time, fps, scene, pbf version, units, up axis", "[surface]") {
+  TempDir tmp("metadata");
+  pbf::Scene scene = surface_scene();
+  scene.name = "meta_scene";
+  scene.output.fps = 24;
+  scene.solver.gravity = {0, -9.81, 0};
+  pbf::ParticleFrame ball = lattice_ball(Vec3d(0.31, 0.31, 0.31), 0.1);
+  ball.frame = 12;
+  ball.time = 0.5;
+  pbf::write_surface(scene, ball, tmp.path / "meta.vdb");
+
+  openvdb::io::File file((tmp.path / "meta.vdb").string());
+  file.open();
+  const openvdb::MetaMap::Ptr meta = file.getMetadata();
+  file.close();
+  CHECK(meta->metaValue<openvdb::Int32>("frame") == 12);
+  CHECK(meta->metaValue<double>("time") == 0.5);
+  CHECK(meta->metaValue<double>("fps") == 24);
+  CHECK(meta->metaValue<std::string>("scene") == "meta_scene");
+  CHECK(meta->metaValue<std::string>("pbf_version") == PBF_VERSION);
+  CHECK(meta->metaValue<std::string>("creator") == std::string("pbf ") + PBF_VERSION);
+  CHECK(meta->metaValue<std::string>("units") == "m");
+  CHECK(meta->metaValue<std::string>("velocity_units") == "m/s");
+  CHECK(meta->metaValue<std::string>("up_axis") == "+y");
+
+  CHECK(pbf::up_axis({0, -9.81, 0}) == "+y");
+  CHECK(pbf::up_axis({0, 0, -9.81}) == "+z");
+  CHECK(pbf::up_axis({9.81, 0.5, 0}) == "-x");
+  CHECK(pbf::up_axis({0, 0, 0}) == "+y");
 }
 
 TEST_CASE("density: the SPH sum normalised to the rest lattice, whatever the thread count", "[surface]") {

@@ -11,6 +11,7 @@
 /// Without OpenVDB (PBF_WITH_OPENVDB=OFF) only surface_available() and write_surface() exist,
 /// and write_surface() throws.
 #include <filesystem>
+#include <string>
 
 #include "pbf/errors.hpp"
 #include "pbf/frame.hpp"
@@ -27,7 +28,8 @@ namespace pbf {
 /// True: this build writes VDB surfaces.
 bool surface_available();
 
-/// Builds the grids `scene.output.surface` asks for from one frame and writes them to vdb_path,
+/// Builds the grids `scene.output.surface` asks for from one frame and writes them to vdb_path
+/// with the file metadata of surface_file_metadata(),
 /// atomically (temporary file + rename). Identical input gives a bitwise-identical file.
 /// Ignores `output.surface.enabled`: the caller decides whether to surface. Throws IoError.
 void write_surface(const Scene& scene, const ParticleFrame& frame, const std::filesystem::path& vdb_path);
@@ -47,7 +49,7 @@ struct SurfaceParams {
   int smoothing = 0;               ///< mean-value filter passes on the level set
   int half_width = 3;              ///< narrow band, voxels on each side of the zero crossing
   bool density_grid = false;       ///< also write `density`
-  bool velocity_grid = false;      ///< also write `velocity`
+  bool velocity_grid = false;      ///< also write `vel`
   bool half_float = false;         ///< store floats as 16-bit halves in the file
   Redistance redistance = Redistance::ClosestPoint;
 };
@@ -73,12 +75,22 @@ DensityField rasterize_density(const ParticleFrame& frame, const SurfaceParams& 
 /// `params.smoothing` times. Named "surface".
 openvdb::FloatGrid::Ptr density_to_level_set(const openvdb::FloatGrid& density, const SurfaceParams& params);
 
-/// The grids of one output file. density and velocity are null unless the params ask for them.
+/// The grids of one output file, in file order. density and velocity (named `vel`) are null
+/// unless the params ask for them.
 struct SurfaceGrids {
   openvdb::FloatGrid::Ptr surface;
   openvdb::FloatGrid::Ptr density;
   openvdb::Vec3SGrid::Ptr velocity;
+  openvdb::MetaMap metadata;  ///< file-level metadata (write_surface: see surface_file_metadata)
 };
+
+/// "+y" for gravity along -y (pbf's default), generally the axis opposite the largest
+/// component of gravity; "+y" without gravity.
+std::string up_axis(const Vec3& gravity);
+
+/// File-level metadata of a frame's .vdb: frame (int), time (s), fps, scene (name), creator
+/// ("pbf X.Y.Z"), pbf_version, units ("m"), velocity_units ("m/s"), up_axis (see up_axis()).
+openvdb::MetaMap surface_file_metadata(const Scene& scene, const ParticleFrame& frame);
 
 /// rasterize_density + density_to_level_set, with the extra grids named and classed for the file.
 SurfaceGrids build_surface(const ParticleFrame& frame, const SurfaceParams& params);
