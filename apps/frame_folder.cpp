@@ -19,6 +19,10 @@ FrameFolder open_frame_folder(const fs::path& dir) {
     throw InputError(scene_file.string() + ": not found (DIR must be an output folder of `pbf run`)");
   FrameFolder folder{dir, load_scene(scene_file.string()), {}};
   folder.present = list_frames(dir / "particles", folder.scene.name, "vtu");
+  if (folder.present.empty()) {
+    const std::vector<int> ply = list_frames(dir / "particles", folder.scene.name, "ply");
+    if (!ply.empty()) folder.present = ply, folder.format = "ply";
+  }
   if (folder.present.empty())
     throw InputError((dir / "particles" / (folder.scene.name + ".*.vtu")).string() + ": no particle frames");
   return folder;
@@ -44,12 +48,12 @@ int process_frames(const std::string& tool, const FrameFolder& folder, const std
   std::size_t failed = 0;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const int f = frames[k];
-    const fs::path vtu = folder.dir / "particles" / frame_file_name(folder.scene.name, f, "vtu");
+    const fs::path file = folder.dir / "particles" / frame_file_name(folder.scene.name, f, folder.format);
     const auto start = std::chrono::steady_clock::now();
     try {
       if (!std::binary_search(folder.present.begin(), folder.present.end(), f))
-        throw IoError(vtu.string() + ": not found");
-      ParticleFrame frame = read_vtu(vtu);
+        throw IoError(file.string() + ": not found");
+      ParticleFrame frame = folder.format == "ply" ? read_ply(file) : read_vtu(file);
       frame.frame = f;  // the file's number is the frame, whatever else the file says
       const fs::path written = process(frame);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

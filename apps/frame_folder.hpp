@@ -15,7 +15,8 @@ namespace pbf::app {
 struct FrameFolder {
   std::filesystem::path dir;
   Scene scene;               ///< DIR/scene.yaml, the resolved scene `pbf run` wrote
-  std::vector<int> present;  ///< frames with a DIR/particles/<name>.<FFFF>.vtu
+  std::vector<int> present;  ///< frames with a DIR/particles/<name>.<FFFF>.<format>
+  std::string format = "vtu";  ///< vtu, or ply for a folder with PLY particles only
 };
 
 /// Throws InputError for a missing folder, a missing scene.yaml, or a folder without frames.
@@ -25,7 +26,7 @@ FrameFolder open_frame_folder(const std::filesystem::path& dir);
 /// frame present when it is empty. Throws InputError for bad syntax or a range with no frame.
 std::vector<int> frames_to_process(const FrameFolder& folder, const std::string& range_text);
 
-/// Reads each frame's VTU and calls `process` (which returns the path it wrote); one line per
+/// Reads each frame's particles (VTU, or PLY) and calls `process` (which returns the path it wrote); one line per
 /// frame on stderr unless quiet, a message per failed frame. Returns 0, or 1 if any failed.
 int process_frames(const std::string& tool, const FrameFolder& folder, const std::vector<int>& frames, bool quiet,
                    const std::function<std::filesystem::path(const ParticleFrame&)>& process);

@@ -2,6 +2,7 @@ add_library(pbf_io STATIC
   atomic_file.cpp
   frame_files.cpp
   vtu.cpp
+  ply.cpp           # particles for Blender and Houdini
   pvd.cpp
   stats_csv.cpp
   checkpoint.cpp

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
@@ -63,10 +65,12 @@ void check_outputs_available(const Scene& scene) {
 
 void write_frame_outputs(const Scene& scene, const ParticleFrame& frame, const fs::path& dir) {
   const int f = frame.frame;
-  if (scene.output.particles) {
+  if (scene.output.particles && scene.output.particle_formats.vtu) {
     write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
     write_pvd(dir / "particles", scene.name, scene.output.fps);
   }
+  if (scene.output.particles && scene.output.particle_formats.ply)
+    write_ply(frame, dir / "particles" / frame_file_name(scene.name, f, "ply"));
   if (scene.output.surface.enabled) write_surface(scene, frame, dir / "surface" / frame_file_name(scene.name, f, "vdb"));
   if (scene.output.preview.enabled) write_preview(scene, frame, dir / "preview" / frame_file_name(scene.name, f, "png"));
 }
@@ -148,7 +152,7 @@ void prune_checkpoints(const Scene& scene, const OutputPaths& paths, int frame) 
 void remove_stale_frames(const Scene& scene, const OutputPaths& paths, int last, const RunOptions& options) {
   std::size_t removed = 0;
   const std::pair<const char*, const char*> sequences[] = {
-      {"particles", "vtu"}, {"surface", "vdb"}, {"preview", "png"}, {"checkpoints", "pbfck"}};
+      {"particles", "vtu"}, {"particles", "ply"}, {"surface", "vdb"}, {"preview", "png"}, {"checkpoints", "pbfck"}};
   for (const auto& [folder, ext] : sequences)
     for (int f : list_frames(paths.dir / folder, scene.name, ext))
       if (f > last) removed += fs::remove(paths.dir / folder / frame_file_name(scene.name, f, ext)) ? 1 : 0;
@@ -172,10 +176,15 @@ int last_frame_written(const StatsTable& stats) { return stats.rows().empty() ? 
 
 bool outputs_present(const Scene& scene, const OutputPaths& paths, FrameSpan span) {
   if (!scene.output.particles) return false;
-  const std::vector<int> have = list_frames(paths.dir / "particles", scene.name, "vtu");
-  for (int f = span.first; f <= span.last; ++f)
-    if (!std::binary_search(have.begin(), have.end(), f)) return false;
-  return true;
+  std::vector<std::string> formats;
+  if (scene.output.particle_formats.vtu) formats.push_back("vtu");
+  if (scene.output.particle_formats.ply) formats.push_back("ply");
+  for (const std::string& ext : formats) {
+    const std::vector<int> have = list_frames(paths.dir / "particles", scene.name, ext);
+    for (int f = span.first; f <= span.last; ++f)
+      if (!std::binary_search(have.begin(), have.end(), f)) return false;
+  }
+  return !formats.empty();
 }
 
 }  // namespace

@@ -606,11 +606,46 @@ PreviewOutput read_preview(const MapReader& m) {
   return p;
 }
 
+/// `format: vtu`, `format: ply` or `format: [vtu, ply]`.
+ParticleFormats read_particle_formats(const Field& f) {
+  const std::vector<std::string> names = {"vtu", "ply"};
+  std::vector<Field> items;
+  if (f.node.IsSequence()) {
+    if (f.node.size() == 0) f.expected("vtu, ply or a list of them");
+    for (std::size_t i = 0; i < f.node.size(); ++i) items.push_back(f.item(i));
+  } else {
+    items.push_back(f);
+  }
+  ParticleFormats formats{false, false};
+  for (const Field& item : items) {
+    bool& on = to_choice(item, names) == 0 ? formats.vtu : formats.ply;
+    if (on) item.fail("expected each format once, got " + describe(item.node) + " twice");
+    on = true;
+  }
+  return formats;
+}
+
+/// `particles: true | false` or `particles: {enabled, format}`.
+void read_particles(const MapReader& m, OutputSettings& o) {
+  const std::optional<Field> f = m.get("particles");
+  if (!f) return;
+  if (!f->node.IsMap()) {
+    if (f->node.IsScalar()) {
+      o.particles = to_bool(*f);
+      return;
+    }
+    f->expected("true, false or a map {enabled, format}");
+  }
+  const MapReader p(*f, {"enabled", "format"});
+  opt_bool(p, "enabled", o.particles);
+  if (auto format = p.get("format")) o.particle_formats = read_particle_formats(*format);
+}
+
 OutputSettings read_output(const MapReader& m, double particle_spacing) {
   OutputSettings o;
   opt_number(m, "fps", o.fps, interval(0, 1000, "(]"));
   opt_integer(m, "frames", o.frames, interval(0, 1000000, "[]"));
-  opt_bool(m, "particles", o.particles);
+  read_particles(m, o);
   o.surface = read_surface(m.map("surface", {"enabled", "voxel_size", "iso", "smoothing", "density_grid",
                                              "velocity_grid", "half_float"}),
                            particle_spacing);

@@ -57,7 +57,12 @@ void write_output(YAML::Emitter& out, const OutputSettings& o) {
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap;
   put(out, "fps", o.fps);
   put(out, "frames", o.frames);
-  put(out, "particles", o.particles);
+  out << YAML::Key << "particles" << YAML::Value << YAML::BeginMap;
+  put(out, "enabled", o.particles);
+  out << YAML::Key << "format" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  if (o.particle_formats.vtu) out << "vtu";
+  if (o.particle_formats.ply) out << "ply";
+  out << YAML::EndSeq << YAML::EndMap;
 
   out << YAML::Key << "surface" << YAML::Value << YAML::BeginMap;
   put(out, "enabled", o.surface.enabled);

@@ -11,6 +11,9 @@
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
 #include <vtkNew.h>
+#include <vtkPLYReader.h>
+#include <vtkPolyData.h>
+#include <vtkStringArray.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkUnstructuredGrid.h>
@@ -525,6 +528,100 @@ std::vector<PvdEntry> parse_pvd(const fs::path& path) {
 }
 
 }  // namespace
+
+TEST_CASE("write_ply writes binary PLY in particle order that VTK's PLY reader and read_ply read back", "[io][ply]") {
+  TempDir dir;
+  const ParticleFrame frame = random_frame(1000, 7, 7.0 / 24.0);
+  const fs::path path = dir / "dam_break.0007.ply";
+  write_ply(frame, path);
+  CHECK(file_names_in(dir.path()) == std::vector<std::string>{"dam_break.0007.ply"});
+
+  SECTION("header: binary little-endian, one vertex element of 8 properties, frame and time comments") {
+    const std::string text = read_text(path);
+    const std::size_t end = text.find("end_header\n");
+    REQUIRE(end != std::string::npos);
+    const std::string header = text.substr(0, end);
+    CHECK_THAT(header, Catch::StartsWith("ply\nformat binary_little_endian 1.0\n"));
+    CHECK_THAT(header, Catch::Contains("comment frame 7\n"));
+    CHECK_THAT(header, Catch::Contains("element vertex 1000\n"
+                                       "property float x\nproperty float y\nproperty float z\n"
+                                       "property float vx\nproperty float vy\nproperty float vz\n"
+                                       "property float density\nproperty uint id\n"));
+    CHECK(text.size() == end + std::strlen("end_header\n") + 1000 * 32);  // 32 bytes per particle, no faces
+  }
+
+  SECTION("vtkPLYReader sees the points in particle order, bit-exact, and the comments") {
+    vtkNew<vtkPLYReader> reader;
+    reader->SetFileName(path.c_str());
+    reader->Update();
+    vtkPolyData* points = reader->GetOutput();
+    REQUIRE(points->GetNumberOfPoints() == 1000);
+    CHECK(points->GetPoints()->GetData()->GetDataType() == VTK_FLOAT);
+    CHECK(same_bits(frame.positions, points->GetPoints()->GetData()));
+    bool has_time = false;
+    for (vtkIdType i = 0; i < reader->GetComments()->GetNumberOfValues(); ++i)
+      has_time = has_time || reader->GetComments()->GetValue(i) == "time 0.2916666666666667";  // 7/24, round trip
+    CHECK(has_time);
+  }
+
+  SECTION("read_ply gives the frame back bit for bit") {
+    const ParticleFrame back = read_ply(path);
+    CHECK(back.frame == 7);
+    CHECK(back.time == 7.0 / 24.0);
+    CHECK(same_bits(frame.positions, back.positions));
+    CHECK(same_bits(frame.velocities, back.velocities));
+    CHECK(same_bits(frame.densities, back.densities));
+    CHECK(back.ids == frame.ids);
+  }
+
+  SECTION("identical frames give identical bytes; an empty frame is a valid file") {
+    write_ply(frame, dir / "again.0007.ply");
+    CHECK(read_text(path) == read_text(dir / "again.0007.ply"));
+    write_ply(random_frame(0, 3, 0.1), dir / "empty.0003.ply");
+    CHECK(read_ply(dir / "empty.0003.ply").size() == 0);
+  }
+}
+
+TEST_CASE("read_ply refuses truncated and foreign PLY files, naming the file", "[io][ply]") {
+  TempDir dir;
+  write_ply(random_frame(100, 1, 0.1), dir / "good.0001.ply");
+  const std::string good = read_text(dir / "good.0001.ply");
+  const fs::path path = dir / "bad.0001.ply";
+  std::string expected;
+  SECTION("missing") { expected = "No such file"; }
+  SECTION("truncated body") {
+    write_text(path, good.substr(0, good.size() - 5));
+    expected = "truncated: 100 vertices announced, 99 present";
+  }
+  SECTION("truncated header") {
+    write_text(path, good.substr(0, 40));
+    expected = "no end_header";
+  }
+  SECTION("ascii PLY") {
+    write_text(path, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n");
+    expected = "expected format binary_little_endian 1.0";
+  }
+  SECTION("other properties") {
+    write_text(path, "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+                     "property float y\nproperty float z\nproperty uchar red\nend_header\n");
+    expected = "expected pbf's vertex properties";
+  }
+  try {
+    read_ply(path);
+    FAIL("no IoError");
+  } catch (const IoError& e) {
+    CHECK_THAT(e.what(), Catch::StartsWith(path.string() + ": cannot read PLY ("));
+    CHECK_THAT(e.what(), Catch::Contains(expected));
+  }
+}
+
+TEST_CASE("write_ply rejects a frame whose arrays disagree in size", "[io][ply]") {
+  TempDir dir;
+  ParticleFrame frame = random_frame(10, 1, 0.1);
+  frame.velocities.pop_back();
+  CHECK_THROWS_AS(write_ply(frame, dir / "bad.0001.ply"), std::invalid_argument);
+  CHECK(file_names_in(dir.path()).empty());
+}
 
 TEST_CASE("write_pvd lists every frame file of the run with its time", "[io][pvd]") {
   TempDir dir;

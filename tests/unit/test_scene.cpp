@@ -63,6 +63,8 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
   CHECK(oa.fps == ob.fps);
   CHECK(oa.frames == ob.frames);
   CHECK(oa.particles == ob.particles);
+  CHECK(oa.particle_formats.vtu == ob.particle_formats.vtu);
+  CHECK(oa.particle_formats.ply == ob.particle_formats.ply);
   CHECK(oa.surface.enabled == ob.surface.enabled);
   CHECK(oa.surface.voxel_size == ob.surface.voxel_size);
   CHECK(oa.surface.iso == ob.surface.iso);
@@ -447,7 +449,8 @@ TEST_CASE("numbers, integers and booleans are read strictly", "[scene]") {
   CHECK(problem("solver: {viscosity: .nan}\n") == "expected a finite number in [0, 1], got .nan");
   CHECK(problem("solver: {viscosity: 1e999}\n") == "expected a finite number in [0, 1], got 1e999");
   CHECK(problem("output: {particles: 'true'}\n") == R"(expected true or false, got "true")");
-  CHECK(problem("output: {particles: [true]}\n") == "expected true or false, got a sequence of 1 item");
+  CHECK(problem("output: {particles: [true]}\n") ==
+        "expected true, false or a map {enabled, format}, got a sequence of 1 item");
   CHECK(problem("output: {checkpoint_every: 3000000000}\n") ==
         "expected an integer >= 0 that fits in 32 bits, got 3000000000");
 }
@@ -470,7 +473,7 @@ TEST_CASE("the broken corpus holds a refused file for every rule of bad input th
       {"a value of the wrong type",
        {"iterations_word.yaml", "iterations_bool.yaml", "fps_quoted.yaml", "gravity_map.yaml", "gravity_word.yaml",
         "particles_yes.yaml", "velocity_scalar.yaml", "domain_not_a_map.yaml", "solver_not_a_map.yaml",
-        "fluid_not_sequence.yaml", "colliders_not_sequence.yaml"},
+        "fluid_not_sequence.yaml", "colliders_not_sequence.yaml", "particles_format_unknown.yaml"},
        ": expected "},
       {"a value out of range",
        {"substeps_zero.yaml", "fps_zero.yaml", "fps_infinite.yaml", "frames_too_many.yaml", "viscosity_above_one.yaml",
@@ -498,6 +501,42 @@ TEST_CASE("the broken corpus holds a refused file for every rule of bad input th
                             Catch::Contains(rule.message) && Catch::Contains(expect.message));
     }
   }
+}
+
+TEST_CASE("output.particles: true, false, or a map of enabled and format (vtu, ply or both)", "[scene]") {
+  auto formats = [](const std::string& section) {
+    const pbf::OutputSettings o = load(kMinimal + section).output;
+    return std::string(o.particles ? "on" : "off") + (o.particle_formats.vtu ? " vtu" : "") +
+           (o.particle_formats.ply ? " ply" : "");
+  };
+  CHECK(formats("") == "on vtu");
+  CHECK(formats("output: {particles: true}\n") == "on vtu");
+  CHECK(formats("output: {particles: false}\n") == "off vtu");
+  CHECK(formats("output: {particles: {format: ply}}\n") == "on ply");
+  CHECK(formats("output: {particles: {format: [vtu, ply]}}\n") == "on vtu ply");
+  CHECK(formats("output: {particles: {format: [ply, vtu]}}\n") == "on vtu ply");
+  CHECK(formats("output: {particles: {enabled: false, format: ply}}\n") == "off ply");
+  CHECK(formats("output: {particles: {enabled: true}}\n") == "on vtu");
+
+  // The resolved scene says it in the map form, and reads back the same.
+  for (const char* section : {"output: {particles: {format: [vtu, ply]}}\n", "output: {particles: false}\n",
+                              "output: {particles: {format: ply}}\n"}) {
+    const pbf::Scene scene = load(kMinimal + section);
+    check_same(scene, pbf::load_scene_from_string(pbf::to_yaml(scene), "resolved.yaml"));
+  }
+  CHECK_THAT(pbf::to_yaml(load(kMinimal + "output: {particles: {format: [ply, vtu]}}\n")),
+             Catch::Contains("particles:\n    enabled: true\n    format: [vtu, ply]\n"));
+
+  auto problem = [](const std::string& section) { return error_of(kMinimal + section).problem(); };
+  CHECK(problem("output: {particles: {format: obj}}\n") == R"(expected one of vtu, ply, got "obj")");
+  CHECK(problem("output: {particles: {format: plys}}\n") ==
+        R"(expected one of vtu, ply, got "plys"; did you mean "ply"?)");
+  CHECK(problem("output: {particles: {format: []}}\n") == "expected vtu, ply or a list of them, got an empty sequence");
+  CHECK(problem("output: {particles: {format: [ply, ply]}}\n") == R"(expected each format once, got "ply" twice)");
+  CHECK(error_of(kMinimal + "output: {particles: {format: [vtu, {x: 1}]}}\n").key_path() ==
+        "output.particles.format[1]");
+  CHECK(error_of(kMinimal + "output: {particles: {formats: ply}}\n").problem() ==
+        R"(unknown key; did you mean "format"?)");
 }
 
 TEST_CASE("every broken scene is refused at the stated position with the stated message", "[scene]") {

@@ -34,6 +34,15 @@ void write_vtu(const ParticleFrame& frame, const fs::path& path);
 /// TimeValue. Throws IoError naming the file on any problem.
 ParticleFrame read_vtu(const fs::path& path);
 
+/// Binary little-endian PLY, one vertex per particle in the frame's (id) order: float x y z,
+/// vx vy vz (m/s), density (kg/m^3), uint id; header comments "frame F", "time T". Written
+/// atomically. Throws IoError.
+void write_ply(const ParticleFrame& frame, const fs::path& path);
+/// Reads a PLY written by write_ply (that vertex layout only). frame.frame is parsed from the
+/// file name when it follows the sequence pattern; time from the header. Throws IoError naming
+/// the file on any problem.
+ParticleFrame read_ply(const fs::path& path);
+
 /// (Re)writes dir/<name>.pvd listing every <name>.<FFFF>.vtu in dir with timestep = frame / fps.
 void write_pvd(const fs::path& dir, const std::string& name, double fps);
 

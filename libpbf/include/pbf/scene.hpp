@@ -69,10 +69,17 @@ struct PreviewOutput {
   std::optional<Camera> camera;  ///< framed automatically when absent
 };
 
+/// `output.particles.format`: vtu, ply or both.
+struct ParticleFormats {
+  bool vtu = true;   ///< <name>.<FFFF>.vtu + <name>.pvd (ParaView, Houdini)
+  bool ply = false;  ///< <name>.<FFFF>.ply (Blender, Houdini)
+};
+
 struct OutputSettings {
   double fps = 30;
   int frames = 90;          ///< frames 0..frames are written; frame f is time f/fps
-  bool particles = true;    ///< VTU per frame + PVD index
+  bool particles = true;    ///< particle files per frame, in the formats below
+  ParticleFormats particle_formats;
   SurfaceOutput surface;
   PreviewOutput preview;
   int checkpoint_every = 0;  ///< 0 = only at the end
