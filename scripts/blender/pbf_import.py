@@ -1,0 +1,617 @@
+# pbf output folder -> Blender scene, ready to play. Blender 3.4 or later.
+#
+# As a script:   blender --python scripts/blender/pbf_import.py -- OUTDIR
+#                blender -b --python scripts/blender/pbf_import.py -- OUTDIR [--save FILE.blend]
+#                        [--render FRAME PNG] [--size 640x360] [--samples 16]
+#   (in the background it saves OUTDIR/<name>.blend unless --save says otherwise)
+# As an add-on:  Edit > Preferences > Add-ons > Install... this file, enable "Import: pbf output
+#                folder", then File > Import > pbf output folder.
+#
+# What it builds, under an empty "pbf" that turns pbf's y-up metres into Blender's z-up:
+#   - the scene's frame range = pbf's frames (Blender frame f shows pbf frame f), fps = output.fps;
+#   - "pbf volume": the VDB sequence surface/<name>.<FFFF>.vdb (velocity grid `vel` in m/s),
+#     hidden: it only feeds the surface;
+#   - "pbf surface": Volume to Mesh of the level set `surface` at 0, with a water material; or,
+#     when pbf wrote meshes (mesh/<name>.<FFFF>.ply), those meshes, one object per frame;
+#   - "pbf particles": one point cloud object per frame from particles/<name>.<FFFF>.ply, with
+#     attributes velocity (m/s), speed, density and id, drawn as spheres of radius spacing / 2;
+#   - the colliders, and the domain box as a wireframe;
+#   - a camera, a sun and Cycles settings for a first render.
+# Each per-frame object is visible on its own frame only (keyed hide_viewport / hide_render), so
+# the saved .blend plays without this add-on.
+
+import math
+import os
+import re
+import sys
+
+import bpy
+import numpy as np
+from mathutils import Matrix, Vector
+
+bl_info = {
+    "name": "pbf output folder",
+    "author": "pbf",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "File > Import > pbf output folder",
+    "description": "Loads a pbf simulation folder: surface, particles, colliders, domain",
+    "category": "Import-Export",
+}
+
+
+# ------------------------------------------------------------------------------ scene.yaml
+
+def _parse_flow(text):
+    """A YAML flow value as pbf writes it: [a, b], {k: v}, numbers, true/false, plain words."""
+    pos = 0
+
+    def value():
+        nonlocal pos
+        while text[pos] == " ":
+            pos += 1
+        if text[pos] == "[":
+            pos += 1
+            items = []
+            while True:
+                while text[pos] == " ":
+                    pos += 1
+                if text[pos] == "]":
+                    pos += 1
+                    return items
+                items.append(value())
+                while text[pos] == " ":
+                    pos += 1
+                if text[pos] == ",":
+                    pos += 1
+        if text[pos] == "{":
+            pos += 1
+            items = {}
+            while True:
+                while text[pos] == " ":
+                    pos += 1
+                if text[pos] == "}":
+                    pos += 1
+                    return items
+                colon = text.index(":", pos)
+                key = text[pos:colon].strip()
+                pos = colon + 1
+                items[key] = value()
+                while text[pos] == " ":
+                    pos += 1
+                if text[pos] == ",":
+                    pos += 1
+        end = pos
+        while end < len(text) and text[end] not in ",]}":
+            end += 1
+        word = text[pos:end].strip()
+        pos = end
+        return _scalar(word)
+
+    return value()
+
+
+def _scalar(word):
+    if word in ("true", "True"):
+        return True
+    if word in ("false", "False"):
+        return False
+    try:
+        return int(word)
+    except ValueError:
+        pass
+    try:
+        return float(word)
+    except ValueError:
+        return word.strip("\"'")
+
+
+def _parse_block(lines, start, indent):
+    """Block maps and sequences of the resolved scene.yaml (yaml-cpp's emitter layout)."""
+    result = None
+    i = start
+    while i < len(lines):
+        raw = lines[i]
+        depth = len(raw) - len(raw.lstrip(" "))
+        if depth < indent:
+            break
+        body = raw.strip()
+        if body.startswith("- "):
+            if result is None:
+                result = []
+            item_text = body[2:]
+            # "- key: value" opens a map item whose further keys are indented by 2 more.
+            sub = [" " * (depth + 2) + item_text] + []
+            j = i + 1
+            while j < len(lines) and len(lines[j]) - len(lines[j].lstrip(" ")) > depth:
+                sub.append(lines[j])
+                j += 1
+            item, _ = _parse_block(sub, 0, depth + 2)
+            result.append(item if item is not None else _parse_flow(item_text))
+            i = j
+            continue
+        key, _, rest = body.partition(":")
+        if result is None:
+            result = {}
+        rest = rest.strip()
+        if rest:
+            result[key.strip()] = _parse_flow(rest)
+            i += 1
+        else:
+            value, i = _parse_block(lines, i + 1, depth + 1)
+            result[key.strip()] = value
+    return result, i
+
+
+def read_scene(folder):
+    """DIR/scene.yaml as dicts and lists (PyYAML when Blender's Python has it)."""
+    path = os.path.join(folder, "scene.yaml")
+    if not os.path.isfile(path):
+        raise RuntimeError(path + ": not found (pick an output folder of `pbf run`)")
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    try:
+        import yaml
+        return yaml.safe_load(text)
+    except ImportError:
+        lines = [l.split(" #", 1)[0].rstrip() for l in text.splitlines()]
+        lines = [l for l in lines if l.strip() and not l.lstrip().startswith("#") and l.strip() != "---"]
+        scene, _ = _parse_block(lines, 0, 0)
+        return scene
+
+
+# ------------------------------------------------------------------------------ files
+
+def frames_in(folder, name, ext):
+    """{frame: path} of <name>.<digits>.<ext> in folder."""
+    pattern = re.compile(re.escape(name) + r"\.(\d{4,})\." + re.escape(ext) + "$")
+    found = {}
+    if os.path.isdir(folder):
+        for entry in os.listdir(folder):
+            m = pattern.match(entry)
+            if m:
+                found[int(m.group(1))] = os.path.join(folder, entry)
+    return dict(sorted(found.items()))
+
+
+PLY_PROPERTIES = [("float", "x"), ("float", "y"), ("float", "z"), ("float", "vx"), ("float", "vy"),
+                  ("float", "vz"), ("float", "density"), ("uint", "id")]
+
+
+def read_particles_ply(path):
+    """pbf's particle PLY -> (positions n x 3, velocities n x 3, density n, id n), numpy."""
+    with open(path, "rb") as f:
+        if f.readline() != b"ply\n":
+            raise RuntimeError(path + ": not a PLY file")
+        properties, count = [], None
+        while True:
+            line = f.readline()
+            if not line:
+                raise RuntimeError(path + ": truncated PLY header")
+            words = line.decode("ascii").split()
+            if words == ["end_header"]:
+                break
+            if words[:1] == ["format"] and words[1:] != ["binary_little_endian", "1.0"]:
+                raise RuntimeError(path + ": expected a binary little-endian PLY")
+            if words[:2] == ["element", "vertex"]:
+                count = int(words[2])
+            if words[:1] == ["property"]:
+                properties.append((words[1], words[2]))
+        if properties != PLY_PROPERTIES or count is None:
+            raise RuntimeError(path + ": not a pbf particle PLY (x y z vx vy vz density id)")
+        record = np.dtype([("p", "<f4", 3), ("v", "<f4", 3), ("density", "<f4"), ("id", "<u4")])
+        data = np.fromfile(f, dtype=record, count=count)
+        if len(data) != count:
+            raise RuntimeError(path + ": truncated: %d particles announced, %d present" % (count, len(data)))
+    return tuple(np.ascontiguousarray(data[k]) for k in ("p", "v", "density", "id"))
+
+
+# ------------------------------------------------------------------------------ helpers
+
+def up_rotation(gravity):
+    """Rotation taking pbf's up (against the strongest gravity component, +y by default) to +Z."""
+    g = [float(c) for c in gravity]
+    axis = max(range(3), key=lambda a: (abs(g[a]), a == 1))
+    if g[axis] == 0:
+        axis = 1
+    up = Vector((0, 0, 0))
+    up[axis] = -1.0 if g[axis] > 0 else 1.0
+    return up.rotation_difference(Vector((0, 0, 1))).to_matrix().to_4x4()
+
+
+def frame_sequence_group(name, frames_collection, first, material=None):
+    """Geometry Nodes: the child of frames_collection for the current frame, realized.
+
+    The collection holds one object per frame, first..first+count-1, in frame order; Collection
+    Info separates them into instances and the one whose index is (scene frame - first) is kept.
+    Outside the range nothing is shown. With a material, it is set on the result.
+    """
+    group = bpy.data.node_groups.new(name, "GeometryNodeTree")
+    group.inputs.new("NodeSocketGeometry", "Geometry")
+    group.outputs.new("NodeSocketGeometry", "Geometry")
+    nodes, links = group.nodes, group.links
+    out = nodes.new("NodeGroupOutput")
+    info = nodes.new("GeometryNodeCollectionInfo")
+    info.inputs["Collection"].default_value = frames_collection
+    info.inputs["Separate Children"].default_value = True
+    info.inputs["Reset Children"].default_value = True
+    info.transform_space = "ORIGINAL"
+    time = nodes.new("GeometryNodeInputSceneTime")
+    offset = nodes.new("ShaderNodeMath")
+    offset.operation = "SUBTRACT"
+    offset.inputs[1].default_value = first
+    index = nodes.new("GeometryNodeInputIndex")
+    same = nodes.new("FunctionNodeCompare")
+    same.data_type = "FLOAT"
+    same.operation = "EQUAL"
+    same.inputs["Epsilon"].default_value = 0.5
+    keep = nodes.new("GeometryNodeSeparateGeometry")
+    keep.domain = "INSTANCE"
+    realize = nodes.new("GeometryNodeRealizeInstances")
+    links.new(time.outputs["Frame"], offset.inputs[0])
+    links.new(index.outputs["Index"], same.inputs["A"])
+    links.new(offset.outputs[0], same.inputs["B"])
+    links.new(info.outputs["Geometry"], keep.inputs["Geometry"])
+    links.new(same.outputs["Result"], keep.inputs["Selection"])
+    links.new(keep.outputs["Selection"], realize.inputs["Geometry"])
+    last = realize.outputs["Geometry"]
+    if material is not None:
+        set_material = nodes.new("GeometryNodeSetMaterial")
+        set_material.inputs["Material"].default_value = material
+        links.new(last, set_material.inputs["Geometry"])
+        last = set_material.outputs["Geometry"]
+    links.new(last, out.inputs["Geometry"])
+    return group
+
+
+def translate_group(name, offset):
+    """Geometry Nodes: the geometry moved by offset (object space)."""
+    group = bpy.data.node_groups.new(name, "GeometryNodeTree")
+    group.inputs.new("NodeSocketGeometry", "Geometry")
+    group.outputs.new("NodeSocketGeometry", "Geometry")
+    into, out = group.nodes.new("NodeGroupInput"), group.nodes.new("NodeGroupOutput")
+    move = group.nodes.new("GeometryNodeTransform")
+    move.inputs["Translation"].default_value = offset
+    group.links.new(into.outputs["Geometry"], move.inputs["Geometry"])
+    group.links.new(move.outputs["Geometry"], out.inputs["Geometry"])
+    return group
+
+
+def points_group(radius, material):
+    """Geometry Nodes: vertices -> points of one radius (Cycles renders them as spheres)."""
+    group = bpy.data.node_groups.new("pbf points", "GeometryNodeTree")
+    group.inputs.new("NodeSocketGeometry", "Geometry")
+    group.outputs.new("NodeSocketGeometry", "Geometry")
+    nodes, links = group.nodes, group.links
+    into, out = nodes.new("NodeGroupInput"), nodes.new("NodeGroupOutput")
+    to_points = nodes.new("GeometryNodeMeshToPoints")
+    to_points.inputs["Radius"].default_value = radius
+    set_material = nodes.new("GeometryNodeSetMaterial")
+    set_material.inputs["Material"].default_value = material
+    links.new(into.outputs["Geometry"], to_points.inputs["Mesh"])
+    links.new(to_points.outputs["Points"], set_material.inputs["Geometry"])
+    links.new(set_material.outputs["Geometry"], out.inputs["Geometry"])
+    return group
+
+
+def sequence_object(name, frames, make_data, parent, collection, material=None):
+    """One object that shows, on each frame f, the data make_data(f) (frames: sorted list).
+
+    The per-frame objects live in the excluded collection "<name> frames"; missing frames
+    between the first and the last get an empty mesh, so that instance index = frame - first.
+    Returns the object and {frame: per-frame object}.
+    """
+    frames_collection = new_collection(name + " frames", collection)
+    first, last = frames[0], frames[-1]
+    per_frame = {}
+    for f in range(first, last + 1):
+        data = make_data(f) if f in frames else bpy.data.meshes.new("%s %04d" % (name, f))
+        per_frame[f] = bpy.data.objects.new("%s %04d" % (name, f), data)
+        frames_collection.objects.link(per_frame[f])
+    for layer in bpy.context.view_layer.layer_collection.children:
+        for child in [layer] + list(layer.children):
+            if child.collection == frames_collection:
+                child.exclude = True
+    obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
+    obj.parent = parent
+    obj.modifiers.new("frame", "NODES").node_group = frame_sequence_group(name, frames_collection, first, material)
+    collection.objects.link(obj)
+    return obj, per_frame
+
+
+def water_material():
+    mat = bpy.data.materials.get("pbf water") or bpy.data.materials.new("pbf water")
+    mat.use_nodes = True
+    bsdf = mat.node_tree.nodes.get("Principled BSDF")
+    bsdf.inputs["Base Color"].default_value = (0.8, 0.92, 1.0, 1.0)
+    bsdf.inputs["Roughness"].default_value = 0.02
+    bsdf.inputs["IOR"].default_value = 1.333
+    bsdf.inputs["Transmission"].default_value = 1.0
+    mat.diffuse_color = (0.3, 0.55, 0.9, 1.0)  # viewport
+    return mat
+
+
+def particle_material(max_speed):
+    """Principled BSDF coloured by the `speed` attribute, blue (0 m/s) to white (max_speed)."""
+    mat = bpy.data.materials.get("pbf particles") or bpy.data.materials.new("pbf particles")
+    mat.use_nodes = True
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    bsdf = nodes.get("Principled BSDF")
+    attribute = nodes.new("ShaderNodeAttribute")
+    attribute.attribute_name = "speed"
+    scale = nodes.new("ShaderNodeMath")
+    scale.operation = "DIVIDE"
+    scale.inputs[1].default_value = max(max_speed, 1e-6)
+    ramp = nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.02, 0.15, 0.6, 1.0)
+    ramp.color_ramp.elements[1].color = (0.9, 0.95, 1.0, 1.0)
+    links.new(attribute.outputs["Fac"], scale.inputs[0])
+    links.new(scale.outputs[0], ramp.inputs["Fac"])
+    links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat
+
+
+def volume_voxel_size(output):
+    surface = output.get("surface") or {}
+    return float(surface.get("voxel_size", 0.0))
+
+
+def box_object(name, lo, hi, parent, collection):
+    lo, hi = Vector(lo), Vector(hi)
+    mesh = bpy.data.meshes.new(name)
+    corners = [(x, y, z) for x in (lo.x, hi.x) for y in (lo.y, hi.y) for z in (lo.z, hi.z)]
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    mesh.from_pydata(corners, [], faces)
+    obj = bpy.data.objects.new(name, mesh)
+    obj.parent = parent
+    collection.objects.link(obj)
+    return obj
+
+
+def sphere_object(name, center, radius, parent, collection):
+    import bmesh
+    mesh = bpy.data.meshes.new(name)
+    bm = bmesh.new()
+    bmesh.ops.create_uvsphere(bm, u_segments=32, v_segments=16, radius=radius)
+    bm.to_mesh(mesh)
+    bm.free()
+    for poly in mesh.polygons:
+        poly.use_smooth = True
+    obj = bpy.data.objects.new(name, mesh)
+    obj.location = center
+    obj.parent = parent
+    collection.objects.link(obj)
+    return obj
+
+
+def new_collection(name, parent):
+    collection = bpy.data.collections.new(name)
+    parent.children.link(collection)
+    return collection
+
+
+# ------------------------------------------------------------------------------ the import
+
+def import_folder(folder, context=None):
+    """Builds the scene from a pbf output folder. Returns a dict of what was made."""
+    context = context or bpy.context
+    folder = os.path.abspath(folder)
+    resolved = read_scene(folder)
+    name = resolved.get("name", "scene")
+    output, solver, domain = resolved["output"], resolved.get("solver", {}), resolved["domain"]
+    fps = float(output.get("fps", 30))
+    last_frame = int(output.get("frames", 90))
+    spacing = float(solver.get("particle_spacing", 0.02))
+    gravity = solver.get("gravity", [0, -9.81, 0])
+
+    scene = context.scene
+    scene.frame_start, scene.frame_end = 0, last_frame
+    scene.frame_set(0)
+    scene.render.fps = max(1, round(fps))
+    scene.render.fps_base = scene.render.fps / fps
+    scene.unit_settings.system = "METRIC"
+
+    top = new_collection("pbf " + name, scene.collection)
+    root = bpy.data.objects.new("pbf", None)
+    root.matrix_world = up_rotation(gravity)
+    top.objects.link(root)
+    made = {"root": root, "collection": top, "name": name, "fps": fps, "frames": last_frame}
+
+    # The VDB sequence and its surface.
+    vdbs = frames_in(os.path.join(folder, "surface"), name, "vdb")
+    meshes = frames_in(os.path.join(folder, "mesh"), name, "ply")
+    if vdbs:
+        first = min(vdbs)
+        volume = bpy.data.volumes.new("pbf volume")
+        volume.filepath = vdbs[first]
+        volume.is_sequence = True
+        volume.frame_start = first               # Blender frame f shows file f:
+        volume.frame_offset = first - 1          # file = f - frame_start + 1 + frame_offset
+        volume.frame_duration = max(vdbs) - first + 1
+        volume.sequence_mode = "CLIP"
+        volume.grids.load()
+        grid_names = [g.name for g in volume.grids]
+        volume.velocity_grid = "vel" if "vel" in grid_names else ("velocity" if "velocity" in grid_names else "")
+        volume.velocity_unit = "SECOND"          # pbf writes m/s; Blender's default is per frame
+        volume_object = bpy.data.objects.new("pbf volume", volume)
+        volume_object.parent = root
+        volume_object.hide_render = True         # its density would render as haze
+        volume_object.display_type = "BOUNDS"
+        top.objects.link(volume_object)
+        made["volume"] = volume_object
+        if not meshes:
+            surface = bpy.data.objects.new("pbf surface", bpy.data.meshes.new("pbf surface"))
+            surface.parent = root
+            to_mesh = surface.modifiers.new("surface", "VOLUME_TO_MESH")
+            to_mesh.object = volume_object
+            to_mesh.grid_name = "surface"
+            to_mesh.threshold = 0.0
+            to_mesh.resolution_mode = "GRID"
+            to_mesh.use_smooth_shade = True
+            # Blender's Volume to Mesh puts the mesh half a voxel off along +x, +y, +z (OpenVDB's
+            # own volumeToMesh does not): moved back, it lies where the level set's zero is. (The
+            # modifier places its mesh by the volume object, so the object's location cannot do it.)
+            voxel = abs(volume.grids[0].matrix_object[0][0]) if len(volume.grids) else volume_voxel_size(output)
+            surface.modifiers.new("half voxel", "NODES").node_group = translate_group(
+                "pbf half voxel", (-voxel / 2, -voxel / 2, -voxel / 2))
+            made["surface_kind"] = "Volume to Mesh of `surface` at 0"
+            surface.data.materials.append(water_material())
+            top.objects.link(surface)
+            made["surface"] = surface
+    if meshes:
+        def import_mesh(f):
+            bpy.ops.import_mesh.ply(filepath=meshes[f])
+            obj = context.selected_objects[0]
+            data = obj.data
+            bpy.data.objects.remove(obj)
+            data.name = "pbf mesh %04d" % f
+            return data
+        surface, _ = sequence_object("pbf mesh", sorted(meshes), import_mesh, root, top, material=water_material())
+        made["surface"] = surface
+        made["surface_kind"] = "pbf's meshes"
+
+    # The particles: a point cloud per frame, shown by one object.
+    plys = frames_in(os.path.join(folder, "particles"), name, "ply")
+    if plys:
+        loaded = {f: read_particles_ply(path) for f, path in plys.items()}
+        max_speed = max((float(np.linalg.norm(v, axis=1).max()) if len(v) else 0.0) for _, v, _, _ in loaded.values())
+
+        def particle_mesh(f):
+            p, v, density, ids = loaded[f]
+            mesh = bpy.data.meshes.new("pbf particles %04d" % f)
+            mesh.vertices.add(len(p))
+            mesh.vertices.foreach_set("co", p.ravel())
+            for attr, kind, values in (("velocity", "FLOAT_VECTOR", v.ravel()),
+                                       ("speed", "FLOAT", np.linalg.norm(v, axis=1).astype(np.float32)),
+                                       ("density", "FLOAT", density), ("particle_id", "INT", ids.astype(np.int32))):
+                a = mesh.attributes.new(attr, kind, "POINT")
+                a.data.foreach_set("vector" if kind == "FLOAT_VECTOR" else "value", values)
+            mesh.update()
+            return mesh
+
+        particles, per_frame = sequence_object("pbf particles", sorted(plys), particle_mesh, root, top)
+        particles.modifiers.new("points", "NODES").node_group = points_group(spacing / 2, particle_material(max_speed))
+        made["particles"] = particles
+        made["particle_frames"] = per_frame
+
+    # Colliders and the domain box.
+    solids = new_collection("pbf colliders", top)
+    made["colliders"] = []
+    for i, c in enumerate(resolved.get("colliders") or []):
+        if "box" in c:
+            obj = box_object("pbf collider %d" % i, c["box"]["min"], c["box"]["max"], root, solids)
+        else:
+            obj = sphere_object("pbf collider %d" % i, c["sphere"]["center"], c["sphere"]["radius"], root, solids)
+        made["colliders"].append(obj)
+    box = box_object("pbf domain", domain["min"], domain["max"], root, top)
+    box.display_type = "WIRE"
+    box.hide_render = True
+    made["domain"] = box
+
+    # Camera, light, render settings.
+    lo, hi = Vector(domain["min"]), Vector(domain["max"])
+    world_lo, world_hi = root.matrix_world @ lo, root.matrix_world @ hi
+    centre = (world_lo + world_hi) / 2
+    extent = max((world_hi - world_lo).length, 1e-3)
+    camera = bpy.data.objects.new("pbf camera", bpy.data.cameras.new("pbf camera"))
+    camera.location = centre + Vector((0.35, -1.1, 0.55)) * extent
+    camera.rotation_euler = (centre - camera.location).to_track_quat("-Z", "Y").to_euler()
+    top.objects.link(camera)
+    scene.camera = camera
+    sun = bpy.data.objects.new("pbf sun", bpy.data.lights.new("pbf sun", "SUN"))
+    sun.rotation_euler = (math.radians(40), math.radians(10), math.radians(30))
+    sun.data.energy = 3
+    top.objects.link(sun)
+    if scene.world is None:
+        scene.world = bpy.data.worlds.new("World")
+    scene.world.color = (0.3, 0.33, 0.36)
+    scene.render.engine = "CYCLES"
+    scene.cycles.device = "CPU"
+    scene.cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise
+    made["camera"] = camera
+    context.view_layer.update()  # world matrices of the parented objects
+    return made
+
+
+# ------------------------------------------------------------------------------ add-on
+
+class PBF_OT_import_folder(bpy.types.Operator):
+    """Load a pbf output folder (scene.yaml, surface/, particles/)"""
+    bl_idname = "import_scene.pbf_folder"
+    bl_label = "Import pbf output folder"
+    bl_options = {"REGISTER", "UNDO"}
+    directory: bpy.props.StringProperty(subtype="DIR_PATH")
+
+    def execute(self, context):
+        try:
+            import_folder(self.directory, context)
+        except (RuntimeError, OSError, KeyError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+
+def _menu(self, context):
+    self.layout.operator(PBF_OT_import_folder.bl_idname, text="pbf output folder")
+
+
+def register():
+    bpy.utils.register_class(PBF_OT_import_folder)
+    bpy.types.TOPBAR_MT_file_import.append(_menu)
+
+
+def unregister():
+    bpy.types.TOPBAR_MT_file_import.remove(_menu)
+    bpy.utils.unregister_class(PBF_OT_import_folder)
+
+
+# ------------------------------------------------------------------------------ command line
+
+def _main(argv):
+    import argparse
+    parser = argparse.ArgumentParser(prog="blender [-b] --python pbf_import.py --",
+                                     description="Load a pbf output folder into Blender.")
+    parser.add_argument("folder", help="output folder of `pbf run` (holds scene.yaml)")
+    parser.add_argument("--save", help="save the .blend here (default in the background: FOLDER/<name>.blend)")
+    parser.add_argument("--render", nargs=2, metavar=("FRAME", "PNG"), help="render one frame with Cycles")
+    parser.add_argument("--size", default="640x360", help="render size WxH (default 640x360)")
+    parser.add_argument("--samples", type=int, default=16, help="Cycles samples (default 16)")
+    args = parser.parse_args(argv)
+
+    # A fresh scene: drop the startup file's cube, camera and light.
+    for obj in list(bpy.context.scene.collection.all_objects):
+        bpy.data.objects.remove(obj)
+    made = import_folder(args.folder)
+    scene = bpy.context.scene
+    print("pbf: loaded %s: frames 0..%d at %g fps; %d particle frames; surface: %s; %d colliders"
+          % (made["name"], made["frames"], made["fps"], len(made.get("particle_frames", {})),
+             made.get("surface_kind", "none"), len(made["colliders"])))
+    if args.render:
+        width, height = (int(x) for x in args.size.lower().split("x"))
+        scene.render.resolution_x, scene.render.resolution_y = width, height
+        scene.render.resolution_percentage = 100
+        scene.cycles.samples = args.samples
+        scene.frame_set(int(args.render[0]))
+        scene.render.filepath = os.path.abspath(args.render[1])
+        bpy.ops.render.render(write_still=True)
+        print("pbf: rendered frame %s to %s" % (args.render[0], scene.render.filepath))
+    save = args.save or (os.path.join(os.path.abspath(args.folder), made["name"] + ".blend") if bpy.app.background else None)
+    if save:
+        scene.frame_set(0)
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(save), relative_remap=True)
+        print("pbf: saved %s; open it with: blender %s" % (save, save))
+
+
+if __name__ == "__main__":
+    if "--" in sys.argv:
+        try:
+            _main(sys.argv[sys.argv.index("--") + 1:])
+        except RuntimeError as e:
+            print("pbf_import: " + str(e), file=sys.stderr)
+            sys.exit(2)
+    else:
+        register()

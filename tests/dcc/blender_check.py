@@ -1,0 +1,175 @@
+# Run inside Blender:  blender -b --factory-startup --python-exit-code 1 \
+#                        --python tests/dcc/blender_check.py -- OUTDIR IMPORTER.py RENDER.png REFERENCE.txt
+# (REFERENCE.txt: pbf-vdb-measure's output for OUTDIR/surface/*.vdb)
+# Loads a pbf output folder with the importer and checks, frame by frame, what a user would see:
+# every frame's VDB and particles load, the particles sit where the PLY says (read with Blender's
+# own PLY importer), the surface mesh is closed, with the volume and bounds of OpenVDB's own mesh
+# of the level set, the fluid is upright and plays at the scene's fps; then renders one frame with
+# Cycles on the CPU. Any failed check raises, so Blender exits 1.
+import importlib.util
+import math
+import os
+import sys
+import time
+
+import bmesh
+import bpy
+from mathutils import Vector
+
+started = time.time()
+folder, importer_path, render_path, reference_path = sys.argv[sys.argv.index("--") + 1:][:4]
+# pbf-vdb-measure's lines: FILE VOLUME MINX MINY MINZ MAXX MAXY MAXZ
+with open(reference_path) as f:
+    reference = {os.path.basename(l.split()[0]): [float(x) for x in l.split()[1:]] for l in f if l.strip()}
+spec = importlib.util.spec_from_file_location("pbf_import", importer_path)
+pbf_import = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(pbf_import)
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok      " if ok else "FAILED  ") + what)
+    if not ok:
+        failures.append(what)
+
+
+for obj in list(bpy.data.objects):
+    bpy.data.objects.remove(obj)
+resolved = pbf_import.read_scene(folder)
+name = resolved["name"]
+spacing = float(resolved["solver"]["particle_spacing"])
+voxel = float(resolved["output"]["surface"]["voxel_size"])
+made = pbf_import.import_folder(folder)
+scene = bpy.context.scene
+last = int(resolved["output"]["frames"])
+print("import: %.2f s" % (time.time() - started))
+
+check(scene.frame_start == 0 and scene.frame_end == last, "frame range 0..%d" % last)
+check(abs(scene.render.fps / scene.render.fps_base - resolved["output"]["fps"]) < 1e-9,
+      "fps %g" % resolved["output"]["fps"])
+volume = made["volume"]
+check(volume.data.velocity_grid == "vel" and volume.data.velocity_unit == "SECOND",
+      "velocity grid `vel` in m/s (velocity_unit SECOND)")
+check(volume.hide_render, "the raw volume does not render")
+
+# Upright: pbf's y (up) is Blender's z.
+domain = made["domain"]
+corners = [domain.matrix_world @ Vector(c) for c in domain.bound_box]
+z_extent = max(c.z for c in corners) - min(c.z for c in corners)
+y_up = resolved["domain"]["max"][1] - resolved["domain"]["min"][1]
+check(abs(z_extent - y_up) < 1e-6, "domain height along Blender z = pbf y extent %.3f m" % y_up)
+
+
+def world_bounds(points):
+    lo = Vector([min(p[a] for p in points) for a in range(3)])
+    hi = Vector([max(p[a] for p in points) for a in range(3)])
+    return lo, hi
+
+
+def ply_positions_with_blender(path):
+    """The PLY's vertices as Blender's own PLY importer reads them, in pbf coordinates."""
+    before = set(bpy.data.objects)
+    bpy.ops.import_mesh.ply(filepath=path)
+    (obj,) = set(bpy.data.objects) - before
+    points = [v.co.copy() for v in obj.data.vertices]
+    mesh = obj.data
+    bpy.data.objects.remove(obj)
+    bpy.data.meshes.remove(mesh)
+    return points
+
+
+def to_blender(p):  # pbf y-up -> Blender z-up, what the importer's rotation must do
+    return Vector((p[0], -p[2], p[1]))
+
+
+particles = made["particles"]
+check(sorted(made["particle_frames"]) == list(range(last + 1)), "particle frames 0..%d" % last)
+for f in range(last + 1):
+    scene.frame_set(f)
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+
+    grids = volume.evaluated_get(depsgraph).data.grids
+    grids.load()
+    file_name = os.path.basename(grids.frame_filepath)
+    check(grids.frame == f and file_name == "%s.%04d.vdb" % (name, f) and grids.is_loaded and
+          not grids.error_message, "frame %d: volume shows %s" % (f, file_name))
+    check([g.name for g in grids][:1] == ["surface"] and "vel" in [g.name for g in grids],
+          "frame %d: grids %s, `surface` first" % (f, [g.name for g in grids]))
+
+    # The particle object's geometry before it turns vertices into points: this frame's particles.
+    particles.modifiers["points"].show_viewport = False
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    shown = particles.evaluated_get(depsgraph)
+    points = shown.to_mesh()
+    ply = os.path.join(folder, "particles", "%s.%04d.ply" % (name, f))
+    expected = [to_blender(p) for p in ply_positions_with_blender(ply)]
+    got = [shown.matrix_world @ v.co for v in points.vertices]
+    error = max((a - b).length for a, b in zip(got, expected)) if got else math.inf
+    check(len(got) == len(expected) and len(got) > 0 and error < 1e-6,
+          "frame %d: %d particles where Blender's PLY importer puts them (to %.1g m)" % (f, len(got), error))
+    speed = [a.value for a in points.attributes["speed"].data]
+    velocity = [a.vector.copy() for a in points.attributes["velocity"].data]
+    ids = [a.value for a in points.attributes["particle_id"].data]
+    moving = f == 0 or max(speed) > 0  # the block starts at rest
+    check(len(speed) == len(got) and all(abs(s - v.length) < 1e-5 for s, v in zip(speed, velocity)) and
+          ids == sorted(ids) and moving, "frame %d: attributes speed = |velocity| (max %.3f m/s), ids in order"
+          % (f, max(speed) if speed else 0))
+    shown.to_mesh_clear()
+    particles.modifiers["points"].show_viewport = True
+    p_lo, p_hi = world_bounds(expected)
+
+    surface = made["surface"].evaluated_get(depsgraph)
+    mesh = surface.to_mesh()
+    faces = len(mesh.polygons)
+    bm = bmesh.new()
+    bm.from_mesh(mesh)
+    bm.transform(surface.matrix_world)
+    closed = len(bm.faces) > 0 and all(e.is_manifold for e in bm.edges) and not any(e.is_boundary for e in bm.edges)
+    volume_m3 = bm.calc_volume(signed=True)
+    m_lo, m_hi = world_bounds([v.co for v in bm.verts]) if bm.verts else (Vector(), Vector())
+    bm.free()
+    surface.to_mesh_clear()
+    check(closed, "frame %d: surface mesh closed (%d faces)" % (f, faces))
+    ref = reference["%s.%04d.vdb" % (name, f)]
+    ref_lo, ref_hi = world_bounds([to_blender(ref[1:4]), to_blender(ref[4:7])])
+    check(abs(volume_m3 / ref[0] - 1) < 1e-3,
+          "frame %d: surface volume %.6f m^3, outward; OpenVDB's volumeToMesh: %.6f m^3 (N s^3: %.6f)"
+          % (f, volume_m3, ref[0], len(expected) * spacing ** 3))
+    print("        mesh %s..%s, OpenVDB %s..%s" % (tuple(round(x, 4) for x in m_lo), tuple(round(x, 4) for x in m_hi),
+                                                 tuple(round(x, 4) for x in ref_lo), tuple(round(x, 4) for x in ref_hi)))
+    shift = max(max(abs(m_lo[a] - ref_lo[a]), abs(m_hi[a] - ref_hi[a])) for a in range(3))
+    check(shift < 0.01 * voxel, "frame %d: surface bounds = OpenVDB's to %.2g voxel" % (f, shift / voxel))
+    out_lo, out_hi = p_lo - m_lo, m_hi - p_hi
+    if f == 0:  # the resting block: its free top and side lie half a spacing beyond the particles
+        check(abs(out_hi.z - spacing / 2) < 0.1 * voxel and abs(out_hi.x - spacing / 2) < 0.1 * voxel,
+              "frame 0: block's free faces %.4f, %.4f m beyond the outer particles (half a spacing: %.4f)"
+              % (out_hi.z, out_hi.x, spacing / 2))
+
+colliders = made["colliders"]
+check(len(colliders) == len(resolved.get("colliders", [])), "%d colliders" % len(colliders))
+for obj, c in zip(colliders, resolved.get("colliders", [])):
+    lo, hi = world_bounds([obj.matrix_world @ Vector(v) for v in obj.bound_box])
+    want = (c["box"]["min"], c["box"]["max"]) if "box" in c else (
+        [x - c["sphere"]["radius"] for x in c["sphere"]["center"]], [x + c["sphere"]["radius"] for x in c["sphere"]["center"]])
+    want_lo, want_hi = world_bounds([to_blender(want[0]), to_blender(want[1])])
+    check((lo - want_lo).length < 1e-3 and (hi - want_hi).length < 1e-3, "%s where the scene puts it" % obj.name)
+
+# One frame with Cycles on the CPU, small.
+scene.frame_set(min(2, last))
+scene.render.resolution_x, scene.render.resolution_y, scene.render.resolution_percentage = 64, 36, 100
+scene.cycles.samples = 4
+scene.cycles.device = "CPU"
+scene.render.filepath = os.path.abspath(render_path)
+render_started = time.time()
+bpy.ops.render.render(write_still=True)
+image = bpy.data.images.load(scene.render.filepath)
+pixels = list(image.pixels)
+values = set(round(v, 3) for v in pixels[0::4])
+check(tuple(image.size) == (64, 36) and len(values) > 10,
+      "Cycles CPU render 64x36 of frame %d in %.1f s (%d distinct red levels)" %
+      (scene.frame_current, time.time() - render_started, len(values)))
+
+print("blender check: %d failures, %.1f s" % (len(failures), time.time() - started))
+if failures:
+    raise SystemExit(1)

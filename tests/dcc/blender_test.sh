@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# CTest: simulate tests/data/dcc/small_dam.yaml, load it with scripts/blender/pbf_import.py in a
+# headless Blender and run tests/dcc/blender_check.py. Exit 77 (CTest SKIP) without blender.
+set -euo pipefail
+pbf=$1 source=$2 measure=$3
+if ! command -v blender >/dev/null 2>&1; then
+  echo "SKIP: blender is not installed (scripts/install-deps.sh installs Debian's blender)"
+  exit 77
+fi
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$pbf" run "$source/tests/data/dcc/small_dam.yaml" -o "$work/out" -q
+"$measure" "$work"/out/surface/*.vdb > "$work/reference.txt"
+start=$(date +%s.%N)
+blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_check.py" -- \
+  "$work/out" "$source/scripts/blender/pbf_import.py" "$work/render.png" "$work/reference.txt" 2>&1 | grep -v '^$'
+status=${PIPESTATUS[0]}
+echo "blender: $(python3 -c "import time; print(f'{time.time() - $start:.1f}')") s, exit $status"
+[ "$status" -eq 0 ] || exit 1
+
+# The command-line use the docs give: saves <name>.blend into the folder.
+blender -b --factory-startup --python-exit-code 1 --python "$source/scripts/blender/pbf_import.py" -- \
+  "$work/out" | grep '^pbf: '
+test -s "$work/out/small_dam.blend"
+# ... and that file plays without the importer.
+blender -b "$work/out/small_dam.blend" --python-exit-code 1 --python "$source/tests/dcc/blender_reopen.py" -- 3 |
+  grep '^reopened: '

@@ -1,0 +1,79 @@
+# Run with pvbatch:  pvbatch tests/dcc/paraview_check.py OUTDIR SCRIPTS_DIR WORKDIR
+# Opens a pbf folder with scripts/paraview/pbf_paraview.py and checks what a ParaView user gets:
+# every frame on the time bar at f / fps, Point Gaussian spheres of radius spacing / 2 coloured by
+# speed = |velocity| on one scale for the run, colliders; the saved state loads again; ParaView's
+# PLY reader reads the PLY particles where the VTU has them. Exits 1 on a failed check.
+import math
+import os
+import sys
+
+from paraview import servermanager
+from paraview.simple import (Delete, FindSource, GetAnimationScene, GetDisplayProperties, LoadState, GetSources, PLYReader,
+                             ResetSession, SaveScreenshot)
+
+folder, scripts, work = sys.argv[1:4]
+sys.path.insert(0, os.path.join(scripts, "paraview"))
+import pbf_paraview  # noqa: E402
+
+failures = []
+
+
+def check(ok, what):
+    print(("ok      " if ok else "FAILED  ") + what)
+    if not ok:
+        failures.append(what)
+
+
+scene = pbf_paraview.read_scene(folder)
+name, fps, last = scene["name"], scene["output"]["fps"], scene["output"]["frames"]
+spacing = scene["solver"]["particle_spacing"]
+name, view, reader = pbf_paraview.open_folder(folder)
+speed = FindSource("speed")
+
+times = list(reader.TimestepValues)
+check(len(times) == last + 1 and all(abs(t - f / fps) < 1e-9 for f, t in enumerate(times)),
+      "%d time steps at f / fps" % len(times))
+check(list(GetAnimationScene().TimeKeeper.TimestepValues) == times, "the animation bar has them")
+shown = GetDisplayProperties(speed, view)
+check(shown.Representation == "Point Gaussian" and abs(shown.GaussianRadius - spacing / 2) < 1e-12,
+      "Point Gaussian, radius %g = spacing / 2" % shown.GaussianRadius)
+check(list(shown.ColorArrayName) == ["POINTS", "speed"], "coloured by speed")
+
+top = 0.0
+for f, t in enumerate(times):
+    speed.UpdatePipeline(t)
+    data = servermanager.Fetch(speed)
+    s = data.GetPointData().GetArray("speed")
+    v = data.GetPointData().GetArray("velocity")
+    worst = max(abs(s.GetValue(i) - math.sqrt(sum(c * c for c in v.GetTuple3(i)))) for i in range(data.GetNumberOfPoints()))
+    top = max(top, s.GetRange()[1])
+    check(data.GetNumberOfPoints() > 0 and worst < 1e-5, "frame %d: %d points, speed = |velocity|" % (f, data.GetNumberOfPoints()))
+    ply = PLYReader(FileNames=[os.path.join(folder, "particles", "%s.%04d.ply" % (name, f))])
+    ply.UpdatePipeline()
+    ply_data = servermanager.Fetch(ply)
+    check(ply_data.GetNumberOfPoints() == data.GetNumberOfPoints() and
+          all(abs(a - b) < 1e-7 for a, b in zip(ply_data.GetBounds(), data.GetBounds())),
+          "frame %d: ParaView's PLY reader: the same %d points, bounds %s" %
+          (f, ply_data.GetNumberOfPoints(), tuple(round(b, 4) for b in ply_data.GetBounds())))
+    Delete(ply)
+lut_range = shown.LookupTable.RGBPoints[0], shown.LookupTable.RGBPoints[-4]
+check(abs(lut_range[0]) < 1e-12 and abs(lut_range[1] - top) < 1e-3 * max(top, 1e-9),
+      "one colour scale 0..%.4f m/s (max speed of the run: %.4f)" % (lut_range[1], top))
+check(len([k for k in GetSources() if k[0].startswith("collider")]) == len(scene.get("colliders") or []),
+      "%d colliders" % len(scene.get("colliders") or []))
+
+png = os.path.join(work, "paraview.png")
+SaveScreenshot(png, view, ImageResolution=[160, 90])
+check(os.path.getsize(png) > 1000, "screenshot %s, %d bytes" % (png, os.path.getsize(png)))
+
+state = os.path.join(work, name + ".pvsm")
+from paraview.simple import SaveState  # noqa: E402
+SaveState(state)
+ResetSession()
+LoadState(state)
+reloaded = [k[0] for k in GetSources()]
+check((name + " particles") in reloaded and "speed" in reloaded, "the saved state loads again: %s" % sorted(reloaded))
+
+print("paraview check: %d failures" % len(failures))
+if failures:
+    raise SystemExit("paraview check failed: " + "; ".join(failures))

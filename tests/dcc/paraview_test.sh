@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# CTest: simulate tests/data/dcc/small_dam.yaml and check it with scripts/paraview/pbf_paraview.py
+# in pvbatch (under xvfb-run). Exit 77 (CTest SKIP) where ParaView or its Python modules are absent.
+set -euo pipefail
+pbf=$1 source=$2
+modules=/opt/pbf/paraview-python/usr/lib/python3/dist-packages   # see scripts/install-deps.sh
+for tool in pvbatch xvfb-run; do
+  command -v "$tool" >/dev/null 2>&1 || { echo "SKIP: $tool is not installed (scripts/install-deps.sh)"; exit 77; }
+done
+[ -d "$modules/paraview" ] || { echo "SKIP: ParaView's Python modules are not in $modules (scripts/install-deps.sh)"; exit 77; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$pbf" run "$source/tests/data/dcc/small_dam.yaml" -o "$work/out" -q
+PYTHONPATH="$modules" xvfb-run -a pvbatch "$source/tests/dcc/paraview_check.py" "$work/out" "$source/scripts" "$work"
+
+# The command the docs give writes the state file into the folder.
+PYTHONPATH="$modules" xvfb-run -a pvbatch "$source/scripts/paraview/pbf_paraview.py" "$work/out" | grep '^pbf: '
+test -s "$work/out/small_dam.pvsm"
