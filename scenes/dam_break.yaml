@@ -4,6 +4,9 @@ name: dam_break
 output:
   fps: 30
   frames: 90
+  particles: { format: [vtu, ply] }   # VTU + PVD for ParaView, PLY for Blender and Houdini
+  surface: { enabled: true, velocity_grid: true }
+  preview: { enabled: true }
 
 solver:
   particle_spacing: 0.025

@@ -15,7 +15,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # The example scene with the benchmark's fixed solver settings and no files written.
 sed -e 's/^  particle_spacing: 0.025$/  particle_spacing: 0.025\n  substeps: 2\n  iterations: 4/' \
-    -e 's/^  frames: 90$/  frames: 90\n  particles: false/' "$root/scenes/dam_break.yaml" > "$work/dam_break.yaml"
+    -e 's/^  particles: .*/  particles: false/' -e 's/enabled: true/enabled: false/' \
+    "$root/scenes/dam_break.yaml" > "$work/dam_break.yaml"
 
 echo "== whole process: pbf run (10K dam break, 90 frames = 180 steps, no output)"
 "$pbf" run "$work/dam_break.yaml" -o "$work/out" -q   # warm the kernel cache once

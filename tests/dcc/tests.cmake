@@ -5,12 +5,12 @@ if(NOT PBF_WITH_OPENVDB)
 endif()
 add_executable(pbf-vdb-measure ${CMAKE_CURRENT_LIST_DIR}/vdb_measure.cpp)
 target_link_libraries(pbf-vdb-measure PRIVATE OpenVDB::openvdb)
-add_test(NAME "dcc: blender imports a pbf folder, every frame, renders with Cycles"
+add_test(NAME dcc:blender_importer
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/blender_test.sh $<TARGET_FILE:pbf> ${PROJECT_SOURCE_DIR}
                  $<TARGET_FILE:pbf-vdb-measure>)
-set_tests_properties("dcc: blender imports a pbf folder, every frame, renders with Cycles" PROPERTIES
+set_tests_properties(dcc:blender_importer PROPERTIES
                      SKIP_RETURN_CODE 77 LABELS dcc TIMEOUT 300)
-add_test(NAME "dcc: paraview opens a pbf folder ready to play"
+add_test(NAME dcc:paraview_script
          COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/paraview_test.sh $<TARGET_FILE:pbf> ${PROJECT_SOURCE_DIR})
-set_tests_properties("dcc: paraview opens a pbf folder ready to play" PROPERTIES
+set_tests_properties(dcc:paraview_script PROPERTIES
                      SKIP_RETURN_CODE 77 LABELS dcc TIMEOUT 300)
