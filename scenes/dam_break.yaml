@@ -5,7 +5,7 @@ output:
   fps: 30
   frames: 90
   particles: { format: [vtu, ply] }   # VTU + PVD for ParaView, PLY for Blender and Houdini
-  surface: { enabled: true, velocity_grid: true }
+  surface: { enabled: true }
   preview: { enabled: true }
 
 solver:

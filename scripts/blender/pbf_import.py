@@ -12,13 +12,14 @@
 #   - "pbf volume": the VDB sequence surface/<name>.<FFFF>.vdb (velocity grid `vel` in m/s),
 #     hidden: it only feeds the surface;
 #   - "pbf surface": Volume to Mesh of the level set `surface` at 0, with a water material; or,
-#     when pbf wrote meshes (mesh/<name>.<FFFF>.ply), those meshes, one object per frame;
-#   - "pbf particles": one point cloud object per frame from particles/<name>.<FFFF>.ply, with
-#     attributes velocity (m/s), speed, density and id, drawn as spheres of radius spacing / 2;
+#     when pbf wrote meshes (mesh/<name>.<FFFF>.ply), "pbf mesh" showing them frame by frame;
+#   - "pbf particles": a point cloud that shows, on each frame, particles/<name>.<FFFF>.ply, with
+#     attributes velocity (m/s), speed, density and particle_id, as spheres of radius spacing / 2
+#     (shown in the viewport, not rendered until its camera icon is turned on);
 #   - the colliders, and the domain box as a wireframe;
 #   - a camera, a sun and Cycles settings for a first render.
-# Each per-frame object is visible on its own frame only (keyed hide_viewport / hide_render), so
-# the saved .blend plays without this add-on.
+# Per-frame data sits in excluded "... frames" collections; a Geometry Nodes modifier picks the
+# current frame's, so the saved .blend plays without this add-on.
 
 import math
 import os
@@ -491,6 +492,7 @@ def import_folder(folder, context=None):
 
         particles, per_frame = sequence_object("pbf particles", sorted(plys), particle_mesh, root, top)
         particles.modifiers.new("points", "NODES").node_group = points_group(spacing / 2, particle_material(max_speed))
+        particles.hide_render = True  # the water surface renders; the camera icon turns them on
         made["particles"] = particles
         made["particle_frames"] = per_frame
 
@@ -514,7 +516,7 @@ def import_folder(folder, context=None):
     centre = (world_lo + world_hi) / 2
     extent = max((world_hi - world_lo).length, 1e-3)
     camera = bpy.data.objects.new("pbf camera", bpy.data.cameras.new("pbf camera"))
-    camera.location = centre + Vector((0.35, -1.1, 0.55)) * extent
+    camera.location = centre + Vector((0.25, -1.45, 0.75)) * extent
     camera.rotation_euler = (centre - camera.location).to_track_quat("-Z", "Y").to_euler()
     top.objects.link(camera)
     scene.camera = camera
@@ -524,7 +526,7 @@ def import_folder(folder, context=None):
     top.objects.link(sun)
     if scene.world is None:
         scene.world = bpy.data.worlds.new("World")
-    scene.world.color = (0.3, 0.33, 0.36)
+    scene.world.color = (0.55, 0.6, 0.65)
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
     scene.cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise

@@ -25,3 +25,8 @@ test -s "$work/out/small_dam.blend"
 # ... and that file plays without the importer.
 blender -b "$work/out/small_dam.blend" --python-exit-code 1 --python "$source/tests/dcc/blender_reopen.py" -- 3 |
   grep '^reopened: '
+
+# As an add-on (installed into a throw-away home): File > Import > pbf output folder loads it.
+mkdir -p "$work/home"
+HOME="$work/home" blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_addon.py" -- \
+  "$source/scripts/blender/pbf_import.py" "$work/out" | grep '^add-on: '
