@@ -46,7 +46,7 @@ last = int(resolved["output"]["frames"])
 print("import: %.2f s" % (time.time() - started))
 
 check(scene.frame_start == 0 and scene.frame_end == last, "frame range 0..%d" % last)
-check(abs(scene.render.fps / scene.render.fps_base - resolved["output"]["fps"]) < 1e-9,
+check(abs(scene.render.fps / scene.render.fps_base - resolved["output"]["fps"]) < 1e-5,  # fps_base is a float32
       "fps %g" % resolved["output"]["fps"])
 volume = made["volume"]
 check(volume.data.velocity_grid == "vel" and volume.data.velocity_unit == "SECOND",

@@ -2,7 +2,7 @@
 # every output a DCC tool reads.
 name: small_dam
 output:
-  fps: 24
+  fps: 12.5   # not Blender's default and not whole: the importer must set fps and fps_base
   frames: 5
   particles: { format: [vtu, ply] }
   surface: { enabled: true, velocity_grid: true }
