@@ -109,7 +109,8 @@ ParticleFrame read_ply(const fs::path& path) {
   bool have_count = false;
   std::size_t property = 0;
   for (;;) {
-    if (!std::getline(in, line)) throw_unreadable(path, "truncated header: no end_header");
+    // A line cut off by the end of the file (no newline) is a truncated header too.
+    if (!std::getline(in, line) || in.eof()) throw_unreadable(path, "truncated header: no end_header");
     if (line == "end_header") break;
     std::istringstream words(line);
     std::string word;

@@ -11,8 +11,11 @@ done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$pbf" run "$source/tests/data/dcc/small_dam.yaml" -o "$work/out" -q
-PYTHONPATH="$modules" xvfb-run -a pvbatch "$source/tests/dcc/paraview_check.py" "$work/out" "$source/scripts" "$work"
-
-# The command the docs give writes the state file into the folder.
-PYTHONPATH="$modules" xvfb-run -a pvbatch "$source/scripts/paraview/pbf_paraview.py" "$work/out" | grep '^pbf: '
+# One X server for both runs (pvbatch needs GLX; Debian's ParaView has no offscreen-only build),
+# its number searched from one that depends on this process, so that concurrent xvfb-run -a
+# (other tests, other jobs on the machine) do not race for :99.
+PYTHONPATH="$modules" xvfb-run -a -n $((100 + $$ % 800)) bash -euo pipefail -c '
+  pvbatch "$1/tests/dcc/paraview_check.py" "$2/out" "$1/scripts" "$2"
+  # The command the docs give writes the state file into the folder.
+  pvbatch "$1/scripts/paraview/pbf_paraview.py" "$2/out" | grep "^pbf: "' bash "$source" "$work"
 test -s "$work/out/small_dam.pvsm"
