@@ -81,7 +81,8 @@ void add_run_command(CLI::App& app, Commands& commands) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* sub = app.add_subcommand("run", "Simulate a scene and write every output it enables");
   sub->footer(
-      "Writes DIR/scene.yaml (resolved), DIR/particles/<name>.<FFFF>.vtu + <name>.pvd (open the .pvd in ParaView),\n"
+      "Writes DIR/scene.yaml (resolved), DIR/particles/<name>.<FFFF>.vtu + <name>.pvd (ParaView) and/or .ply\n"
+      "(Blender, Houdini) as output.particles.format says,\n"
       "DIR/stats.csv, DIR/checkpoints/, and surface/ and preview/ frames when the scene enables them.\n"
       "Farm use: --frames A:B simulates up to B and writes A..B; with --resume it starts from the newest valid\n"
       "checkpoint at or before A. SIGTERM/SIGINT finish the frame in flight, write a checkpoint and exit 1.\n"

@@ -39,8 +39,8 @@ struct SurfaceOptions {
 
 constexpr const char* kFooter =
     "Reads DIR/scene.yaml (the resolved scene `pbf run` wrote there) and the particle frames\n"
-    "DIR/particles/<name>.<FFFF>.vtu; writes DIR/surface/<name>.<FFFF>.vdb with the level set\n"
-    "\"surface\" (plus \"density\" and \"velocity\" when output.surface asks), each atomically.\n"
+    "DIR/particles/<name>.<FFFF>.vtu (.ply in a folder without VTU); writes DIR/surface/<name>.<FFFF>.vdb\n"
+    "with the level set \"surface\" (plus \"density\" and \"vel\" when output.surface asks), each atomically.\n"
     "Settings come from output.surface in DIR/scene.yaml; --voxel-size, --iso, --smoothing\n"
     "override them for this run. Frames are independent: give each farm job its own --frames.\n"
     "Exit status: 0 every frame written; 1 some frames failed (the others are still written);\n"
