@@ -30,3 +30,10 @@ blender -b "$work/out/small_dam.blend" --python-exit-code 1 --python "$source/te
 mkdir -p "$work/home"
 HOME="$work/home" blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_addon.py" -- \
   "$source/scripts/blender/pbf_import.py" "$work/out" | grep '^add-on: '
+
+# With pbf's meshes (mesh/<name>.<FFFF>.ply; here OpenVDB's meshes of the same level sets) the
+# importer shows those instead of meshing the volume.
+mkdir -p "$work/out/mesh"
+"$measure" --write-ply "$work/out/mesh" "$work"/out/surface/*.vdb > /dev/null
+blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_meshes.py" -- \
+  "$work/out" "$source/scripts/blender/pbf_import.py" "$work/reference.txt" 2>&1 | grep -E '^(ok|FAILED|meshes)'
