@@ -37,6 +37,14 @@ def check(ok, what):
 for obj in list(bpy.data.objects):
     bpy.data.objects.remove(obj)
 resolved = pbf_import.read_scene(folder)
+
+# Without PyYAML (Blender's own builds) the importer reads scene.yaml itself: the same result, on
+# this folder's resolved scene and on the resolved text of a scene with an animated wall.
+import yaml  # noqa: E402  (Debian's Blender runs the system Python, which has it)
+texts = [open(os.path.join(folder, "scene.yaml")).read(), os.environ.get("PBF_RESOLVED_SCENE_2", "")]
+for text in filter(None, texts):
+    check(pbf_import.parse_resolved_scene(text) == yaml.safe_load(text),
+          "scene.yaml read without PyYAML = PyYAML's reading (%d lines)" % len(text.splitlines()))
 name = resolved["name"]
 spacing = float(resolved["solver"]["particle_spacing"])
 voxel = float(resolved["output"]["surface"]["voxel_size"])

@@ -11,6 +11,9 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$pbf" run "$source/tests/data/dcc/small_dam.yaml" -o "$work/out" -q
 "$measure" "$work"/out/surface/*.vdb > "$work/reference.txt"
+# A second resolved scene for the importer's own scene.yaml reader: an animated wall, colliders.
+"$pbf" run "$source/scenes/wave_tank.yaml" -o "$work/wave" --frames 0:0 -q
+export PBF_RESOLVED_SCENE_2="$(cat "$work/wave/scene.yaml")"
 start=$(date +%s.%N)
 blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_check.py" -- \
   "$work/out" "$source/scripts/blender/pbf_import.py" "$work/render.png" "$work/reference.txt" 2>&1 | grep -v '^$'
