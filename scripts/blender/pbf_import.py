@@ -154,11 +154,16 @@ def read_scene(folder):
     try:
         import yaml
         return yaml.safe_load(text)
-    except ImportError:
-        lines = [l.split(" #", 1)[0].rstrip() for l in text.splitlines()]
-        lines = [l for l in lines if l.strip() and not l.lstrip().startswith("#") and l.strip() != "---"]
-        scene, _ = _parse_block(lines, 0, 0)
-        return scene
+    except ImportError:  # Blender's own builds bundle no PyYAML
+        return parse_resolved_scene(text)
+
+
+def parse_resolved_scene(text):
+    """The resolved scene.yaml pbf writes (block maps and sequences, flow values), without PyYAML."""
+    lines = [l.split(" #", 1)[0].rstrip() for l in text.splitlines()]
+    lines = [l for l in lines if l.strip() and not l.lstrip().startswith("#") and l.strip() != "---"]
+    scene, _ = _parse_block(lines, 0, 0)
+    return scene
 
 
 # ------------------------------------------------------------------------------ files
@@ -496,6 +501,10 @@ def import_folder(folder, context=None):
         made["particles"] = particles
         made["particle_frames"] = per_frame
 
+    elif frames_in(os.path.join(folder, "particles"), name, "vtu"):
+        made["note"] = ("particles: only VTU frames here, which Blender cannot read; add ply to "
+                        "output.particles.format (e.g. format: [vtu, ply]) and run again")
+
     # Colliders and the domain box.
     solids = new_collection("pbf colliders", top)
     made["colliders"] = []
@@ -546,10 +555,12 @@ class PBF_OT_import_folder(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            import_folder(self.directory, context)
+            made = import_folder(self.directory, context)
         except (RuntimeError, OSError, KeyError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
+        if "note" in made:
+            self.report({"WARNING"}, made["note"])
         return {"FINISHED"}
 
     def invoke(self, context, event):
@@ -592,6 +603,8 @@ def _main(argv):
     print("pbf: loaded %s: frames 0..%d at %g fps; %d particle frames; surface: %s; %d colliders"
           % (made["name"], made["frames"], made["fps"], len(made.get("particle_frames", {})),
              made.get("surface_kind", "none"), len(made["colliders"])))
+    if "note" in made:
+        print("pbf: note: " + made["note"])
     if args.render:
         width, height = (int(x) for x in args.size.lower().split("x"))
         scene.render.resolution_x, scene.render.resolution_y = width, height
