@@ -28,7 +28,7 @@ import sys
 
 import bpy
 import numpy as np
-from mathutils import Matrix, Vector
+from mathutils import Vector
 
 bl_info = {
     "name": "pbf output folder",

@@ -8,8 +8,8 @@ import os
 import sys
 
 from paraview import servermanager
-from paraview.simple import (Delete, FindSource, GetAnimationScene, GetDisplayProperties, LoadState, GetSources, PLYReader,
-                             ResetSession, SaveScreenshot)
+from paraview.simple import (Delete, FindSource, GetAnimationScene, GetDisplayProperties, GetSources, LoadState,
+                             PLYReader, ResetSession, SaveScreenshot, SaveState)
 
 folder, scripts, work = sys.argv[1:4]
 sys.path.insert(0, os.path.join(scripts, "paraview"))
@@ -67,7 +67,6 @@ SaveScreenshot(png, view, ImageResolution=[160, 90])
 check(os.path.getsize(png) > 1000, "screenshot %s, %d bytes" % (png, os.path.getsize(png)))
 
 state = os.path.join(work, name + ".pvsm")
-from paraview.simple import SaveState  # noqa: E402
 SaveState(state)
 ResetSession()
 LoadState(state)
