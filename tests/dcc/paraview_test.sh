@@ -12,10 +12,19 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$pbf" run "$source/tests/data/dcc/small_dam.yaml" -o "$work/out" -q
 # One X server for both runs (pvbatch needs GLX; Debian's ParaView has no offscreen-only build),
-# its number searched from one that depends on this process, so that concurrent xvfb-run -a
-# (other tests, other jobs on the machine) do not race for :99.
-PYTHONPATH="$modules" xvfb-run -a -n $((100 + $$ % 800)) bash -euo pipefail -c '
-  pvbatch "$1/tests/dcc/paraview_check.py" "$2/out" "$1/scripts" "$2"
-  # The command the docs give writes the state file into the folder.
-  pvbatch "$1/scripts/paraview/pbf_paraview.py" "$2/out" | grep "^pbf: "' bash "$source" "$work"
+# its number searched from one that depends on this process. On a loaded machine Xvfb sometimes
+# is not accepting connections when pvbatch starts ("bad X server connection"): that, and only
+# that, is retried.
+for attempt in 1 2 3; do
+  status=0
+  PYTHONPATH="$modules" xvfb-run -a -n $((100 + $$ % 800 + attempt)) bash -euo pipefail -c '
+    pvbatch "$1/tests/dcc/paraview_check.py" "$2/out" "$1/scripts" "$2"
+    # The command the docs give writes the state file into the folder.
+    pvbatch "$1/scripts/paraview/pbf_paraview.py" "$2/out" | grep "^pbf: "' bash "$source" "$work" \
+    > "$work/pvbatch.log" 2>&1 || status=$?
+  cat "$work/pvbatch.log"
+  grep -q "bad X server connection" "$work/pvbatch.log" || break
+  echo "paraview_test: the X server was not ready (attempt $attempt), again"
+done
+[ "$status" -eq 0 ] || exit 1
 test -s "$work/out/small_dam.pvsm"
