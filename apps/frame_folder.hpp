@@ -17,6 +17,7 @@ struct FrameFolder {
   Scene scene;               ///< DIR/scene.yaml, the resolved scene `pbf run` wrote
   std::vector<int> present;  ///< frames with a DIR/particles/<name>.<FFFF>.vtu regular file
   std::vector<int> named;    ///< frames with anything of that name: files, folders, dangling links
+  std::string format = "vtu";  ///< vtu, or ply for a folder with PLY particles only
 };
 
 /// Throws InputError for a missing folder, a missing scene.yaml, or a folder without frames.
@@ -27,7 +28,7 @@ FrameFolder open_frame_folder(const std::filesystem::path& dir);
 /// syntax or a range with no frame.
 std::vector<int> frames_to_process(const FrameFolder& folder, const std::string& range_text);
 
-/// Reads each frame's VTU and calls `process` (which returns the path it wrote); one line per
+/// Reads each frame's particles (VTU, or PLY in a folder without VTU) and calls `process` (which returns the path it wrote); one line per
 /// frame on stderr unless quiet, a message per failed frame (a missing frame, a folder or a
 /// dangling link in its place included). Records each written file in DIR/.pbf/files/, so that a
 /// later `pbf run` can tell it is pbf's. Returns 0, or 1 if any failed.

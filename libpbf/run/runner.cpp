@@ -11,6 +11,8 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
@@ -73,7 +75,10 @@ void check_outputs_available(const Scene& scene) {
 
 void write_frame_outputs(const Scene& scene, const ParticleFrame& frame, const fs::path& dir) {
   const int f = frame.frame;
-  if (scene.output.particles) write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
+  if (scene.output.particles && scene.output.particle_formats.vtu)
+    write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
+  if (scene.output.particles && scene.output.particle_formats.ply)
+    write_ply(frame, dir / "particles" / frame_file_name(scene.name, f, "ply"));
   // One level set serves the VDB and the meshes.
   write_surface_outputs(scene, frame, dir, scene.output.surface.enabled, scene.output.mesh.enabled);
   if (scene.output.preview.enabled) write_preview(scene, frame, dir / "preview" / frame_file_name(scene.name, f, "png"));
@@ -117,11 +122,12 @@ struct OutputPaths {
 /// The frame sequences `pbf run` writes: folder under DIR, extension. A new output format is a
 /// line here and one in sequence_enabled().
 constexpr std::pair<const char*, const char*> kSequences[] = {
-    {"particles", "vtu"}, {"surface", "vdb"}, {"mesh", "ply"},     {"mesh", "vtp"},
+    {"particles", "vtu"}, {"particles", "ply"}, {"surface", "vdb"}, {"mesh", "ply"}, {"mesh", "vtp"},
     {"mesh", "obj"},      {"preview", "png"}, {"checkpoints", "pbfck"}};
 
 bool sequence_enabled(const Scene& scene, const std::string& folder, const std::string& ext) {
-  if (folder == "particles" && ext == "vtu") return scene.output.particles;
+  if (folder == "particles" && ext == "vtu") return scene.output.particles && scene.output.particle_formats.vtu;
+  if (folder == "particles" && ext == "ply") return scene.output.particles && scene.output.particle_formats.ply;
   if (folder == "surface") return scene.output.surface.enabled;
   if (folder == "mesh") {
     const MeshOutput& m = scene.output.mesh;
@@ -343,7 +349,7 @@ void refuse_files_in_the_way(const Scene& scene, const OutputPaths& paths, const
   };
   check(paths.dir / "scene.yaml");
   check(paths.dir / "stats.csv");
-  if (scene.output.particles) check(paths.dir / "particles" / (scene.name + ".pvd"));
+  if (scene.output.particles && scene.output.particle_formats.vtu) check(paths.dir / "particles" / (scene.name + ".pvd"));
   for (const auto& [folder, ext] : kSequences) {
     if (!sequence_enabled(scene, folder, ext)) continue;
     std::error_code ec;
@@ -369,10 +375,15 @@ int last_frame_written(const StatsTable& stats) { return stats.rows().empty() ? 
 
 bool outputs_present(const Scene& scene, const OutputPaths& paths, FrameSpan span) {
   if (!scene.output.particles) return false;
-  const std::vector<int> have = list_frames(paths.dir / "particles", scene.name, "vtu");
-  for (int f = span.first; f <= span.last; ++f)
-    if (!std::binary_search(have.begin(), have.end(), f)) return false;
-  return true;
+  std::vector<std::string> formats;
+  if (scene.output.particle_formats.vtu) formats.push_back("vtu");
+  if (scene.output.particle_formats.ply) formats.push_back("ply");
+  for (const std::string& ext : formats) {
+    const std::vector<int> have = list_frames(paths.dir / "particles", scene.name, ext);
+    for (int f = span.first; f <= span.last; ++f)
+      if (!std::binary_search(have.begin(), have.end(), f)) return false;
+  }
+  return !formats.empty();
 }
 
 /// "device X" / "driver Y" / "build Z" for the fields that differ.
@@ -402,7 +413,7 @@ class SequenceFiles {
   const StatsTable& stats() const { return stats_; }
 
   void rewrite() {
-    if (scene_.output.particles) write_pvd(paths_.dir / "particles", scene_.name, scene_.output.fps, pvd_frames_);
+    if (scene_.output.particles && scene_.output.particle_formats.vtu) write_pvd(paths_.dir / "particles", scene_.name, scene_.output.fps, pvd_frames_);
     stats_.write(stats_path());
     since_rewrite_ = 0;
   }
@@ -526,7 +537,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   };
 
   std::vector<std::string> folder_files{"scene.yaml", "stats.csv"};
-  if (scene.output.particles) folder_files.push_back("particles/" + scene.name + ".pvd");
+  if (scene.output.particles && scene.output.particle_formats.vtu) folder_files.push_back("particles/" + scene.name + ".pvd");
   manifest.record_run_files(folder_files, hash);
   write_text_atomically(paths.dir / "scene.yaml", to_yaml(scene));
   SequenceFiles sequence(scene, paths, std::move(stats), manifest);

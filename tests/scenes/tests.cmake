@@ -14,3 +14,5 @@ pbf_add_test(test_input_limits LABEL cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_
 add_dependencies(test_input_limits pbf)
 pbf_add_test(test_farm_hardening LABEL farm SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_farm_hardening.cpp LIBS pbf_run)
 add_dependencies(test_farm_hardening pbf)
+pbf_add_test(test_formats LABEL cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_formats.cpp LIBS pbf_io)
+add_dependencies(test_formats pbf)

@@ -29,7 +29,8 @@ namespace pbf {
 /// True: this build writes VDB surfaces.
 bool surface_available();
 
-/// Builds the grids `scene.output.surface` asks for from one frame and writes them to vdb_path,
+/// Builds the grids `scene.output.surface` asks for from one frame and writes them to vdb_path
+/// with the file metadata of surface_file_metadata(),
 /// atomically (temporary file + rename). Identical input gives a bitwise-identical file.
 /// Ignores `output.surface.enabled`: the caller decides whether to surface. Throws IoError.
 void write_surface(const Scene& scene, const ParticleFrame& frame, const std::filesystem::path& vdb_path);
@@ -58,7 +59,7 @@ struct SurfaceParams {
   int smoothing = 0;               ///< mean-value filter passes on the level set
   int half_width = 3;              ///< narrow band, voxels on each side of the zero crossing
   bool density_grid = false;       ///< also write `density`
-  bool velocity_grid = false;      ///< also write `velocity`
+  bool velocity_grid = false;      ///< also write `vel`
   bool half_float = false;         ///< store floats as 16-bit halves in the file
   Redistance redistance = Redistance::ClosestPoint;
 };
@@ -111,11 +112,13 @@ std::size_t add_spray_drops(openvdb::FloatGrid& field, const ParticleFrame& fram
 /// `params.smoothing` times. Named "surface".
 openvdb::FloatGrid::Ptr density_to_level_set(const openvdb::FloatGrid& density, const SurfaceParams& params);
 
-/// The grids of one output file. density and velocity are null unless the params ask for them.
+/// The grids of one output file, in file order. density and velocity (named `vel`) are null
+/// unless the params ask for them.
 struct SurfaceGrids {
   openvdb::FloatGrid::Ptr surface;
   openvdb::FloatGrid::Ptr density;
   openvdb::Vec3SGrid::Ptr velocity;
+  openvdb::MetaMap metadata;  ///< file-level metadata (write_surface: see surface_file_metadata)
 };
 
 /// particle_kernels + rasterize_kernels + density_to_level_set, with the extra grids named and
@@ -149,6 +152,14 @@ void write_mesh(const SurfaceMesh& mesh, MeshFormat format, double time, const s
 /// from one level set. Returns the files written.
 std::vector<std::filesystem::path> write_surface_outputs(const Scene& scene, const ParticleFrame& frame,
                                                          const std::filesystem::path& dir, bool vdb, bool mesh);
+/// "+y" for gravity along -y (pbf's default), generally the axis opposite the largest
+/// component of gravity; "+y" without gravity.
+std::string up_axis(const Vec3& gravity);
+
+/// File-level metadata of a frame's .vdb: frame (int), time (s), fps, scene (name), creator
+/// ("pbf X.Y.Z"), pbf_version, units ("m"), velocity_units ("m/s"), up_axis (see up_axis()).
+openvdb::MetaMap surface_file_metadata(const Scene& scene, const ParticleFrame& frame);
+
 
 /// Writes the non-null grids to path atomically (Blosc-compressed; sets each grid's
 /// saveFloatAsHalf to params.half_float). The file's UUID is derived from its contents, so
