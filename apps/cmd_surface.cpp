@@ -45,8 +45,8 @@ struct SurfaceOptions {
 
 constexpr const char* kFooter =
     "Reads DIR/scene.yaml (the resolved scene `pbf run` wrote there) and the particle frames\n"
-    "DIR/particles/<name>.<FFFF>.vtu; writes DIR/surface/<name>.<FFFF>.vdb with the level set\n"
-    "\"surface\" (plus \"density\" and \"velocity\" when output.surface asks), each atomically.\n"
+    "DIR/particles/<name>.<FFFF>.vtu (.ply in a folder without VTU); writes DIR/surface/<name>.<FFFF>.vdb with the level set\n"
+    "\"surface\" (plus \"density\" and \"vel\" when output.surface asks), each atomically.\n"
     "With --mesh, also DIR/mesh/<name>.<FFFF>.{ply,vtp,obj} (output.mesh.formats, default ply\n"
     "and vtp) and DIR/mesh/<name>.pvd; `pbf mesh DIR` writes only the meshes.\n"
     "Settings come from output.surface in DIR/scene.yaml; --method, --voxel-size, --iso,\n"

@@ -22,9 +22,13 @@ FrameFolder open_frame_folder(const fs::path& dir) {
     throw InputError(scene_file.string() + ": not found (DIR must be an output folder of `pbf run`)");
   FrameFolder folder{dir, load_scene(scene_file.string()), {}};
   folder.present = list_frames(dir / "particles", folder.scene.name, "vtu");
+  if (folder.present.empty()) {
+    const std::vector<int> ply = list_frames(dir / "particles", folder.scene.name, "ply");
+    if (!ply.empty()) folder.present = ply, folder.format = "ply";
+  }
   std::error_code ec;
   for (fs::directory_iterator it(dir / "particles", ec), end; !ec && it != end; it.increment(ec)) {
-    const int f = frame_of_file_name(it->path().filename().string(), folder.scene.name, "vtu");
+    const int f = frame_of_file_name(it->path().filename().string(), folder.scene.name, folder.format);
     if (f >= 0) folder.named.push_back(f);
   }
   std::sort(folder.named.begin(), folder.named.end());
@@ -58,18 +62,18 @@ int process_frames(const std::string& tool, const FrameFolder& folder, const std
   const std::uint64_t hash = scene_hash(resolve_solver_defaults(folder.scene));
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const int f = frames[k];
-    const fs::path vtu = folder.dir / "particles" / frame_file_name(folder.scene.name, f, "vtu");
+    const fs::path file = folder.dir / "particles" / frame_file_name(folder.scene.name, f, folder.format);
     const auto start = std::chrono::steady_clock::now();
     try {
       if (!std::binary_search(folder.present.begin(), folder.present.end(), f)) {
         std::error_code ec;
-        const fs::file_status link = fs::symlink_status(vtu, ec);
-        if (fs::is_symlink(link) && !fs::exists(vtu, ec)) throw IoError(vtu.string() + ": is a dangling symbolic link");
-        if (fs::is_directory(vtu, ec)) throw IoError(vtu.string() + ": is a folder, not a particle file");
-        if (fs::exists(link)) throw IoError(vtu.string() + ": is not a regular file");
-        throw IoError(vtu.string() + ": not found (missing from the sequence)");
+        const fs::file_status link = fs::symlink_status(file, ec);
+        if (fs::is_symlink(link) && !fs::exists(file, ec)) throw IoError(file.string() + ": is a dangling symbolic link");
+        if (fs::is_directory(file, ec)) throw IoError(file.string() + ": is a folder, not a particle file");
+        if (fs::exists(link)) throw IoError(file.string() + ": is not a regular file");
+        throw IoError(file.string() + ": not found (missing from the sequence)");
       }
-      ParticleFrame frame = read_vtu(vtu);
+      ParticleFrame frame = folder.format == "ply" ? read_ply(file) : read_vtu(file);
       frame.frame = f;  // the file's number is the frame, whatever else the file says
       const fs::path written = process(frame);
       Manifest::record_tool_file(folder.dir, tool, manifest_path(folder.dir, written), hash);

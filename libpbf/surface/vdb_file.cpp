@@ -71,9 +71,9 @@ void stamp_content_uuid(std::string& bytes, const fs::path& path) {
 /// does not check its stream: on a full disk it left a truncated .vdb under the final name.)
 class MemoryArchive : public openvdb::io::Archive {
  public:
-  std::string bytes(const openvdb::GridPtrVec& grids) const {
+  std::string bytes(const openvdb::GridPtrVec& grids, const openvdb::MetaMap& metadata) const {
     std::ostringstream out(std::ios::out | std::ios::binary);
-    openvdb::io::Archive::write(out, grids, /*seekable=*/true);
+    openvdb::io::Archive::write(out, grids, /*seekable=*/true, metadata);
     if (!out) throw openvdb::IoError("cannot serialise the grids");
     return out.str();
   }
@@ -83,7 +83,7 @@ class MemoryArchive : public openvdb::io::Archive {
 
 void write_vdb(const SurfaceGrids& grids, const SurfaceParams& params, const fs::path& path) {
   openvdb::initialize();
-  openvdb::GridPtrVec list;
+  openvdb::GridPtrVec list;  // `surface` first: tools that take a file's first grid take the level set
   for (openvdb::GridBase::Ptr grid : {openvdb::GridBase::Ptr(grids.surface), openvdb::GridBase::Ptr(grids.density),
                                       openvdb::GridBase::Ptr(grids.velocity)}) {
     if (!grid) continue;
@@ -97,7 +97,7 @@ void write_vdb(const SurfaceGrids& grids, const SurfaceParams& params, const fs:
     const std::uint32_t codec = openvdb::io::Archive::hasBloscCompression() ? openvdb::io::COMPRESS_BLOSC
                                                                             : openvdb::io::COMPRESS_ZIP;
     archive.setCompression(openvdb::io::COMPRESS_ACTIVE_MASK | codec);
-    bytes = archive.bytes(list);
+    bytes = archive.bytes(list, grids.metadata);
   } catch (const openvdb::Exception& e) {
     throw IoError(path.string() + ": cannot write VDB (" + e.what() + ")");
   }
