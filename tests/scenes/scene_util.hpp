@@ -15,6 +15,15 @@ namespace pbf::test {
 
 namespace fs = std::filesystem;
 
+/// A 3-frame scene of a few hundred particles for tests of the binary.
+inline const char* const kTinyScene = R"(name: tiny
+output: { fps: 30, frames: 3 }
+solver: { particle_spacing: 0.04 }
+domain: { min: [0, 0, 0], max: [0.6, 0.5, 0.4] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.2, 0.3, 0.4] }
+)";
+
 /// Folders made by fresh_dir, removed with everything in them when the test process ends
 /// (each CTest entry is its own process), passed or failed.
 class FreshDirs {

@@ -23,14 +23,6 @@ std::string expected_position(const fs::path& file) {
   return {};
 }
 
-const char* kTinyScene = R"(name: tiny
-output: { fps: 30, frames: 3 }
-solver: { particle_spacing: 0.04 }
-domain: { min: [0, 0, 0], max: [0.6, 0.5, 0.4] }
-fluid:
-  - box: { min: [0, 0, 0], max: [0.2, 0.3, 0.4] }
-)";
-
 }  // namespace
 
 TEST_CASE("every broken scene is refused with exit 2, its line, and nothing written", "[cli]") {

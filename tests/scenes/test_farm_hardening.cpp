@@ -21,6 +21,7 @@
 #include "pbf/io.hpp"
 #include "pbf/run.hpp"
 #include "pbf/surface.hpp"
+#include "process_util.hpp"
 #include "scene_util.hpp"
 
 extern char** environ;
@@ -77,32 +78,6 @@ void write_with_checksum(const fs::path& path, std::string bytes) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 
-pid_t spawn_pbf(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> all{PBF_BINARY};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  REQUIRE(posix_spawn(&pid, PBF_BINARY, &actions, nullptr, argv.data(), environ) == 0);
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
-int wait_status(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-void wait_for_file(const fs::path& path, double seconds) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!fs::exists(path) && std::chrono::steady_clock::now() < until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-}
 
 const char* kLongScene = R"(name: long
 output: { fps: 30, frames: 60 }

@@ -23,14 +23,6 @@ using namespace pbf::test;
 
 namespace {
 
-const char* kTinyScene = R"(name: tiny
-output: { fps: 30, frames: 3 }
-solver: { particle_spacing: 0.04 }
-domain: { min: [0, 0, 0], max: [0.6, 0.5, 0.4] }
-fluid:
-  - box: { min: [0, 0, 0], max: [0.2, 0.3, 0.4] }
-)";
-
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 /// A shell command line with the pbf binary as `pbf`, under a time limit, so that a regression
