@@ -10,5 +10,6 @@ __kernel void report_shared_layout(__global const PbfParams* s, __global uint* o
   out[n++] = sizeof(PbfParams);
   out[n++] = sizeof(PbfCollider);
   out[n++] = sizeof(PbfCounters);
+  out[n++] = sizeof(PbfPose);
   PBF_PARAMS_FIELDS(PBF_REPORT_OFFSET)
 }

@@ -29,14 +29,32 @@ typedef uint32_t pbf_uint;
 
 #define PBF_COLLIDER_BOX 0
 #define PBF_COLLIDER_SPHERE 1
+#define PBF_COLLIDER_SDF 2  /* a mesh or VDB level set, sampled into a dense signed-distance grid */
 
-/* A static solid inside the domain. Box: a = min, b = max. Sphere: a = centre, b[0] = radius. */
+/* A solid inside the domain, in its rest frame (where the scene places it at time 0).
+ * Box: a = centre, b = half extents. Sphere: a = centre, b[0] = radius.
+ * SDF: a = centre of voxel (0,0,0), a[3] = voxel size; dims = voxels along x, y, z and, in
+ * dims[3], the grid's first value in the solver's SDF buffer (x fastest, then y, then z). */
 typedef struct PbfCollider {
   pbf_float a[4];
   pbf_float b[4];
+  pbf_int dims[4];
   pbf_int type;
-  pbf_int pad[3];
+  pbf_float friction;  /* share of the tangential velocity (relative to the solid) lost on contact */
+  pbf_int no_slip;     /* 1: XSPH drags the fluid along with the solid; 0: only across its surface */
+  pbf_int pad;
 } PbfCollider;
+
+/* Where a collider is at the end of a step, and how fast it moves: world = R (rest - pivot) + origin,
+ * the velocity of a solid point x is velocity + spin x (x - origin). Static colliders carry the
+ * identity. One per collider, written by the host before each step. */
+typedef struct PbfPose {
+  pbf_float rotation[12];  /* rows of R, each padded to four floats */
+  pbf_float origin[4];     /* world position of the pivot */
+  pbf_float pivot[4];      /* the pivot in rest coordinates (the collider's centre at rest) */
+  pbf_float velocity[4];   /* of the pivot, m/s */
+  pbf_float spin[4];       /* angular velocity, rad/s */
+} PbfPose;
 
 /* Everything the kernels need that stays fixed for a run. Uploaded once to a __constant buffer;
  * only the (animated) domain walls change per step and travel as kernel arguments. */

@@ -17,13 +17,15 @@ static inline float power(float x, int n) {
 
 /* Lines 1-4: apply forces, predict positions. */
 __kernel void predict_positions(Params p, __global const float4* position, __global float4* velocity,
-                                __global float4* predicted, float4 box_min, float4 box_max) {
+                                __global float4* predicted, float4 box_min, float4 box_max,
+                                __global const PbfPose* poses, __global const float* sdf) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
+  const Solids solids = {box_min, box_max, poses, sdf};
   const float3 g = (float3)(p->gravity[0], p->gravity[1], p->gravity[2]);
   const float3 v = velocity[i].xyz + p->dt * g;
   velocity[i] = (float4)(v, 0.0f);
-  predicted[i] = (float4)(collide(p, position[i].xyz + p->dt * v, box_min, box_max), 0.0f);
+  predicted[i] = (float4)(collide(p, &solids, position[i].xyz + p->dt * v), 0.0f);
 }
 
 /* Lines 9-11: density (poly6) and the constraint's Lagrange multiplier
@@ -36,9 +38,11 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
 __kernel void compute_lambda(Params p, __global const float4* predicted, __global const uint* neighbor_count,
                              __global const uint* neighbors, __global const uint* ids, __global float* density,
                              __global float* lambda, __global float4* pair_terms, __global float4* boundary_gradient,
-                             float4 box_min, float4 box_max) {
+                             float4 box_min, float4 box_max, __global const PbfPose* poses,
+                             __global const float* sdf) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
+  const Solids solids = {box_min, box_max, poses, sdf};
   const float3 xi = predicted[i].xyz;
   const float grad_scale = p->mass * p->inv_rest_density;
   float rho = p->mass * poly6(p, 0.0f);
@@ -62,7 +66,7 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
     PAIR_TERM(k) = (float4)(gradient, -p->scorr_k * power(fmax(w - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n));
   }
   float3 wall_gradient;
-  rho += boundary_density(p, xi, box_min, box_max, &wall_gradient);
+  rho += boundary_density(p, &solids, xi, &wall_gradient);
   boundary_gradient[i] = (float4)(wall_gradient, 0.0f);
   grad_i += p->inv_rest_density * wall_gradient;
   density[i] = rho;
@@ -96,10 +100,11 @@ __kernel void compute_delta_p(Params p, __global const uint* neighbor_count, __g
 
 /* Lines 14, 16-18: apply the correction, then collision detection and response. */
 __kernel void apply_delta_p(Params p, __global float4* predicted, __global const float4* delta,
-                            float4 box_min, float4 box_max) {
+                            float4 box_min, float4 box_max, __global const PbfPose* poses, __global const float* sdf) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
-  predicted[i] = (float4)(collide(p, predicted[i].xyz + delta[i].xyz, box_min, box_max), 0.0f);
+  const Solids solids = {box_min, box_max, poses, sdf};
+  predicted[i] = (float4)(collide(p, &solids, predicted[i].xyz + delta[i].xyz), 0.0f);
 }
 
 /* Lines 21 and 23: velocity from the position change, then commit the position
@@ -135,16 +140,19 @@ __kernel void compute_vorticity(Params p, __global const float4* position, __glo
 
 /* Line 22, second half: vorticity confinement f = epsilon (N x omega), N = eta / |eta|,
  * eta = grad |omega|, and XSPH viscosity v_i += c sum_j (m / rho_j) (v_j - v_i) W_ij, the
- * solids taking part as the fluid at rest they stand for: their share of the sum is
- * (rho_solid / rho_0) (0 - v_i), so water drags along walls and the floor as on any still water.
+ * solids taking part as the fluid at rest they stand for, moving with them (solid_drag), so water
+ * drags along walls and the floor as on any still water and is carried by a moving paddle;
+ * then friction against colliders in contact.
  * Reads velocity, writes velocity_out (Jacobi style: every particle sees the same old field). */
 __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* position,
                                             __global const float4* velocity, __global const float4* vorticity,
                                             __global const uint* neighbor_count, __global const uint* neighbors,
                                             __global const float* density, __global float4* velocity_out,
-                                            float4 box_min, float4 box_max) {
+                                            float4 box_min, float4 box_max, __global const PbfPose* poses,
+                                            __global const float* sdf) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
+  const Solids solids = {box_min, box_max, poses, sdf};
   const float3 xi = position[i].xyz, vi = velocity[i].xyz;
   const float3 omega_i = vorticity[i].xyz;
   const float omega_len_i = length(omega_i);
@@ -161,12 +169,11 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
       eta += volume_j * (length(vorticity[j].xyz) - omega_len_i) * spiky_gradient(p, r, r2);
     smoothing += volume_j * (velocity[j].xyz - vi) * poly6(p, r2);
   }
-  float3 solid_gradient;
-  smoothing -= (boundary_density(p, xi, box_min, box_max, &solid_gradient) * p->inv_rest_density) * vi;
+  smoothing += solid_drag(p, &solids, xi, vi);
   float3 v = vi + p->viscosity * smoothing;
   const float eta_len = length(eta);
   if (p->vorticity > 0.0f && eta_len > 1e-9f) v += p->dt * p->vorticity * cross(eta / eta_len, omega_i);
-  velocity_out[i] = (float4)(v, 0.0f);
+  velocity_out[i] = (float4)(apply_friction(p, &solids, xi, v), 0.0f);
 }
 
 /* The solve's error and the flow's top speed, as per work-group partials the host finishes:
@@ -198,10 +205,12 @@ __kernel void reduce_solver_error(Params p, __global const float* density, __glo
  * "A Chebyshev semi-iterative approach for accelerating projective and position-based dynamics"):
  * x_{k+1} = x_{k-1} + omega_{k+1} (x_k + dp_k - x_{k-1}). `previous` holds x_{k-1} and gets x_k. */
 __kernel void apply_delta_p_accelerated(Params p, __global float4* predicted, __global const float4* delta,
-                                        __global float4* previous, float omega, float4 box_min, float4 box_max) {
+                                        __global float4* previous, float omega, float4 box_min, float4 box_max,
+                                        __global const PbfPose* poses, __global const float* sdf) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
+  const Solids solids = {box_min, box_max, poses, sdf};
   const float3 x = predicted[i].xyz, x_old = previous[i].xyz;
   previous[i] = (float4)(x, 0.0f);
-  predicted[i] = (float4)(collide(p, x_old + omega * (x + delta[i].xyz - x_old), box_min, box_max), 0.0f);
+  predicted[i] = (float4)(collide(p, &solids, x_old + omega * (x + delta[i].xyz - x_old)), 0.0f);
 }

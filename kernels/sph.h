@@ -91,31 +91,113 @@ static inline void add_half_space(Params p, float d, float3 n, float* open, floa
   *slope -= (wall_lookup(p, p->wall_gradient_table, d) / (1.0f - share)) * n;
 }
 
+/* The solids of a step: the domain box (its walls possibly animated) and the colliders where
+ * they are at the step's end (poses), with the SDF colliders' grids. */
+typedef struct Solids {
+  float4 box_min, box_max;
+  __global const PbfPose* poses;
+  __global const float* sdf;
+} Solids;
+
+static inline float3 pose_row(__global const PbfPose* q, int r) {
+  return (float3)(q->rotation[4 * r], q->rotation[4 * r + 1], q->rotation[4 * r + 2]);
+}
+
+/* World -> the collider's rest frame: R^T (x - origin) + pivot. */
+static inline float3 to_rest(__global const PbfPose* q, float3 x) {
+  const float3 d = x - (float3)(q->origin[0], q->origin[1], q->origin[2]);
+  return pose_row(q, 0) * d.x + pose_row(q, 1) * d.y + pose_row(q, 2) * d.z +
+         (float3)(q->pivot[0], q->pivot[1], q->pivot[2]);
+}
+
+/* A rest-frame direction in the world: R n. */
+static inline float3 to_world_direction(__global const PbfPose* q, float3 n) {
+  return (float3)(dot(pose_row(q, 0), n), dot(pose_row(q, 1), n), dot(pose_row(q, 2), n));
+}
+
+/* Velocity of the solid's material at world position x. */
+static inline float3 solid_velocity(__global const PbfPose* q, float3 x) {
+  const float3 w = (float3)(q->spin[0], q->spin[1], q->spin[2]);
+  return (float3)(q->velocity[0], q->velocity[1], q->velocity[2]) +
+         cross(w, x - (float3)(q->origin[0], q->origin[1], q->origin[2]));
+}
+
+/* Trilinear sample of an SDF collider's grid at rest-frame position x, and its gradient.
+ * Beyond the grid (which reaches a kernel radius and more past the surface) the solid is far. */
+static inline float sdf_distance(Params p, __constant const PbfCollider* c, __global const float* sdf, float3 x,
+                                 float3* gradient) {
+  const float voxel = c->a[3];
+  const float3 u = (x - (float3)(c->a[0], c->a[1], c->a[2])) / voxel;
+  const int nx = c->dims[0], ny = c->dims[1], nz = c->dims[2];
+  if (!(u.x >= 0.0f && u.y >= 0.0f && u.z >= 0.0f && u.x <= nx - 1 && u.y <= ny - 1 && u.z <= nz - 1)) {
+    *gradient = (float3)(0.0f, 1.0f, 0.0f);
+    return 2.0f * p->h;
+  }
+  const int i = min((int)u.x, nx - 2), j = min((int)u.y, ny - 2), k = min((int)u.z, nz - 2);
+  const float3 t = u - (float3)((float)i, (float)j, (float)k);
+  __global const float* v = sdf + c->dims[3] + ((size_t)k * ny + j) * nx + i;
+  const size_t sy = (size_t)nx, sz = (size_t)nx * ny;
+  const float c000 = v[0], c100 = v[1], c010 = v[sy], c110 = v[sy + 1];
+  const float c001 = v[sz], c101 = v[sz + 1], c011 = v[sz + sy], c111 = v[sz + sy + 1];
+  const float x00 = mix(c000, c100, t.x), x10 = mix(c010, c110, t.x);
+  const float x01 = mix(c001, c101, t.x), x11 = mix(c011, c111, t.x);
+  const float y0 = mix(x00, x10, t.y), y1 = mix(x01, x11, t.y);
+  const float gx = mix(mix(c100 - c000, c110 - c010, t.y), mix(c101 - c001, c111 - c011, t.y), t.z);
+  const float gy = mix(x10 - x00, x11 - x01, t.z);
+  const float gz = y1 - y0;
+  const float3 g = (float3)(gx, gy, gz);
+  const float len = length(g);
+  *gradient = len > 0.0f ? g / len : (float3)(0.0f, 1.0f, 0.0f);
+  return mix(y0, y1, t.z);
+}
+
+/* Signed distance from world position x to collider c (negative inside) and the world unit
+ * normal pointing out of it. */
+static inline float collider_distance(Params p, const Solids* s, uint c, float3 x, float3* normal) {
+  __constant const PbfCollider* col = &p->colliders[c];
+  __global const PbfPose* q = s->poses + c;
+  const float3 y = to_rest(q, x);
+  const float3 a = (float3)(col->a[0], col->a[1], col->a[2]);
+  float3 n;
+  float dist;
+  if (col->type == PBF_COLLIDER_SPHERE) {
+    const float3 r = y - a;
+    const float len = length(r);
+    dist = len - col->b[0];
+    n = len > 0.0f ? r / len : (float3)(0, 1, 0);
+  } else if (col->type == PBF_COLLIDER_BOX) {
+    const float3 extent = (float3)(col->b[0], col->b[1], col->b[2]);
+    const float3 r = y - a, outside = fabs(r) - extent;
+    const float3 beyond = fmax(outside, 0.0f);
+    const float out_len = length(beyond);
+    if (out_len > 0.0f) {
+      dist = out_len;
+      n = copysign(beyond, r) / out_len;
+    } else {  /* inside: the nearest face */
+      const float m = fmax(outside.x, fmax(outside.y, outside.z));
+      dist = m;
+      n = m == outside.x ? (float3)(copysign(1.0f, r.x), 0, 0)
+        : m == outside.y ? (float3)(0, copysign(1.0f, r.y), 0) : (float3)(0, 0, copysign(1.0f, r.z));
+    }
+  } else {
+    dist = sdf_distance(p, col, s->sdf, y, &n);
+  }
+  *normal = to_world_direction(q, n);
+  return dist;
+}
+
 /* Density the solids (domain walls at box_min/box_max, colliders) add at x, and its gradient:
  * the walls exactly as a rest lattice (domain_wall_density), colliders folded in as independent
  * half-spaces. */
-static inline float boundary_density(Params p, float3 x, float4 box_min, float4 box_max, float3* gradient) {
+static inline float boundary_density(Params p, const Solids* s, float3 x, float3* gradient) {
   float3 wall_gradient;
-  const float walls = domain_wall_density(p, x, box_min, box_max, &wall_gradient);
+  const float walls = domain_wall_density(p, x, s->box_min, s->box_max, &wall_gradient);
   float open = 1.0f;
   float3 slope = (float3)(0.0f);
   for (uint c = 0; c < p->num_colliders; ++c) {
-    __constant const PbfCollider* col = &p->colliders[c];
-    const float3 a = (float3)(col->a[0], col->a[1], col->a[2]);
     float3 away;
-    float dist;
-    if (col->type == PBF_COLLIDER_SPHERE) {
-      away = x - a;
-      const float len = length(away);
-      dist = len - col->b[0];
-      away = len > 0.0f ? away / len : (float3)(0, 1, 0);
-    } else {
-      const float3 b = (float3)(col->b[0], col->b[1], col->b[2]);
-      away = x - clamp(x, a, b);
-      dist = length(away);
-      if (dist <= 0.0f) continue; /* inside: the collision step projects it out */
-      away /= dist;
-    }
+    const float dist = collider_distance(p, s, c, x, &away);
+    if (dist <= 0.0f) continue; /* inside: the collision step projects it out */
     add_half_space(p, dist, away, &open, &slope);
   }
   /* with W = 1 - walls / rho_0: density = rho_0 (1 - W open), gradient = open grad(walls) + W open slope */
@@ -124,40 +206,51 @@ static inline float boundary_density(Params p, float3 x, float4 box_min, float4 
   return p->rest_density * (1.0f - w * open);
 }
 
+/* The solids' share of XSPH for a particle at x moving at v, as the fluid at rest they stand
+ * for, moving with them: sum_k (rho_k / rho_0) (v_k - v). A free-slip collider drags only across
+ * its surface. */
+static inline float3 solid_drag(Params p, const Solids* s, float3 x, float3 v) {
+  float3 unused;
+  const float walls = domain_wall_density(p, x, s->box_min, s->box_max, &unused) * p->inv_rest_density;
+  float3 drag = -walls * v;
+  for (uint c = 0; c < p->num_colliders; ++c) {
+    float3 n;
+    const float dist = collider_distance(p, s, c, x, &n);
+    if (dist >= p->h) continue;
+    const float share = wall_lookup(p, p->wall_density_table, fmax(dist, 0.0f)) * p->inv_rest_density;
+    const float3 relative = solid_velocity(s->poses + c, x) - v;
+    drag += share * (p->colliders[c].no_slip ? relative : dot(relative, n) * n);
+  }
+  return drag;
+}
+
+/* Friction of particles in contact with a collider (within the contact margin and a little):
+ * the velocity relative to the solid loses `friction` of its tangential part. */
+static inline float3 apply_friction(Params p, const Solids* s, float3 x, float3 v) {
+  for (uint c = 0; c < p->num_colliders; ++c) {
+    const float friction = p->colliders[c].friction;
+    if (friction <= 0.0f) continue;
+    float3 n;
+    const float dist = collider_distance(p, s, c, x, &n);
+    if (dist > 1.5f * p->contact_margin) continue;
+    const float3 vs = solid_velocity(s->poses + c, x), relative = v - vs;
+    const float3 normal_part = dot(relative, n) * n;
+    v = vs + normal_part + (1.0f - friction) * (relative - normal_part);
+  }
+  return v;
+}
+
 /* Projects a position out of the colliders and into the (possibly animated) domain box, keeping
  * contact_margin (half a spacing) from every solid surface, where particles of the rest lattice
  * sit: a particle pressed onto a solid then feels the solid's full density and push. */
-static inline float3 collide(Params p, float3 x, float4 box_min, float4 box_max) {
+static inline float3 collide(Params p, const Solids* s, float3 x) {
   const float m = p->contact_margin;
   for (uint c = 0; c < p->num_colliders; ++c) {
-    __constant const PbfCollider* col = &p->colliders[c];
-    const float3 a = (float3)(col->a[0], col->a[1], col->a[2]);
-    if (col->type == PBF_COLLIDER_SPHERE) {
-      const float3 r = x - a;
-      const float len = length(r), reach = col->b[0] + m;
-      if (len < reach) x = a + (len > 0.0f ? r / len : (float3)(0, 1, 0)) * reach;
-    } else {
-      const float3 lo = a - m, hi = (float3)(col->b[0], col->b[1], col->b[2]) + m;
-      if (all(isgreater(x, lo)) && all(isless(x, hi))) {
-        /* Leave through the nearest face. */
-        const float3 to_min = x - lo, to_max = hi - x;
-        float best = to_min.x;
-        int face = 0;
-        if (to_max.x < best) best = to_max.x, face = 1;
-        if (to_min.y < best) best = to_min.y, face = 2;
-        if (to_max.y < best) best = to_max.y, face = 3;
-        if (to_min.z < best) best = to_min.z, face = 4;
-        if (to_max.z < best) best = to_max.z, face = 5;
-        if (face == 0) x.x = lo.x;
-        if (face == 1) x.x = hi.x;
-        if (face == 2) x.y = lo.y;
-        if (face == 3) x.y = hi.y;
-        if (face == 4) x.z = lo.z;
-        if (face == 5) x.z = hi.z;
-      }
-    }
+    float3 n;
+    const float dist = collider_distance(p, s, c, x, &n);
+    if (dist < m) x += (m - dist) * n;
   }
-  return clamp(x, box_min.xyz + m, box_max.xyz - m);
+  return clamp(x, s->box_min.xyz + m, s->box_max.xyz - m);
 }
 
 #endif /* PBF_SPH_H */

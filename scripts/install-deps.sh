@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
   libopenvdb-dev libtbb-dev libblosc-dev libboost-iostreams-dev
+  libassimp-dev            # mesh colliders and fluid: OBJ, PLY, STL
   libvtk9-dev
   libyaml-cpp-dev
   libcli11-dev

@@ -7,4 +7,4 @@ add_library(pbf_scene STATIC
   memory.cpp        # host memory, and what the lattice fill, surfacing and previews need
 )
 target_include_directories(pbf_scene PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
-target_link_libraries(pbf_scene PUBLIC yaml-cpp)
+target_link_libraries(pbf_scene PUBLIC yaml-cpp pbf_geometry)

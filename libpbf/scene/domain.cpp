@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 
 namespace pbf {
@@ -38,6 +39,133 @@ Box domain_box_at(const Scene& scene, double t) {
   if (anim.wall == W::MinZ || anim.wall == W::BothZ) box.min[2] += d;
   if (anim.wall == W::MaxZ || anim.wall == W::BothZ) box.max[2] -= d;
   return box;
+}
+
+}  // namespace pbf
+
+namespace pbf {
+
+namespace {
+
+using Matrix = std::array<double, 9>;
+
+Matrix multiply(const Matrix& a, const Matrix& b) {
+  Matrix m{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      for (int k = 0; k < 3; ++k) m[3 * r + c] += a[3 * r + k] * b[3 * k + c];
+  return m;
+}
+
+struct Offset {
+  Vec3 translate{0, 0, 0};
+  Vec3 rotate{0, 0, 0};
+};
+
+// Catmull-Rom tangent at key k: the slope between its neighbours (one-sided at the ends).
+double tangent(const std::vector<ColliderAnimation::Key>& keys, std::size_t k, int axis, bool rotate) {
+  const std::size_t lo = k > 0 ? k - 1 : k, hi = k + 1 < keys.size() ? k + 1 : k;
+  if (lo == hi) return 0;
+  const Vec3& a = rotate ? keys[lo].rotate : keys[lo].translate;
+  const Vec3& b = rotate ? keys[hi].rotate : keys[hi].translate;
+  return (b[axis] - a[axis]) / (keys[hi].time - keys[lo].time);
+}
+
+Offset keyed_offset(const ColliderAnimation& anim, double t) {
+  const auto& keys = anim.keys;
+  if (keys.empty()) return {};
+  if (t <= keys.front().time) return {keys.front().translate, keys.front().rotate};
+  if (t >= keys.back().time) return {keys.back().translate, keys.back().rotate};
+  std::size_t k = 0;
+  while (t > keys[k + 1].time) ++k;
+  const double t0 = keys[k].time, t1 = keys[k + 1].time, span = t1 - t0, u = (t - t0) / span;
+  Offset o;
+  for (int rotate = 0; rotate < 2; ++rotate)
+    for (int a = 0; a < 3; ++a) {
+      const double p0 = rotate ? keys[k].rotate[a] : keys[k].translate[a];
+      const double p1 = rotate ? keys[k + 1].rotate[a] : keys[k + 1].translate[a];
+      double v = p0 + u * (p1 - p0);
+      if (anim.interpolation == ColliderAnimation::Interpolation::Smooth) {
+        // cubic Hermite with Catmull-Rom tangents: smooth through every key
+        const double m0 = tangent(keys, k, a, rotate) * span, m1 = tangent(keys, k + 1, a, rotate) * span;
+        const double u2 = u * u, u3 = u2 * u;
+        v = (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * p1 + (u3 - u2) * m1;
+      }
+      (rotate ? o.rotate : o.translate)[a] = v;
+    }
+  return o;
+}
+
+Offset animation_offset(const ColliderAnimation& anim, double t) {
+  if (anim.type == ColliderAnimation::Type::Keys) return keyed_offset(anim, t);
+  WallAnimation profile;
+  profile.type = anim.type == ColliderAnimation::Type::Sine   ? WallAnimation::Type::Sine
+                 : anim.type == ColliderAnimation::Type::Ramp ? WallAnimation::Type::Ramp
+                                                              : WallAnimation::Type::Compress;
+  profile.amplitude = 1;
+  profile.period = anim.period;
+  const double f = wall_travel(profile, t);
+  Offset o;
+  for (int a = 0; a < 3; ++a) {
+    o.translate[a] = f * anim.translate[a];
+    o.rotate[a] = f * anim.rotate[a];
+  }
+  return o;
+}
+
+// The pose without velocities.
+RigidPose placement_at(const Collider& c, double t) {
+  RigidPose pose;
+  pose.pivot = collider_centre(c);
+  pose.origin = pose.pivot;
+  if (!c.animation) return pose;
+  const Offset o = animation_offset(*c.animation, t);
+  pose.rotation = rotation_matrix(o.rotate);
+  for (int a = 0; a < 3; ++a) pose.origin[a] += o.translate[a];
+  return pose;
+}
+
+}  // namespace
+
+Vec3 collider_centre(const Collider& c) {
+  if (c.shape == Collider::Shape::Sphere) return c.sphere.center;
+  const bool from_file = c.shape == Collider::Shape::Mesh || c.shape == Collider::Shape::Vdb;
+  if (from_file && !c.file.shape) return c.file.placement.translate;  // not loaded (yet)
+  const Box& b = from_file ? c.file.shape->bounds : c.box;
+  return {(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2, (b.min[2] + b.max[2]) / 2};
+}
+
+RigidPose collider_pose_at(const Collider& c, double t) {
+  RigidPose pose = placement_at(c, t);
+  if (!c.animation) return pose;
+  // Velocities by central differences of the placement: exact for linear keys inside a segment.
+  const double d = 1e-4;
+  const RigidPose before = placement_at(c, t - d), after = placement_at(c, t + d);
+  for (int a = 0; a < 3; ++a) pose.velocity[a] = (after.origin[a] - before.origin[a]) / (2 * d);
+  // dR/dt R^T is the skew matrix of the angular velocity.
+  Matrix rate{}, rt{};
+  for (int k = 0; k < 9; ++k) rate[k] = (after.rotation[k] - before.rotation[k]) / (2 * d);
+  for (int r = 0; r < 3; ++r)
+    for (int col = 0; col < 3; ++col) rt[3 * r + col] = pose.rotation[3 * col + r];
+  const Matrix w = multiply(rate, rt);
+  pose.spin = {(w[7] - w[5]) / 2, (w[2] - w[6]) / 2, (w[3] - w[1]) / 2};
+  return pose;
+}
+
+Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world) {
+  Vec3 d, out;
+  for (int a = 0; a < 3; ++a) d[a] = world[a] - pose.origin[a];
+  for (int a = 0; a < 3; ++a)  // R^T d
+    out[a] = pose.rotation[a] * d[0] + pose.rotation[3 + a] * d[1] + pose.rotation[6 + a] * d[2] + pose.pivot[a];
+  return out;
+}
+
+Vec3 to_world_frame(const RigidPose& pose, const Vec3& rest) {
+  Vec3 d, out;
+  for (int a = 0; a < 3; ++a) d[a] = rest[a] - pose.pivot[a];
+  for (int a = 0; a < 3; ++a)
+    out[a] = pose.rotation[3 * a] * d[0] + pose.rotation[3 * a + 1] * d[1] + pose.rotation[3 * a + 2] * d[2] + pose.origin[a];
+  return out;
 }
 
 }  // namespace pbf

@@ -1,5 +1,7 @@
 #include "pbf/lattice.hpp"
 
+#include "pbf/geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -33,6 +35,7 @@ bool inside(const Sphere& s, const Vec3& p, double eps) {
 
 Box bounds_of(const FluidVolume& v) {
   if (v.shape == FluidVolume::Shape::Box) return v.box;
+  if (v.file.shape) return v.file.shape->bounds;
   Box b;
   for (int a = 0; a < 3; ++a) {
     b.min[a] = v.sphere.center[a] - v.sphere.radius;
@@ -42,19 +45,32 @@ Box bounds_of(const FluidVolume& v) {
 }
 
 bool inside_volume(const FluidVolume& v, const Vec3& p, double eps) {
-  return v.shape == FluidVolume::Shape::Box ? inside(v.box, p, eps) : inside(v.sphere, p, eps);
+  switch (v.shape) {
+    case FluidVolume::Shape::Box: return inside(v.box, p, eps);
+    case FluidVolume::Shape::Sphere: return inside(v.sphere, p, eps);
+    case FluidVolume::Shape::Mesh:
+    case FluidVolume::Shape::Vdb: return v.file.shape && v.file.shape->distance_at(p, 1.0) <= eps;
+  }
+  return false;
 }
 
-// Strictly inside a solid: lattice points on a collider's surface stay fluid.
-bool inside_collider(const Collider& c, const Vec3& p) {
-  if (c.shape == Collider::Shape::Sphere) {
-    double d2 = 0;
-    for (int a = 0; a < 3; ++a) d2 += (p[a] - c.sphere.center[a]) * (p[a] - c.sphere.center[a]);
-    return d2 < c.sphere.radius * c.sphere.radius;
+// Strictly inside a solid (where it is at time 0): lattice points on its surface stay fluid.
+bool inside_collider(const Collider& c, const Vec3& world) {
+  const Vec3 p = to_rest_frame(collider_pose_at(c, 0.0), world);
+  switch (c.shape) {
+    case Collider::Shape::Sphere: {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += (p[a] - c.sphere.center[a]) * (p[a] - c.sphere.center[a]);
+      return d2 < c.sphere.radius * c.sphere.radius;
+    }
+    case Collider::Shape::Box:
+      for (int a = 0; a < 3; ++a)
+        if (p[a] <= c.box.min[a] || p[a] >= c.box.max[a]) return false;
+      return true;
+    case Collider::Shape::Mesh:
+    case Collider::Shape::Vdb: return c.file.shape && c.file.shape->distance_at(p, 1.0) < 0;
   }
-  for (int a = 0; a < 3; ++a)
-    if (p[a] <= c.box.min[a] || p[a] >= c.box.max[a]) return false;
-  return true;
+  return false;
 }
 
 }  // namespace

@@ -20,11 +20,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 #include "pbf_shared.h"
 #include "scene_text.hpp"
@@ -39,6 +41,9 @@ constexpr std::size_t kMaxColliders = PBF_MAX_COLLIDERS;  // what the kernels ho
 
 using scene_text::format_number;
 using scene_text::kAnimationTypes;
+using scene_text::kColliderMotions;
+using scene_text::kInterpolations;
+using scene_text::kSlips;
 using scene_text::kMeshFormats;
 using scene_text::kSurfaceMethods;
 using scene_text::kWalls;
@@ -178,7 +183,7 @@ std::string describe(const YAML::Node& n) {
     case YAML::NodeType::Scalar: {
       const std::string& s = n.Scalar();
       if (is_plain_scalar(n) && (looks_numeric(s) || parse_bool(s))) return s;
-      return quoted(s);
+      return pbf::quoted(s);
     }
     default:
       return "nothing";
@@ -312,7 +317,7 @@ std::size_t to_choice(const Field& f, const std::vector<std::string>& choices) {
   }
   std::string problem = "expected one of " + join(choices) + ", got " + describe(f.node);
   if (f.node.IsScalar()) {
-    if (auto near = nearest(f.node.Scalar(), choices)) problem += "; did you mean " + quoted(*near) + "?";
+    if (auto near = nearest(f.node.Scalar(), choices)) problem += "; did you mean " + pbf::quoted(*near) + "?";
   }
   f.fail(problem);
 }
@@ -349,7 +354,7 @@ class MapReader {
 
   Field require(const std::string& key) const {
     if (auto f = get(key)) return *f;
-    self_.fail("missing required key " + quoted(key));
+    self_.fail("missing required key " + pbf::quoted(key));
   }
 
   /// The key itself (for errors about its presence, such as "got both").
@@ -394,7 +399,7 @@ class MapReader {
     const std::string name = key_node.Scalar();
     key.path = child_path(name);
     if (std::find(known_.begin(), known_.end(), name) == known_.end()) {
-      if (auto near = nearest(name, known_)) key.fail("unknown key; did you mean " + quoted(*near) + "?");
+      if (auto near = nearest(name, known_)) key.fail("unknown key; did you mean " + pbf::quoted(*near) + "?");
       key.fail("unknown key; expected one of " + join(known_));
     }
     for (const auto& e : entries_) {
@@ -477,25 +482,102 @@ struct Shape {
   bool is_sphere = false;
   Box box;
   Sphere sphere;
-  Box bounds;   ///< the box, or the sphere's bounding box
-  Field field;  ///< the box/sphere value: errors about the volume point here
+  std::optional<ShapeFile> file;  ///< a mesh or level set
+  bool level_set = false;
+  Box bounds;   ///< the box, or the sphere's or the file shape's bounding box
+  Field field;  ///< the shape's value: errors about the volume point here
 };
 
-Shape read_shape(const MapReader& m) {
-  const auto box = m.get("box");
-  const auto sphere = m.get("sphere");
-  const std::string one_of = R"(expected exactly one of "box" or "sphere", got )";
-  if (!box && !sphere) m.self().fail(one_of + "neither");
-  if (box && sphere) {
-    const Field box_key = m.key_of("box");
-    const Field sphere_key = m.key_of("sphere");
-    (box_key.mark.pos > sphere_key.mark.pos ? box_key : sphere_key).fail(one_of + "both");
+/// What a file shape needs from the rest of the scene: the lattice spacing for its distance grid,
+/// the kernel radius for its band, and the region it may be cut to.
+struct ShapeContext {
+  const SolverSettings* solver = nullptr;
+  const Box* clip = nullptr;     ///< cut the distance grid to this box (grown by the band)
+  std::vector<std::string>* warnings = nullptr;
+};
+
+/// The largest signed-distance grid of one shape (4 bytes a voxel, on the host and the device).
+constexpr std::size_t kMaxShapeVoxels = std::size_t{1} << 26;
+
+/// A file path relative to the scene file's folder (or the working folder for text scenes).
+std::string resolve_path(const Field& f) {
+  if (!is_plain_scalar(f.node) || f.node.Scalar().empty()) f.expected("a file name");
+  std::filesystem::path p(f.node.Scalar());
+  if (p.is_relative()) {
+    const std::filesystem::path scene_dir = std::filesystem::path(*f.file).parent_path();
+    std::error_code ec;
+    if (!scene_dir.empty() && std::filesystem::is_directory(scene_dir, ec)) p = scene_dir / p;
+  }
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::absolute(p, ec);
+  return (ec ? p : absolute).lexically_normal().string();
+}
+
+Vec3 to_scale(const Field& f) {
+  const Range positive = interval(1e-6, 1e6, "[]");
+  if (f.node.IsSequence()) return to_vec3(f, positive);
+  const double s = to_number(f, positive);
+  return {s, s, s};
+}
+
+ShapeFile read_shape_file(const Field& f, bool level_set, const ShapeContext& ctx) {
+  const MapReader m(f, level_set ? std::vector<std::string>{"file", "grid", "scale", "rotate", "translate"}
+                                 : std::vector<std::string>{"file", "scale", "rotate", "translate"});
+  ShapeFile sf;
+  const Field file = m.require("file");
+  sf.file = resolve_path(file);
+  if (auto g = m.get("grid")) {
+    if (!is_plain_scalar(g->node) || g->node.Scalar().empty()) g->expected("a grid name");
+    sf.grid = g->node.Scalar();
+  }
+  if (auto sc = m.get("scale")) sf.placement.scale = to_scale(*sc);
+  opt_vec3(m, "rotate", sf.placement.rotate, interval(-1e5, 1e5, "[]", "degrees"));
+  if (auto t = m.get("translate")) sf.placement.translate = to_position(*t);
+  const SolverSettings& solver = *ctx.solver;
+  const double voxel = solver.particle_spacing / 2;
+  const double band = 2 * solver.particle_spacing + std::max(solver.kernel_radius, 2 * solver.particle_spacing);
+  try {
+    sf.shape = std::make_shared<const SolidShape>(
+        load_solid_shape(sf.file, level_set, sf.grid, sf.placement, voxel, band, ctx.clip, kMaxShapeVoxels));
+  } catch (const GeometryError& e) {
+    file.fail(e.what());
+  }
+  if (!sf.shape->closed() && ctx.warnings) {
+    const FileLoc at = file.loc();
+    ctx.warnings->push_back(at.file + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": " +
+                            file.path + ": mesh is not closed (" + std::to_string(sf.shape->open_edges) +
+                            " edges with one face): it is a thin shell (unsigned distance), and fluid passes its holes");
+  }
+  return sf;
+}
+
+/// One of box, sphere and (with a context) mesh or vdb.
+Shape read_shape(const MapReader& m, const ShapeContext* files = nullptr) {
+  const std::vector<std::string> kinds = files ? std::vector<std::string>{"box", "sphere", "mesh", "vdb"}
+                                               : std::vector<std::string>{"box", "sphere"};
+  std::vector<std::string> given;
+  for (const auto& k : kinds)
+    if (m.get(k)) given.push_back(k);
+  const std::string one_of = "expected exactly one of " + join(kinds) + ", got ";
+  if (given.empty()) m.self().fail(one_of + "none");
+  if (given.size() > 1) {
+    const Field a = m.key_of(given[0]), b = m.key_of(given[1]);
+    (a.mark.pos > b.mark.pos ? a : b).fail(one_of + given[0] + " and " + given[1]);
   }
   Shape s;
+  const auto box = m.get("box");
+  const auto sphere = m.get("sphere");
   if (box) {
     s.field = *box;
     s.box = read_min_max(MapReader(*box, {"min", "max"}));
     s.bounds = s.box;
+    return s;
+  }
+  if (!sphere) {
+    s.level_set = given[0] == "vdb";
+    s.field = *m.get(given[0]);
+    s.file = read_shape_file(s.field, s.level_set, *files);
+    s.bounds = s.file->shape->bounds;
     return s;
   }
   s.is_sphere = true;
@@ -511,7 +593,7 @@ Shape read_shape(const MapReader& m) {
 }
 
 std::string describe_volume(const Shape& s) {
-  return (s.is_sphere ? "a sphere reaching " : "") + format_box(s.bounds);
+  return (s.is_sphere ? "a sphere reaching " : s.file ? "a shape reaching " : "") + format_box(s.bounds);
 }
 
 // An axis-aligned box holds a sphere exactly when it holds the sphere's bounding box.
@@ -527,7 +609,7 @@ bool inside(const Box& inner, const Box& outer) {
 bool overlaps(const Shape& s, const Box& domain) {
   if (!s.is_sphere) {
     for (int a = 0; a < 3; ++a) {
-      if (!(s.box.min[a] < domain.max[a] && s.box.max[a] > domain.min[a])) return false;
+      if (!(s.bounds.min[a] < domain.max[a] && s.bounds.max[a] > domain.min[a])) return false;
     }
     return true;
   }
@@ -542,7 +624,20 @@ bool overlaps(const Shape& s, const Box& domain) {
 /// m/s per component: beyond any liquid's speed of sound many times over, well inside float32.
 Range velocity_range() { return interval(-1e4, 1e4, "[]"); }
 
-std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain) {
+/// A file shape far larger than the domain is a unit mistake (millimetres read as metres).
+void check_shape_size(const Shape& s, const Box& domain) {
+  if (!s.file) return;
+  auto largest = [](const Box& b) { return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]}); };
+  const double limit = 10 * largest(domain), extent = largest(s.bounds);
+  if (extent > limit) {
+    s.field.fail("expected a shape at most 10 x the domain's largest extent (" + format_number(limit) +
+                 " m), got one " + format_number(extent) + " m across (" + format_box(s.bounds) +
+                 "); check the file's units and the scale");
+  }
+}
+
+std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain, const SolverSettings& solver,
+                                    std::vector<std::string>& warnings) {
   if (!f.node.IsSequence() || f.node.size() == 0) f.expected("a non-empty sequence of fluid volumes");
   // Counted before reading: each volume costs a pass of the lattice fill.
   if (f.node.size() > scene_limits::kMaxFluidVolumes) {
@@ -551,14 +646,21 @@ std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain) {
   }
   std::vector<FluidVolume> volumes;
   for (std::size_t i = 0; i < f.node.size(); ++i) {
-    const MapReader m(f.item(i), {"box", "sphere", "velocity"});
-    const Shape s = read_shape(m);
+    const MapReader m(f.item(i), {"box", "sphere", "mesh", "vdb", "velocity"});
+    const ShapeContext files{&solver, &domain, &warnings};
+    const Shape s = read_shape(m, &files);
+    check_shape_size(s, domain);
+    if (s.file && !s.file->shape->closed())
+      s.field.fail("expected a closed mesh to fill with fluid, got one with " +
+                   std::to_string(s.file->shape->open_edges) + " edges that have only one face");
     if (!inside(s.bounds, domain)) {
       s.field.fail("expected a volume inside the domain " + format_box(domain) + ", got " +
                    describe_volume(s));
     }
     FluidVolume v;
-    v.shape = s.is_sphere ? FluidVolume::Shape::Sphere : FluidVolume::Shape::Box;
+    v.shape = s.file ? (s.level_set ? FluidVolume::Shape::Vdb : FluidVolume::Shape::Mesh)
+                     : s.is_sphere ? FluidVolume::Shape::Sphere : FluidVolume::Shape::Box;
+    if (s.file) v.file = *s.file;
     if (s.is_sphere) v.sphere = s.sphere; else v.box = s.box;
     opt_vec3(m, "velocity", v.velocity, velocity_range());
     volumes.push_back(v);
@@ -566,8 +668,48 @@ std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain) {
   return volumes;
 }
 
+/// At most this many keys per collider animation.
+constexpr std::size_t kMaxAnimationKeys = 10000;
+
+ColliderAnimation read_collider_animation(const Field& f) {
+  const MapReader m(f, {"type", "keys", "interpolation", "translate", "rotate", "period"});
+  ColliderAnimation a;
+  a.type = m.get("keys") ? ColliderAnimation::Type::Keys : ColliderAnimation::Type::Sine;
+  if (auto t = m.get("type")) a.type = static_cast<ColliderAnimation::Type>(to_choice(*t, kColliderMotions));
+  const Range degrees = interval(-1e5, 1e5, "[]", "degrees");
+  const Range offset = interval(-scene_limits::kMaxCoordinate, scene_limits::kMaxCoordinate, "[]");
+  if (a.type == ColliderAnimation::Type::Keys) {
+    for (const char* k : {"translate", "rotate", "period"})
+      if (m.get(k)) m.key_of(k).fail(std::string("\"") + k + "\" belongs to the sine, ramp and compress motions; keys give their own");
+    const Field keys = m.require("keys");
+    if (!keys.node.IsSequence() || keys.node.size() == 0) keys.expected("a non-empty sequence of keys");
+    if (keys.node.size() > kMaxAnimationKeys)
+      keys.fail("expected at most " + std::to_string(kMaxAnimationKeys) + " keys, got " + std::to_string(keys.node.size()));
+    if (auto i = m.get("interpolation")) a.interpolation = static_cast<ColliderAnimation::Interpolation>(to_choice(*i, kInterpolations));
+    for (std::size_t k = 0; k < keys.node.size(); ++k) {
+      const MapReader km(keys.item(k), {"time", "translate", "rotate"});
+      ColliderAnimation::Key key;
+      const Field time = km.require("time");
+      const double earliest = a.keys.empty() ? 0.0 : a.keys.back().time;
+      key.time = to_number(time, a.keys.empty() ? interval(0, 1e6, "[]")
+                                                : interval(earliest, 1e6, "(]", "after the previous key's time"));
+      opt_vec3(km, "translate", key.translate, offset);
+      opt_vec3(km, "rotate", key.rotate, degrees);
+      a.keys.push_back(key);
+    }
+    return a;
+  }
+  for (const char* k : {"keys", "interpolation"})
+    if (m.get(k)) m.key_of(k).fail(std::string("\"") + k + "\" belongs to keyed motion (type: keys)");
+  opt_vec3(m, "translate", a.translate, offset);
+  opt_vec3(m, "rotate", a.rotate, degrees);
+  opt_number(m, "period", a.period, interval(1e-3, 1e6, "[]"));
+  return a;
+}
+
 // Colliders may reach through the walls (a block standing on the floor), but must touch the domain.
-std::vector<Collider> read_colliders(const Field& f, const Box& domain) {
+std::vector<Collider> read_colliders(const Field& f, const Box& domain, const SolverSettings& solver,
+                                     std::vector<std::string>& warnings) {
   if (!f.node.IsSequence()) f.expected("a sequence of colliders");
   if (f.node.size() > kMaxColliders) {
     f.fail("expected at most " + std::to_string(kMaxColliders) + " colliders, got " +
@@ -575,14 +717,23 @@ std::vector<Collider> read_colliders(const Field& f, const Box& domain) {
   }
   std::vector<Collider> colliders;
   for (std::size_t i = 0; i < f.node.size(); ++i) {
-    const Shape s = read_shape(MapReader(f.item(i), {"box", "sphere"}));
-    if (!overlaps(s, domain)) {
+    const MapReader m(f.item(i), {"box", "sphere", "mesh", "vdb", "friction", "slip", "animation"});
+    Collider c;
+    if (auto a = m.get("animation")) c.animation = read_collider_animation(*a);
+    // A static shape's distance is needed only inside the domain; a moving one's everywhere.
+    const ShapeContext files{&solver, c.animation ? nullptr : &domain, &warnings};
+    const Shape s = read_shape(m, &files);
+    check_shape_size(s, domain);
+    if (!c.animation && !overlaps(s, domain)) {
       s.field.fail("expected a volume overlapping the domain " + format_box(domain) + ", got " +
                    describe_volume(s));
     }
-    Collider c;
-    c.shape = s.is_sphere ? Collider::Shape::Sphere : Collider::Shape::Box;
+    c.shape = s.file ? (s.level_set ? Collider::Shape::Vdb : Collider::Shape::Mesh)
+                     : s.is_sphere ? Collider::Shape::Sphere : Collider::Shape::Box;
+    if (s.file) c.file = *s.file;
     if (s.is_sphere) c.sphere = s.sphere; else c.box = s.box;
+    opt_number(m, "friction", c.friction, interval(0, 1, "[]"));
+    if (auto slip = m.get("slip")) c.no_slip = to_choice(*slip, kSlips) == 0;
     colliders.push_back(c);
   }
   return colliders;
@@ -840,8 +991,9 @@ Scene read_scene(const Field& root) {
   scene.output = read_output(top.map("output", {"fps", "frames", "particles", "surface", "mesh", "preview",
                                                 "checkpoint_every", "checkpoint_keep"}),
                              scene.solver, scene.domain.box);
-  scene.fluid = read_fluid(top.require("fluid"), scene.domain.box);
-  if (auto c = top.get("colliders")) scene.colliders = read_colliders(*c, scene.domain.box);
+  scene.fluid = read_fluid(top.require("fluid"), scene.domain.box, scene.solver, scene.warnings);
+  if (auto c = top.get("colliders"))
+    scene.colliders = read_colliders(*c, scene.domain.box, scene.solver, scene.warnings);
   return scene;
 }
 

@@ -9,6 +9,9 @@ namespace pbf::scene_text {
 
 // Names in the same order as the enums in scene.hpp.
 inline const std::vector<std::string> kAnimationTypes = {"sine", "ramp", "compress"};
+inline const std::vector<std::string> kColliderMotions = {"keys", "sine", "ramp", "compress"};
+inline const std::vector<std::string> kInterpolations = {"linear", "smooth"};
+inline const std::vector<std::string> kSlips = {"no_slip", "free_slip"};
 inline const std::vector<std::string> kWalls = {"min_x", "max_x", "min_z", "max_z", "both_x", "both_z"};
 inline const std::vector<std::string> kSurfaceMethods = {"density", "spray", "anisotropic"};
 inline const std::vector<std::string> kMeshFormats = {"ply", "vtp", "obj"};

@@ -148,11 +148,49 @@ void write_domain(YAML::Emitter& out, const Domain& d) {
   out << YAML::EndMap;
 }
 
+void put_shape_file(YAML::Emitter& out, const char* key, const ShapeFile& f) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  put(out, "file", f.file);
+  if (!f.grid.empty()) put(out, "grid", f.grid);
+  put(out, "scale", f.placement.scale);
+  put(out, "rotate", f.placement.rotate);
+  put(out, "translate", f.placement.translate);
+  out << YAML::EndMap;
+}
+
+void put_animation(YAML::Emitter& out, const ColliderAnimation& a) {
+  static const char* types[] = {"keys", "sine", "ramp", "compress"};
+  out << YAML::Key << "animation" << YAML::Value << YAML::BeginMap;
+  put(out, "type", std::string(types[static_cast<int>(a.type)]));
+  if (a.type == ColliderAnimation::Type::Keys) {
+    put(out, "interpolation", std::string(a.interpolation == ColliderAnimation::Interpolation::Linear ? "linear" : "smooth"));
+    out << YAML::Key << "keys" << YAML::Value << YAML::BeginSeq;
+    for (const auto& k : a.keys) {
+      out << YAML::Flow << YAML::BeginMap;
+      put(out, "time", k.time);
+      put(out, "translate", k.translate);
+      put(out, "rotate", k.rotate);
+      out << YAML::EndMap;
+    }
+    out << YAML::EndSeq;
+  } else {
+    put(out, "translate", a.translate);
+    put(out, "rotate", a.rotate);
+    put(out, "period", a.period);
+  }
+  out << YAML::EndMap;
+}
+
 void write_fluid(YAML::Emitter& out, const std::vector<FluidVolume>& fluid) {
   out << YAML::Key << "fluid" << YAML::Value << YAML::BeginSeq;
   for (const auto& v : fluid) {
     out << YAML::BeginMap;
-    if (v.shape == FluidVolume::Shape::Box) put_box(out, "box", v.box); else put_sphere(out, v.sphere);
+    switch (v.shape) {
+      case FluidVolume::Shape::Box: put_box(out, "box", v.box); break;
+      case FluidVolume::Shape::Sphere: put_sphere(out, v.sphere); break;
+      case FluidVolume::Shape::Mesh: put_shape_file(out, "mesh", v.file); break;
+      case FluidVolume::Shape::Vdb: put_shape_file(out, "vdb", v.file); break;
+    }
     put(out, "velocity", v.velocity);
     out << YAML::EndMap;
   }
@@ -165,7 +203,15 @@ void write_colliders(YAML::Emitter& out, const std::vector<Collider>& colliders)
   out << YAML::BeginSeq;
   for (const auto& c : colliders) {
     out << YAML::BeginMap;
-    if (c.shape == Collider::Shape::Box) put_box(out, "box", c.box); else put_sphere(out, c.sphere);
+    switch (c.shape) {
+      case Collider::Shape::Box: put_box(out, "box", c.box); break;
+      case Collider::Shape::Sphere: put_sphere(out, c.sphere); break;
+      case Collider::Shape::Mesh: put_shape_file(out, "mesh", c.file); break;
+      case Collider::Shape::Vdb: put_shape_file(out, "vdb", c.file); break;
+    }
+    put(out, "friction", c.friction);
+    put(out, "slip", std::string(c.no_slip ? "no_slip" : "free_slip"));
+    if (c.animation) put_animation(out, *c.animation);
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <string>
 
+#include "pbf/geometry.hpp"
 #include "pbf/memory.hpp"
 #include "pbf/solver.hpp"
 
@@ -203,22 +204,67 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   p.coincident_r2 = static_cast<float>(1e-8 * h * h);
   p.dt = 0;  // set per step by the solver (the substeps of a frame may change)
   p.inv_dt = 0;
+  std::int64_t sdf_offset = 0;
   for (std::size_t i = 0; i < scene.colliders.size() && i < PBF_MAX_COLLIDERS; ++i) {
     const Collider& col = scene.colliders[i];
     PbfCollider& out = p.colliders[i];
-    if (col.shape == Collider::Shape::Sphere) {
-      out.type = PBF_COLLIDER_SPHERE;
-      for (int a = 0; a < 3; ++a) out.a[a] = static_cast<float>(col.sphere.center[a]);
-      out.b[0] = static_cast<float>(col.sphere.radius);
-    } else {
-      out.type = PBF_COLLIDER_BOX;
-      for (int a = 0; a < 3; ++a) {
-        out.a[a] = static_cast<float>(col.box.min[a]);
-        out.b[a] = static_cast<float>(col.box.max[a]);
+    out.friction = static_cast<float>(col.friction);
+    out.no_slip = col.no_slip ? 1 : 0;
+    switch (col.shape) {
+      case Collider::Shape::Sphere:
+        out.type = PBF_COLLIDER_SPHERE;
+        for (int a = 0; a < 3; ++a) out.a[a] = static_cast<float>(col.sphere.center[a]);
+        out.b[0] = static_cast<float>(col.sphere.radius);
+        break;
+      case Collider::Shape::Box:
+        out.type = PBF_COLLIDER_BOX;
+        for (int a = 0; a < 3; ++a) {
+          out.a[a] = static_cast<float>((col.box.min[a] + col.box.max[a]) / 2);
+          out.b[a] = static_cast<float>((col.box.max[a] - col.box.min[a]) / 2);
+        }
+        break;
+      case Collider::Shape::Mesh:
+      case Collider::Shape::Vdb: {
+        out.type = PBF_COLLIDER_SDF;
+        const SolidShape& g = *col.file.shape;
+        for (int a = 0; a < 3; ++a) {
+          out.a[a] = static_cast<float>(g.origin[a]);
+          out.dims[a] = g.dims[a];
+        }
+        out.a[3] = static_cast<float>(g.voxel);
+        out.dims[3] = static_cast<std::int32_t>(sdf_offset);
+        sdf_offset += static_cast<std::int64_t>(g.distance.size());
+        break;
       }
     }
   }
   return p;
+}
+
+std::vector<float> collider_distance_grids(const Scene& scene) {
+  std::vector<float> all;
+  for (const Collider& c : scene.colliders)
+    if (c.file.shape && (c.shape == Collider::Shape::Mesh || c.shape == Collider::Shape::Vdb))
+      all.insert(all.end(), c.file.shape->distance.begin(), c.file.shape->distance.end());
+  if (all.empty()) all.push_back(0.0f);
+  return all;
+}
+
+std::vector<PbfPose> collider_poses(const Scene& scene, double t) {
+  std::vector<PbfPose> poses(std::max<std::size_t>(scene.colliders.size(), 1));
+  for (std::size_t i = 0; i < scene.colliders.size(); ++i) {
+    const RigidPose q = collider_pose_at(scene.colliders[i], t);
+    PbfPose& out = poses[i];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) out.rotation[4 * r + c] = static_cast<float>(q.rotation[3 * r + c]);
+    for (int a = 0; a < 3; ++a) {
+      out.origin[a] = static_cast<float>(q.origin[a]);
+      out.pivot[a] = static_cast<float>(q.pivot[a]);
+      out.velocity[a] = static_cast<float>(q.velocity[a]);
+      out.spin[a] = static_cast<float>(q.spin[a]);
+    }
+  }
+  return poses;
 }
 
 std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particles, std::uint32_t max_neighbors) {
@@ -237,7 +283,10 @@ std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particl
       + 2 * word / 256 + 1       // error partials per work-group
       + slots * (word + float4);  // neighbor lists and their pair terms
   const double per_cell = 2 * word + word / 128 + 1;  // start table, fill counters, scan sums
-  return saturate(n * per_particle + cells * per_cell + sizeof(PbfParams) + 4096);
+  double distance_grids = 0;  // SDF colliders
+  for (const Collider& col : scene.colliders)
+    if (col.file.shape) distance_grids += word * static_cast<double>(col.file.shape->distance.size());
+  return saturate(n * per_particle + cells * per_cell + distance_grids + sizeof(PbfParams) + 4096);
 }
 
 void check_fits_device(const Scene& scene, std::size_t num_particles, const DeviceInfo& device) {

@@ -45,6 +45,10 @@ struct Solver::Impl {
   cl::Buffer pair_terms, boundary_gradient;  // per neighbor slot / per particle, from compute_lambda
   cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
   cl::Buffer error_partials;         // per work-group (compression sum, max speed^2)
+  cl::Buffer poses, distance_grids;  // colliders where they are at the step's end; SDF colliders' grids
+  std::vector<std::vector<PbfPose>> step_poses;  // the frame's, per step: written before each step
+  bool colliders_move = false;
+  bool colliders_grip = false;  // some collider has friction (applied with viscosity)
   std::vector<cl_float2> partials_host;
   std::unique_ptr<PrefixSum> prefix_sum;
 
@@ -88,7 +92,7 @@ struct Solver::Impl {
   void compute_initial_density();
   void upload_initial_particles(const LatticeFill& fill);
   void build_neighbor_grid();
-  void step(double step_dt, double t_end);
+  void step(double step_dt, double t_end, int step_in_frame);
   void set_dt(double step_dt);
   struct Reduced {
     double mean_compression = 0, max_speed = 0;
@@ -120,6 +124,16 @@ void Solver::Impl::allocate() {
   fill_zero(counters, sizeof(PbfCounters));
   fill_zero(vorticity, kFloat4 * n);
   fill_zero(density, sizeof(float) * n);
+  const std::vector<float> grids = collider_distance_grids(scene);
+  distance_grids = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(float) * grids.size(),
+                              const_cast<float*>(grids.data()));
+  const std::vector<PbfPose> rest = collider_poses(scene, 0.0);
+  poses = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfPose) * rest.size(),
+                     const_cast<PbfPose*>(rest.data()));
+  for (const Collider& c : scene.colliders) {
+    colliders_move = colliders_move || c.animation.has_value();
+    colliders_grip = colliders_grip || c.friction > 0;
+  }
 
   predict_positions = kernel("predict_positions");
   count_particles_per_cell = kernel("count_particles_per_cell");
@@ -163,7 +177,7 @@ void Solver::Impl::compute_initial_density() {
   copy(position, predicted, kFloat4 * n);
   build_neighbor_grid();
   launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
-         boundary_gradient, to_float4(walls.min), to_float4(walls.max));
+         boundary_gradient, to_float4(walls.min), to_float4(walls.max), poses, distance_grids);
   fill_zero(counters, sizeof(PbfCounters));
 }
 
@@ -224,21 +238,25 @@ void Solver::Impl::build_neighbor_grid() {
 // loop runs a fixed solver.iterations, or until the mean compression meets
 // solver.max_density_error (checked on the device's density of the current positions, so the
 // check costs one small read and no extra neighbor pass).
-void Solver::Impl::step(double step_dt, double t_end) {
+void Solver::Impl::step(double step_dt, double t_end, int step_in_frame) {
   const Box walls = domain_box_at(scene, t_end);
   const cl_float4 box_min = to_float4(walls.min), box_max = to_float4(walls.max);
   set_dt(step_dt);
+  if (colliders_move) {  // the frame's host copy outlives the write: run_frame fills it before the steps
+    const std::vector<PbfPose>& at_end = step_poses[static_cast<std::size_t>(step_in_frame)];
+    cl.queue().enqueueWriteBuffer(poses, CL_FALSE, 0, sizeof(PbfPose) * at_end.size(), at_end.data());
+  }
   const SolverSettings& settings = scene.solver;
   const bool adaptive = settings.iterations == 0;
   const int max_iterations = adaptive ? settings.max_iterations : settings.iterations;
 
-  launch(predict_positions, n, params_buffer, position, velocity, predicted, box_min, box_max);
+  launch(predict_positions, n, params_buffer, position, velocity, predicted, box_min, box_max, poses, distance_grids);
   build_neighbor_grid();
   int iterations = 0;
   double error = 0, omega = 1;
   for (;;) {
     launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
-           boundary_gradient, box_min, box_max);
+           boundary_gradient, box_min, box_max, poses, distance_grids);
     if (adaptive && iterations >= settings.min_iterations) {
       error = reduce().mean_compression;
       if (error <= settings.max_density_error) break;
@@ -253,20 +271,20 @@ void Solver::Impl::step(double step_dt, double t_end) {
       omega = k == 0 ? 1.0 : k == 1 ? 2.0 / (2.0 - rho2) : 4.0 / (4.0 - rho2 * omega);
       if (k == 0) copy(predicted, previous, kFloat4 * n);
       launch(apply_delta_p_accelerated, n, params_buffer, predicted, delta, previous, static_cast<float>(omega),
-             box_min, box_max);
+             box_min, box_max, poses, distance_grids);
     } else {
-      launch(apply_delta_p, n, params_buffer, predicted, delta, box_min, box_max);
+      launch(apply_delta_p, n, params_buffer, predicted, delta, box_min, box_max, poses, distance_grids);
     }
     ++iterations;
     // A fixed count ends on a correction; its density is the last iteration's (as in the paper).
     if (!adaptive && iterations == max_iterations) break;
   }
   launch(update_velocity, n, params_buffer, position, predicted, velocity);
-  if (params.vorticity > 0 || params.viscosity > 0) {
+  if (params.vorticity > 0 || params.viscosity > 0 || colliders_grip) {
     if (params.vorticity > 0)
       launch(compute_vorticity, n, params_buffer, position, velocity, neighbor_count, neighbors, density, vorticity);
     launch(apply_vorticity_and_viscosity, n, params_buffer, position, velocity, vorticity, neighbor_count, neighbors,
-           density, velocity_smoothed, box_min, box_max);
+           density, velocity_smoothed, box_min, box_max, poses, distance_grids);
     std::swap(velocity, velocity_smoothed);
   }
   ++steps;
@@ -279,7 +297,12 @@ void Solver::Impl::run_frame(int substeps) {
   frame_stats = FrameSolveStats{};
   frame_stats.substeps = substeps;
   const double frame_start = frame * frame_dt, step_dt = frame_dt / substeps;
-  for (int k = 1; k <= substeps; ++k) step(step_dt, frame_start + k * step_dt);
+  // The previous frame ended on a blocking read, so no write still reads these.
+  if (colliders_move) {
+    step_poses.resize(static_cast<std::size_t>(substeps));
+    for (int k = 1; k <= substeps; ++k) step_poses[k - 1] = collider_poses(scene, frame_start + k * step_dt);
+  }
+  for (int k = 1; k <= substeps; ++k) step(step_dt, frame_start + k * step_dt, k - 1);
 }
 
 std::uint32_t Solver::Impl::read_overflow() {

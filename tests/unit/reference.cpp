@@ -46,6 +46,58 @@ void add_half_space(const Constants& c, double d, const V3& n, std::vector<Share
 V3 col_a(const PbfCollider& c) { return {c.a[0], c.a[1], c.a[2]}; }
 V3 col_b(const PbfCollider& c) { return {c.b[0], c.b[1], c.b[2]}; }
 
+// Collider k's rest frame: R^T (x - origin) + pivot, and directions back: R n.
+V3 to_rest(const Walls& w, std::uint32_t k, const V3& x) {
+  if (w.poses.empty()) return x;
+  const PbfPose& q = w.poses[k];
+  V3 d, out;
+  for (int a = 0; a < 3; ++a) d[a] = x[a] - q.origin[a];
+  for (int a = 0; a < 3; ++a)
+    out[a] = q.rotation[a] * d[0] + q.rotation[4 + a] * d[1] + q.rotation[8 + a] * d[2] + q.pivot[a];
+  return out;
+}
+V3 to_world_direction(const Walls& w, std::uint32_t k, const V3& n) {
+  if (w.poses.empty()) return n;
+  const PbfPose& q = w.poses[k];
+  V3 out;
+  for (int a = 0; a < 3; ++a) out[a] = q.rotation[4 * a] * n[0] + q.rotation[4 * a + 1] * n[1] + q.rotation[4 * a + 2] * n[2];
+  return out;
+}
+
+// Signed distance to collider k (box: centre a, half extents b; sphere: centre a, radius b[0])
+// and the outward normal, in the world.
+double collider_distance(const PbfCollider& col, const Walls& w, std::uint32_t k, const V3& x, V3& normal) {
+  const V3 y = to_rest(w, k, x), a = col_a(col);
+  double d = 0;
+  V3 n{0, 1, 0};
+  if (col.type == PBF_COLLIDER_SPHERE) {
+    const V3 r = sub(y, a);
+    const double l = len(r);
+    d = l - col.b[0];
+    if (l > 0) n = mul(1 / l, r);
+  } else {
+    V3 r = sub(y, a), outside, beyond;
+    for (int q = 0; q < 3; ++q) {
+      outside[q] = std::abs(r[q]) - col.b[q];
+      beyond[q] = std::max(outside[q], 0.0) * (r[q] < 0 ? -1 : 1);
+    }
+    const double l = len(beyond);
+    if (l > 0) {
+      d = l;
+      n = mul(1 / l, beyond);
+    } else {
+      int best = 0;
+      for (int q = 1; q < 3; ++q)
+        if (outside[q] > outside[best]) best = q;
+      d = outside[best];
+      n = {0, 0, 0};
+      n[best] = r[best] < 0 ? -1 : 1;
+    }
+  }
+  normal = to_world_direction(w, k, n);
+  return d;
+}
+
 }  // namespace
 
 std::vector<std::uint32_t> exclusive_scan(const std::vector<std::uint32_t>& in) {
@@ -163,18 +215,9 @@ double boundary_density(const PbfParams& p, const Constants& c, const V3& x, con
   }
   std::vector<Share> shares;
   for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
-    const PbfCollider& col = p.colliders[k];
-    if (col.type == PBF_COLLIDER_SPHERE) {
-      const V3 r = sub(x, col_a(col));
-      const double l = len(r);
-      add_half_space(c, l - col.b[0], l > 0 ? mul(1 / l, r) : V3{0, 1, 0}, shares);
-    } else {
-      V3 closest;
-      for (int a = 0; a < 3; ++a) closest[a] = std::clamp(x[a], double(col.a[a]), double(col.b[a]));
-      const V3 away = sub(x, closest);
-      const double d = len(away);
-      if (d > 0) add_half_space(c, d, mul(1 / d, away), shares);
-    }
+    V3 n;
+    const double d = collider_distance(p.colliders[k], w, k, x, n);
+    if (d > 0) add_half_space(c, d, n, shares);
   }
   // Colliders fold in as independent half-spaces: with W = 1 - walls / rho_0 and
   // open = prod (1 - s_k), density = rho_0 (1 - W open); differentiate the product.
@@ -194,26 +237,9 @@ double boundary_density(const PbfParams& p, const Constants& c, const V3& x, con
 V3 collide(const PbfParams& p, const Constants& c, V3 x, const Walls& w) {
   const double m = 0.5 * c.spacing;
   for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
-    const PbfCollider& col = p.colliders[k];
-    V3 a = col_a(col), b = col_b(col);
-    if (col.type == PBF_COLLIDER_SPHERE) {
-      const V3 r = sub(x, a);
-      const double l = len(r), reach = col.b[0] + m;
-      if (l < reach) x = add(a, mul(reach, l > 0 ? mul(1 / l, r) : V3{0, 1, 0}));
-      continue;
-    }
-    for (int q = 0; q < 3; ++q) a[q] -= m, b[q] += m;
-    bool in = true;
-    for (int q = 0; q < 3; ++q) in = in && x[q] > a[q] && x[q] < b[q];
-    if (!in) continue;
-    int best_axis = 0;
-    bool to_max = false;
-    double best = 1e300;
-    for (int q = 0; q < 3; ++q) {
-      if (x[q] - a[q] < best) best = x[q] - a[q], best_axis = q, to_max = false;
-      if (b[q] - x[q] < best) best = b[q] - x[q], best_axis = q, to_max = true;
-    }
-    x[best_axis] = to_max ? b[best_axis] : a[best_axis];
+    V3 n;
+    const double d = collider_distance(p.colliders[k], w, k, x, n);
+    if (d < m) x = add(x, mul(m - d, n));
   }
   for (int q = 0; q < 3; ++q) x[q] = std::clamp(x[q], w.min[q] + m, w.max[q] - m);
   return x;
@@ -277,6 +303,48 @@ std::vector<V3> vorticity(const Constants& c, const std::vector<V3>& x, const st
   return omega;
 }
 
+namespace {
+
+// Velocity of collider k's material at world x.
+V3 solid_velocity(const Walls& w, std::uint32_t k, const V3& x) {
+  if (w.poses.empty()) return {0, 0, 0};
+  const PbfPose& q = w.poses[k];
+  const V3 spin{q.spin[0], q.spin[1], q.spin[2]}, r{x[0] - q.origin[0], x[1] - q.origin[1], x[2] - q.origin[2]};
+  return add(V3{q.velocity[0], q.velocity[1], q.velocity[2]}, cross(spin, r));
+}
+
+// The solids' share of XSPH: walls as still fluid, each collider as fluid moving with it (only
+// across its surface when free-slip).
+V3 solid_drag(const PbfParams& p, const Constants& c, const V3& x, const V3& v, const Walls& w) {
+  PbfParams walls_only = p;
+  walls_only.num_colliders = 0;
+  V3 unused;
+  V3 drag = mul(-boundary_density(walls_only, c, x, w, unused) / c.rest_density, v);
+  for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
+    V3 n;
+    const double d = collider_distance(p.colliders[k], w, k, x, n);
+    if (d >= c.h) continue;
+    const double share = wall_density(c, std::max(d, 0.0)) / c.rest_density;
+    const V3 relative = sub(solid_velocity(w, k, x), v);
+    drag = add(drag, mul(share, p.colliders[k].no_slip ? relative : mul(dot(relative, n), n)));
+  }
+  return drag;
+}
+
+V3 friction(const PbfParams& p, const Constants& c, const V3& x, V3 v, const Walls& w) {
+  for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
+    const double f = p.colliders[k].friction;
+    if (f <= 0) continue;
+    V3 n;
+    if (collider_distance(p.colliders[k], w, k, x, n) > 1.5 * 0.5 * c.spacing) continue;
+    const V3 vs = solid_velocity(w, k, x), relative = sub(v, vs), normal = mul(dot(relative, n), n);
+    v = add(add(vs, normal), mul(1 - f, sub(relative, normal)));
+  }
+  return v;
+}
+
+}  // namespace
+
 std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const Constants& c, const std::vector<V3>& x,
                                         const std::vector<V3>& v, const std::vector<V3>& omega, const Neighbors& nb,
                                         const std::vector<double>& density, const Walls& w) {
@@ -290,11 +358,10 @@ std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const Constants& c, 
       smoothing = add(smoothing, mul(volume * poly6(c.h, len(r)), sub(v[j], v[i])));
     }
     // The solids are still fluid: their share of the XSPH sum is (rho_solid / rho_0) (0 - v_i).
-    V3 solid_gradient;
-    smoothing = add(smoothing, mul(-boundary_density(p, c, x[i], w, solid_gradient) / c.rest_density, v[i]));
+    smoothing = add(smoothing, solid_drag(p, c, x[i], v[i], w));
     V3 vi = add(v[i], mul(c.viscosity, smoothing));
     if (c.vorticity > 0 && len(eta) > 1e-9) vi = add(vi, mul(c.dt * c.vorticity, cross(mul(1 / len(eta), eta), omega[i])));
-    out[i] = vi;
+    out[i] = friction(p, c, x[i], vi, w);
   }
   return out;
 }

@@ -14,6 +14,7 @@ using Neighbors = std::vector<std::vector<std::uint32_t>>;  // per particle, ind
 
 struct Walls {
   V3 min, max;
+  std::vector<PbfPose> poses;  ///< where each collider is (empty: every collider at rest)
 };
 
 /// What the kernels' constants must be, derived here from the scene's settings by brute-force

@@ -69,6 +69,7 @@ TEST_CASE("profiling labels each launch with its kernel's name", "[cl]") {
   cl::Buffer a(cl.context(), CL_MEM_READ_WRITE, 64);
   cl_float4 zero{{0, 0, 0, 0}};
   k.setArg(0, params), k.setArg(1, a), k.setArg(2, a), k.setArg(3, a), k.setArg(4, zero), k.setArg(5, zero);
+  k.setArg(6, a), k.setArg(7, a);  // collider poses, distance grids
   cl::Event event;
   cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(64), cl::NDRange(64), nullptr, &event);
   profile.record(k.getInfo<CL_KERNEL_FUNCTION_NAME>(), event);

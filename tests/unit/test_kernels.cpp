@@ -110,7 +110,7 @@ std::vector<double> lambdas_on_device(Fixture& f, const reference::Neighbors& nb
              lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
              pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)), solids = upload(std::vector<float>(4 * n));
-  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max);
+  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
   if (density_out) *density_out = download<float>(density, n);
   return as_double(download<float>(lambda, n));
 }
@@ -122,7 +122,7 @@ TEST_CASE("host and device agree on the shared struct layout", "[layout]") {
   cl::Buffer out = upload(std::vector<std::uint32_t>(64, 0));
   run_kernel("report_shared_layout", 1, params, out);
   const std::vector<std::uint32_t> device_layout = download<std::uint32_t>(out, 64);
-  std::vector<std::uint32_t> host_layout{sizeof(PbfParams), sizeof(PbfCollider), sizeof(PbfCounters)};
+  std::vector<std::uint32_t> host_layout{sizeof(PbfParams), sizeof(PbfCollider), sizeof(PbfCounters), sizeof(PbfPose)};
 #define PBF_HOST_OFFSET(field) host_layout.push_back(offsetof(PbfParams, field));
   PBF_PARAMS_FIELDS(PBF_HOST_OFFSET)
 #undef PBF_HOST_OFFSET
@@ -258,7 +258,7 @@ TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]")
   // compute_lambda leaves the pair terms and solids' gradients delta p reads; then the reference's
   // lambdas replace the device's, so this test sees delta p alone.
   cl::Buffer scratch = upload(std::vector<float>(n));
-  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, scratch, pairs, solids, f.box_min, f.box_max);
+  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, scratch, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
   run_kernel("compute_delta_p", n, params, cnt, lists, pairs, solids, lambda, delta);
   check_vectors(from_float4(download<float>(delta, 4 * n)), reference::delta_p(f.params, f.ref, f.x, nb, lambda_d, f.walls),
                 1e-3);
@@ -269,7 +269,7 @@ TEST_CASE("collision keeps particles in the domain and out of colliders", "[coll
   const std::size_t n = f.x.size();
   std::vector<V3> delta = random_points(n, {-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}, 12);
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), d = upload(to_float4(delta));
-  run_kernel("apply_delta_p", n, params, pos, d, f.box_min, f.box_max);
+  run_kernel("apply_delta_p", n, params, pos, d, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
   const auto got = from_float4(download<float>(pos, 4 * n));
   std::vector<V3> want(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -304,7 +304,7 @@ TEST_CASE("vorticity and XSPH viscosity match the reference", "[vorticity][xsph]
   check_vectors(omega_device, reference::vorticity(f.ref, f.x, v, nb, density), 1e-3);
 
   // Feed the reference the device's omega so the second pass is tested on its own.
-  run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, rho, out, f.box_min, f.box_max);
+  run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, rho, out, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
   check_vectors(from_float4(download<float>(out, 4 * n)),
                 reference::vorticity_and_viscosity(f.params, f.ref, f.x, v, as_float(omega_device), nb, density, f.walls),
                 1e-3);
@@ -362,7 +362,7 @@ TEST_CASE("particles on one point are pushed apart, opposite ways, the same way 
                density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
                pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
                solids = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
-    run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max);
+    run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
     run_kernel("compute_delta_p", n, params, cnt, lists, pairs, solids, lambda, delta);
     return from_float4(download<float>(delta, 4 * n));
   };

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,20 +25,82 @@ struct Sphere {
   double radius = 0;
 };
 
+/// Where a mesh or level-set file goes in the scene: scaled about its own origin, rotated
+/// (degrees about x, then y, then z), then moved.
+struct Placement {
+  Vec3 scale{1, 1, 1};
+  Vec3 rotate{0, 0, 0};
+  Vec3 translate{0, 0, 0};
+};
+
+struct SolidShape;  // pbf/geometry.hpp: the placed triangles and their signed-distance grid
+
+/// A shape given by a file: `mesh: {file, ...}` (OBJ, PLY, STL) or `vdb: {file, grid, ...}`.
+struct ShapeFile {
+  std::string file;  ///< absolute path (the scene gives it relative to its own folder)
+  std::string grid;  ///< vdb only: the level-set grid's name (empty: the file's first level set)
+  Placement placement;
+  std::shared_ptr<const SolidShape> shape;  ///< loaded with the scene
+};
+
 /// One initial fluid volume, filled on the global particle lattice.
 struct FluidVolume {
-  enum class Shape { Box, Sphere } shape = Shape::Box;
+  enum class Shape { Box, Sphere, Mesh, Vdb } shape = Shape::Box;
   Box box;
   Sphere sphere;
+  ShapeFile file;  ///< Mesh, Vdb: filled where its signed distance is negative
   Vec3 velocity{0, 0, 0};
 };
 
-/// A static solid inside the domain.
+/// A collider's rigid motion. `keys`: offsets from where the scene places it, interpolated
+/// linearly or smoothly (Catmull-Rom) and held before the first and after the last key. The
+/// seed's motions move it by `translate` and `rotate` times a profile of time: sine
+/// (1 - cos(2 pi t / period)) / 2, ramp min(t / period, 1), compress a triangle wave. Rotations
+/// turn about the collider's centre at rest (its bounding box's centre).
+struct ColliderAnimation {
+  enum class Type { Keys, Sine, Ramp, Compress } type = Type::Keys;
+  enum class Interpolation { Linear, Smooth } interpolation = Interpolation::Linear;
+  struct Key {
+    double time = 0;
+    Vec3 translate{0, 0, 0};
+    Vec3 rotate{0, 0, 0};  ///< degrees about x, then y, then z
+  };
+  std::vector<Key> keys;
+  Vec3 translate{0, 0, 0};  ///< seed motions: offset at the profile's full value
+  Vec3 rotate{0, 0, 0};     ///< seed motions: degrees at the profile's full value
+  double period = 2.0;
+};
+
+/// A solid inside the domain, static or moving rigidly.
 struct Collider {
-  enum class Shape { Box, Sphere } shape = Shape::Box;
+  enum class Shape { Box, Sphere, Mesh, Vdb } shape = Shape::Box;
   Box box;
   Sphere sphere;
+  ShapeFile file;          ///< Mesh, Vdb
+  double friction = 0;     ///< share of the tangential velocity lost on contact, 0 to 1
+  bool no_slip = true;     ///< XSPH drags the fluid along with the solid (false: free slip)
+  std::optional<ColliderAnimation> animation;
 };
+
+/// A collider's placement at one time: world = rotation (rest - pivot) + origin; the velocity of
+/// the solid at world x is velocity + spin x (x - origin).
+struct RigidPose {
+  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< row-major
+  Vec3 pivot{0, 0, 0};
+  Vec3 origin{0, 0, 0};
+  Vec3 velocity{0, 0, 0};
+  Vec3 spin{0, 0, 0};  ///< rad/s
+};
+
+/// The rotation matrix (row-major) of `degrees`: about x, then y, then z (R = Rz Ry Rx).
+std::array<double, 9> rotation_matrix(const Vec3& degrees);
+/// The centre of a collider at rest (the pivot its rotations turn about).
+Vec3 collider_centre(const Collider& c);
+/// Where collider `c` is at time t, and how fast it moves.
+RigidPose collider_pose_at(const Collider& c, double t);
+/// world -> rest frame, and back.
+Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world);
+Vec3 to_world_frame(const RigidPose& pose, const Vec3& rest);
 
 /// The optional moving wall of the domain box (seed presentation's demo).
 struct WallAnimation {
@@ -155,6 +218,8 @@ struct Scene {
   Domain domain;
   std::vector<FluidVolume> fluid;
   std::vector<Collider> colliders;
+  /// Problems the loader noticed but did not refuse (a mesh that is not closed), one line each.
+  std::vector<std::string> warnings;
 
   /// Where to report a problem with `key_path`: its value's position when the file gives it,
   /// else the position of the nearest enclosing section the file gives, else the file alone.

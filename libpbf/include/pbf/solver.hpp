@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
@@ -38,6 +39,13 @@ WallSample wall_pair_lattice_sum(double spacing, double h, double mass, double d
 
 /// Fills PbfParams for the kernels (colliders, grid, kernel coefficients).
 PbfParams make_params(const Scene& scene, const SolverConstants& constants, std::uint32_t num_particles);
+
+/// The SDF colliders' distance grids, one after another, as the device holds them (PbfCollider's
+/// dims[3] is each grid's offset); one value when there are none.
+std::vector<float> collider_distance_grids(const Scene& scene);
+
+/// Every collider's pose at time t, as the kernels read it.
+std::vector<PbfPose> collider_poses(const Scene& scene, double t);
 
 /// Device memory the solver allocates for a scene with num_particles (and neighbor lists of
 /// max_neighbors slots; 0: the initial capacity).

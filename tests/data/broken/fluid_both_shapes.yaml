@@ -1,5 +1,5 @@
 # expect-line: 8:5
-# expect-message: fluid[0].sphere: expected exactly one of "box" or "sphere", got both
+# expect-message: fluid[0].sphere: expected exactly one of box, sphere, mesh, vdb, got box and sphere
 domain:
   min: [0, 0, 0]
   max: [1.6, 0.8, 0.6]
