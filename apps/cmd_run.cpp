@@ -65,6 +65,7 @@ int run(const RunArgs& args) {
   options.on_frame = [&](const FrameReport& r) { progress.frame(r); };
   options.on_note = [&](const std::string& m) { progress.note(m); };
   options.on_warning = [&](const std::string& m) { progress.warning(m); };
+  for (const std::string& w : scene.warnings) progress.warning(w);
   std::signal(SIGTERM, request_stop);
   std::signal(SIGINT, request_stop);
   std::signal(SIGHUP, request_stop);

@@ -5,6 +5,7 @@
 #include "pbf/cl.hpp"
 #include "pbf/key_location.hpp"
 #include "pbf/memory.hpp"
+#include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
 
@@ -29,6 +30,7 @@ std::string iterations_text(const SolverSettings& s) {
 
 int validate(const std::string& path, const std::string& device_id) {
   const Scene scene = resolve_solver_defaults(load_scene(path));
+  for (const std::string& w : scene.warnings) std::cerr << "pbf: warning: " << w << "\n";
   const DeviceInfo device = choose_device(device_id);
   std::size_t particles = 0;
   try {
@@ -47,6 +49,15 @@ int validate(const std::string& path, const std::string& device_id) {
             << "  time step:   " << substeps_text(scene.solver) << "\n"
             << "  solve:       " << iterations_text(scene.solver) << "\n"
             << "  memory:      about " << ((memory + (1u << 20) - 1) >> 20) << " MiB of device memory\n";
+  for (std::size_t i = 0; i < scene.colliders.size(); ++i) {
+    const ShapeFile& f = scene.colliders[i].file;
+    if (!f.shape) continue;
+    const SolidShape& g = *f.shape;
+    std::cout << "  collider " << i << ":  " << f.file << ": " << g.triangles.size() << " triangles, "
+              << (g.closed() ? "closed" : "not closed (unsigned distance)") << "; distance grid " << g.dims[0] << " x "
+              << g.dims[1] << " x " << g.dims[2] << " voxels of " << g.voxel << " m ("
+              << format_bytes(4.0 * static_cast<double>(g.distance.size())) << ")\n";
+  }
   if (scene.output.surface.enabled)
     std::cout << "  surface:     at least " << format_bytes(static_cast<double>(estimate_surface_memory(scene, particles)))
               << " of host memory per frame (voxels of " << scene.output.surface.voxel_size << " m)\n";

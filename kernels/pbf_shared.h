@@ -40,7 +40,7 @@ typedef struct PbfCollider {
   pbf_float b[4];
   pbf_int dims[4];
   pbf_int type;
-  pbf_float friction;  /* share of the tangential velocity (relative to the solid) lost on contact */
+  pbf_float friction;  /* share of the tangential velocity (relative to the solid) lost per 1/60 s of contact */
   pbf_int no_slip;     /* 1: XSPH drags the fluid along with the solid; 0: only across its surface */
   pbf_int pad;
 } PbfCollider;

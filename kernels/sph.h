@@ -224,8 +224,9 @@ static inline float3 solid_drag(Params p, const Solids* s, float3 x, float3 v) {
   return drag;
 }
 
-/* Friction of particles in contact with a collider (within the contact margin and a little):
- * the velocity relative to the solid loses `friction` of its tangential part. */
+/* Friction of particles in contact with a collider (within the contact margin and a little): the
+ * velocity relative to the solid loses `friction` of its tangential part per 1/60 s of contact,
+ * the same at any time step. */
 static inline float3 apply_friction(Params p, const Solids* s, float3 x, float3 v) {
   for (uint c = 0; c < p->num_colliders; ++c) {
     const float friction = p->colliders[c].friction;
@@ -235,7 +236,8 @@ static inline float3 apply_friction(Params p, const Solids* s, float3 x, float3 
     if (dist > 1.5f * p->contact_margin) continue;
     const float3 vs = solid_velocity(s->poses + c, x), relative = v - vs;
     const float3 normal_part = dot(relative, n) * n;
-    v = vs + normal_part + (1.0f - friction) * (relative - normal_part);
+    const float keep = friction >= 1.0f ? 0.0f : pow(1.0f - friction, 60.0f * p->dt);
+    v = vs + normal_part + keep * (relative - normal_part);
   }
   return v;
 }

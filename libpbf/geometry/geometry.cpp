@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -87,7 +88,11 @@ void read_mesh(const std::string& path, const Placement& placement, SolidShape& 
   Assimp::Importer importer;
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType);
-  if (!scene) throw GeometryError("cannot read mesh " + describe_file(path) + ": " + importer.GetErrorString());
+  if (!scene) {
+    const std::string why = importer.GetErrorString();
+    if (why.find("No meshes") != std::string::npos) throw GeometryError("mesh " + describe_file(path) + " has no faces");
+    throw GeometryError("cannot read mesh " + describe_file(path) + ": " + why);
+  }
   const std::array<double, 9> r = rotation_matrix(placement.rotate);
   std::map<Point, std::uint32_t> welded;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -211,6 +216,39 @@ openvdb::Coord lay_out_grid(SolidShape& shape, double voxel, double band, const 
   return first;
 }
 
+// A shape far larger than the domain is a unit mistake (millimetres read as metres).
+void check_extent(const SolidShape& shape, double max_extent) {
+  double extent = 0;
+  for (int a = 0; a < 3; ++a) extent = std::max(extent, shape.bounds.max[a] - shape.bounds.min[a]);
+  if (extent > max_extent) {
+    char text[160];
+    std::snprintf(text, sizeof text, "expected a shape at most 10 x the domain's largest extent (%g m), got one %g m across",
+                  max_extent, extent);
+    throw GeometryError(std::string(text) + "; check the file's units and the scale");
+  }
+}
+
+// OpenVDB builds the narrow band over the whole surface: area / voxel^2 x band voxels.
+void check_band_size(const SolidShape& shape, double voxel, double band_voxels, std::size_t max_voxels) {
+  double area = 0;
+  for (const auto& t : shape.triangles) {
+    double e1[3], e2[3];
+    for (int a = 0; a < 3; ++a) {
+      e1[a] = shape.vertices[t[1]][a] - shape.vertices[t[0]][a];
+      e2[a] = shape.vertices[t[2]][a] - shape.vertices[t[0]][a];
+    }
+    const double c[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    area += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  }
+  const double voxels = area / (voxel * voxel) * 2 * band_voxels;
+  if (voxels > static_cast<double>(max_voxels)) {
+    char text[200];
+    std::snprintf(text, sizeof text, "its surface (%g m^2) needs a narrow band of about %.3g voxels of %g m, more than the limit of %zu",
+                  area, voxels, voxel, max_voxels);
+    throw GeometryError(std::string(text) + ": use a larger solver.particle_spacing or a smaller shape");
+  }
+}
+
 template <class Sample>
 void fill_grid(SolidShape& shape, Sample&& sample) {
   shape.distance.resize(static_cast<std::size_t>(shape.dims[0]) * shape.dims[1] * shape.dims[2]);
@@ -226,13 +264,15 @@ bool geometry_available() { return true; }
 
 SolidShape load_solid_shape(const std::string& file, bool level_set, const std::string& grid_name,
                             const Placement& placement, double voxel, double band, const Box* clip,
-                            std::size_t max_voxels) {
+                            std::size_t max_voxels, double max_extent) {
   SolidShape shape;
   openvdb::initialize();
   const float exterior = static_cast<float>(std::ceil(band / voxel) + 2);
   if (!level_set) {
     read_mesh(file, placement, shape);
     set_bounds(shape);
+    check_extent(shape, max_extent);
+    check_band_size(shape, voxel, exterior, max_voxels);
     const openvdb::Coord first = lay_out_grid(shape, voxel, band, clip, max_voxels);
     std::vector<openvdb::Vec3s> points;
     std::vector<openvdb::Vec3I> triangles;
@@ -258,6 +298,7 @@ SolidShape load_solid_shape(const std::string& file, bool level_set, const std::
     throw GeometryError("a level set scales only uniformly (distances scale with it): give one scale for x, y and z");
   level_set_triangles(*grid, placement, shape);
   set_bounds(shape);
+  check_extent(shape, max_extent);
   lay_out_grid(shape, voxel, band, clip, max_voxels);
   const std::array<double, 9> r = rotation_matrix(placement.rotate);
   const auto accessor = grid->getConstAccessor();
@@ -279,7 +320,7 @@ SolidShape load_solid_shape(const std::string& file, bool level_set, const std::
 bool geometry_available() { return false; }
 
 SolidShape load_solid_shape(const std::string&, bool, const std::string&, const Placement&, double, double, const Box*,
-                            std::size_t) {
+                            std::size_t, double) {
   throw GeometryError("this build of pbf has no OpenVDB or Assimp: mesh and level-set shapes are not available");
 }
 

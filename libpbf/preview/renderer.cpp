@@ -93,7 +93,7 @@ struct PreviewRenderer::Impl {
   void draw_background() const;
   void draw_outline(const Scene& scene, double t, const CameraMatrices& m) const;
   void draw_particles(const Scene& scene, const FrameGeometry& g, const CameraMatrices& m) const;
-  void draw_colliders(const Scene& scene, const CameraMatrices& m) const;
+  void draw_colliders(const Scene& scene, double t, const CameraMatrices& m) const;
   Image read_image();
 };
 
@@ -171,8 +171,8 @@ void PreviewRenderer::Impl::draw_particles(const Scene& scene, const FrameGeomet
   glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(g.count));
 }
 
-void PreviewRenderer::Impl::draw_colliders(const Scene& scene, const CameraMatrices& m) const {
-  const std::vector<float> vertices = preview::collider_triangles(scene);
+void PreviewRenderer::Impl::draw_colliders(const Scene& scene, double t, const CameraMatrices& m) const {
+  const std::vector<float> vertices = preview::collider_triangles(scene, t);
   if (vertices.empty()) return;
   // Translucent so fluid behind or inside a collider stays visible; each collider is convex,
   // so culling back faces leaves one layer per collider and no sorting is needed.
@@ -222,7 +222,7 @@ Image PreviewRenderer::render(const Scene& scene, const ParticleFrame& frame, co
   impl_->draw_background();
   impl_->draw_outline(scene, frame.time, matrices);
   impl_->draw_particles(scene, geometry, matrices);
-  impl_->draw_colliders(scene, matrices);
+  impl_->draw_colliders(scene, frame.time, matrices);
 
   Image image = impl_->read_image();
   if (options.overlay) preview::draw_overlay(image, frame.frame, frame.time, preview_speed_max(scene));

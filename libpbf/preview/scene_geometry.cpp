@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "pbf/geometry.hpp"
 #include "vec_math.hpp"
 
 namespace pbf::preview {
@@ -70,21 +71,67 @@ void append_sphere_faces(const Sphere& sphere, std::vector<float>& triangles) {
     }
 }
 
+namespace {
+
+// A mesh collider's triangles with flat normals (x, y, z, nx, ny, nz per vertex), rest frame.
+void append_mesh_faces(const SolidShape& shape, std::vector<float>& triangles) {
+  for (const auto& t : shape.triangles) {
+    Vec3 p[3];
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < 3; ++a) p[k][a] = shape.vertices[t[k]][a];
+    const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+    Vec3 n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (len > 0) n = (1 / len) * n;
+    for (int k = 0; k < 3; ++k) {
+      push(triangles, p[k]);
+      push(triangles, n);
+    }
+  }
+}
+
+// Moves vertices (stride floats each: a position, then with normals a normal) from the rest
+// frame to where the pose puts them.
+void pose_vertices(const RigidPose& pose, std::vector<float>& data, std::size_t from, std::size_t stride) {
+  for (std::size_t i = from; i + stride <= data.size(); i += stride) {
+    const Vec3 world = to_world_frame(pose, {data[i], data[i + 1], data[i + 2]});
+    for (int a = 0; a < 3; ++a) data[i + a] = static_cast<float>(world[a]);
+    if (stride == 6) {
+      const Vec3 n{data[i + 3], data[i + 4], data[i + 5]};
+      for (int a = 0; a < 3; ++a)
+        data[i + 3 + a] = static_cast<float>(pose.rotation[3 * a] * n[0] + pose.rotation[3 * a + 1] * n[1] +
+                                             pose.rotation[3 * a + 2] * n[2]);
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<float> outline_lines(const Scene& scene, double t) {
   std::vector<float> lines;
   append_box_edges(domain_box_at(scene, t), lines);
-  for (const Collider& collider : scene.colliders)
-    if (collider.shape == Collider::Shape::Box) append_box_edges(collider.box, lines);
+  for (const Collider& collider : scene.colliders) {
+    if (collider.shape != Collider::Shape::Box) continue;
+    const std::size_t from = lines.size();
+    append_box_edges(collider.box, lines);
+    pose_vertices(collider_pose_at(collider, t), lines, from, 3);
+  }
   return lines;
 }
 
-std::vector<float> collider_triangles(const Scene& scene) {
+std::vector<float> collider_triangles(const Scene& scene, double t) {
   std::vector<float> triangles;
   for (const Collider& collider : scene.colliders) {
-    if (collider.shape == Collider::Shape::Box)
-      append_box_faces(collider.box, triangles);
-    else
-      append_sphere_faces(collider.sphere, triangles);
+    const std::size_t from = triangles.size();
+    switch (collider.shape) {
+      case Collider::Shape::Box: append_box_faces(collider.box, triangles); break;
+      case Collider::Shape::Sphere: append_sphere_faces(collider.sphere, triangles); break;
+      case Collider::Shape::Mesh:
+      case Collider::Shape::Vdb:
+        if (collider.file.shape) append_mesh_faces(*collider.file.shape, triangles);
+        break;
+    }
+    pose_vertices(collider_pose_at(collider, t), triangles, from, 6);
   }
   return triangles;
 }

@@ -18,6 +18,6 @@ void append_sphere_faces(const Sphere& sphere, std::vector<float>& triangles);
 /// The domain at time t (animated wall included) and the box colliders' edges, as lines.
 std::vector<float> outline_lines(const Scene& scene, double t);
 /// All colliders as lit triangles.
-std::vector<float> collider_triangles(const Scene& scene);
+std::vector<float> collider_triangles(const Scene& scene, double t);
 
 }  // namespace pbf::preview

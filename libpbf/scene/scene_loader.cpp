@@ -493,8 +493,11 @@ struct Shape {
 struct ShapeContext {
   const SolverSettings* solver = nullptr;
   const Box* clip = nullptr;     ///< cut the distance grid to this box (grown by the band)
+  double domain_extent = 0;      ///< shapes up to 10 x this across are accepted
   std::vector<std::string>* warnings = nullptr;
 };
+
+double largest_extent(const Box& b);
 
 /// The largest signed-distance grid of one shape (4 bytes a voxel, on the host and the device).
 constexpr std::size_t kMaxShapeVoxels = std::size_t{1} << 26;
@@ -538,7 +541,8 @@ ShapeFile read_shape_file(const Field& f, bool level_set, const ShapeContext& ct
   const double band = 2 * solver.particle_spacing + std::max(solver.kernel_radius, 2 * solver.particle_spacing);
   try {
     sf.shape = std::make_shared<const SolidShape>(
-        load_solid_shape(sf.file, level_set, sf.grid, sf.placement, voxel, band, ctx.clip, kMaxShapeVoxels));
+        load_solid_shape(sf.file, level_set, sf.grid, sf.placement, voxel, band, ctx.clip, kMaxShapeVoxels,
+                         10 * ctx.domain_extent));
   } catch (const GeometryError& e) {
     file.fail(e.what());
   }
@@ -624,18 +628,6 @@ bool overlaps(const Shape& s, const Box& domain) {
 /// m/s per component: beyond any liquid's speed of sound many times over, well inside float32.
 Range velocity_range() { return interval(-1e4, 1e4, "[]"); }
 
-/// A file shape far larger than the domain is a unit mistake (millimetres read as metres).
-void check_shape_size(const Shape& s, const Box& domain) {
-  if (!s.file) return;
-  auto largest = [](const Box& b) { return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]}); };
-  const double limit = 10 * largest(domain), extent = largest(s.bounds);
-  if (extent > limit) {
-    s.field.fail("expected a shape at most 10 x the domain's largest extent (" + format_number(limit) +
-                 " m), got one " + format_number(extent) + " m across (" + format_box(s.bounds) +
-                 "); check the file's units and the scale");
-  }
-}
-
 std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain, const SolverSettings& solver,
                                     std::vector<std::string>& warnings) {
   if (!f.node.IsSequence() || f.node.size() == 0) f.expected("a non-empty sequence of fluid volumes");
@@ -647,9 +639,8 @@ std::vector<FluidVolume> read_fluid(const Field& f, const Box& domain, const Sol
   std::vector<FluidVolume> volumes;
   for (std::size_t i = 0; i < f.node.size(); ++i) {
     const MapReader m(f.item(i), {"box", "sphere", "mesh", "vdb", "velocity"});
-    const ShapeContext files{&solver, &domain, &warnings};
+    const ShapeContext files{&solver, &domain, largest_extent(domain), &warnings};
     const Shape s = read_shape(m, &files);
-    check_shape_size(s, domain);
     if (s.file && !s.file->shape->closed())
       s.field.fail("expected a closed mesh to fill with fluid, got one with " +
                    std::to_string(s.file->shape->open_edges) + " edges that have only one face");
@@ -721,9 +712,8 @@ std::vector<Collider> read_colliders(const Field& f, const Box& domain, const So
     Collider c;
     if (auto a = m.get("animation")) c.animation = read_collider_animation(*a);
     // A static shape's distance is needed only inside the domain; a moving one's everywhere.
-    const ShapeContext files{&solver, c.animation ? nullptr : &domain, &warnings};
+    const ShapeContext files{&solver, c.animation ? nullptr : &domain, largest_extent(domain), &warnings};
     const Shape s = read_shape(m, &files);
-    check_shape_size(s, domain);
     if (!c.animation && !overlaps(s, domain)) {
       s.field.fail("expected a volume overlapping the domain " + format_box(domain) + ", got " +
                    describe_volume(s));

@@ -347,6 +347,36 @@ colliders:
   CHECK(read_file(whole / "checkpoints/features.0012.pbfck") == read_file(chunks / "checkpoints/features.0012.pbfck"));
 }
 
+TEST_CASE("resume equals the uninterrupted run with moving and mesh colliders, and reruns are bitwise equal",
+          "[farm][colliders]") {
+  const std::string cube = std::string(PBF_SOURCE_DIR) + "/tests/data/meshes/cube.obj";
+  const Scene scene = load_scene_from_string(R"(name: movers
+output: { fps: 30, frames: 12, checkpoint_every: 3, checkpoint_keep: 10 }
+solver: { particle_spacing: 0.05 }
+domain: { min: [0, 0, 0], max: [1.2, 0.6, 0.5] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.5, 0.4, 0.5] }
+colliders:
+  - box: { min: [0.25, 0.05, 0.22], max: [0.55, 0.4, 0.28] }
+    friction: 0.3
+    animation: { keys: [{time: 0}, {time: 0.4, rotate: [0, 120, 0]}], interpolation: smooth }
+  - mesh: { file: )" + cube + R"(, scale: [0.2, 0.1, 0.2], translate: [0.8, 0, 0.15] }
+    slip: free_slip
+    animation: { type: compress, translate: [-0.2, 0, 0], period: 0.6 }
+)",
+                                             "movers.yaml");
+  const fs::path whole = fresh_dir("movers-whole"), again = fresh_dir("movers-again"), chunks = fresh_dir("movers-chunks");
+  run(scene, whole);
+  run(scene, again);
+  require_same_frames(whole, again, "movers", 0, 12);
+  run(scene, chunks, FrameSpan{0, 5});
+  const RunSummary second = run(scene, chunks, FrameSpan{5, 12}, true);
+  CHECK(second.resumed_from == 5);
+  require_same_frames(whole, chunks, "movers", 0, 12);
+  CHECK(stats_without_seconds(whole) == stats_without_seconds(chunks));
+  CHECK(read_file(whole / "checkpoints/movers.0012.pbfck") == read_file(chunks / "checkpoints/movers.0012.pbfck"));
+}
+
 TEST_CASE("a run whose writes fail keeps the previous run's scene.yaml intact and says why", "[farm][atomic]") {
   const Scene scene = chunked_scene();
   const fs::path dir = fresh_dir("failing-writes");

@@ -6,6 +6,7 @@
 
 #include "pbf/io.hpp"
 #include "pbf/run.hpp"
+#include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 #include "golden.hpp"
 #include "scene_util.hpp"
@@ -22,18 +23,29 @@ std::vector<double> total_energy(const StatsTable& stats) {
   return e;
 }
 
-bool inside_a_collider(const Scene& s, const float* x, double depth) {
+// Deeper than `depth` inside a collider, where it is at time t (mesh colliders by their grid).
+bool inside_a_collider(const Scene& s, double t, const float* world, double depth) {
   for (const Collider& c : s.colliders) {
+    const Vec3 x = to_rest_frame(collider_pose_at(c, t), {world[0], world[1], world[2]});
     if (c.shape == Collider::Shape::Sphere) {
       double d2 = 0;
       for (int a = 0; a < 3; ++a) d2 += (x[a] - c.sphere.center[a]) * (x[a] - c.sphere.center[a]);
       if (std::sqrt(d2) < c.sphere.radius - depth) return true;
-    } else {
+    } else if (c.shape == Collider::Shape::Box) {
       bool in = true;
       for (int a = 0; a < 3; ++a) in = in && x[a] > c.box.min[a] + depth && x[a] < c.box.max[a] - depth;
       if (in) return true;
+    } else if (c.file.shape->distance_at(x, 1.0) < -depth) {
+      return true;
     }
   }
+  return false;
+}
+
+bool has_moving_solids(const Scene& s) {
+  if (s.domain.animation) return true;
+  for (const Collider& c : s.colliders)
+    if (c.animation) return true;
   return false;
 }
 
@@ -65,7 +77,7 @@ TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics
 
     // Independent of the goldens: what each scene must do whatever the code.
     const std::vector<double> energy = total_energy(stats);
-    if (!scene.domain.animation) {
+    if (!has_moving_solids(scene)) {
       // A closed, passive scene never gains energy: at most 2% of the potential energy released.
       double released = 0;
       for (const FrameStats& r : stats.rows()) released = std::max(released, stats.rows()[0].potential_energy - r.potential_energy);
@@ -81,7 +93,7 @@ TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics
       for (std::size_t i = 0; i < frame.size(); ++i) {
         const float* x = &frame.positions[3 * i];
         for (int a = 0; a < 3; ++a) outside += x[a] < walls.min[a] - 1e-6 || x[a] > walls.max[a] + 1e-6;
-        in_solid += inside_a_collider(scene, x, 0.25 * scene.solver.particle_spacing);
+        in_solid += inside_a_collider(scene, frame.time, x, 0.25 * scene.solver.particle_spacing);
       }
       INFO("frame " << f);
       CHECK(frame.size() == stats.rows()[0].particles);  // particle count conserved

@@ -16,3 +16,4 @@ pbf_add_test(test_farm_hardening LABEL farm SOURCES ${CMAKE_CURRENT_LIST_DIR}/te
 add_dependencies(test_farm_hardening pbf)
 pbf_add_test(test_formats LABEL cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_formats.cpp LIBS pbf_io)
 add_dependencies(test_formats pbf)
+pbf_add_test(test_colliders LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_colliders.cpp LIBS pbf_run)

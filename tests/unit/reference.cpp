@@ -338,7 +338,8 @@ V3 friction(const PbfParams& p, const Constants& c, const V3& x, V3 v, const Wal
     V3 n;
     if (collider_distance(p.colliders[k], w, k, x, n) > 1.5 * 0.5 * c.spacing) continue;
     const V3 vs = solid_velocity(w, k, x), relative = sub(v, vs), normal = mul(dot(relative, n), n);
-    v = add(add(vs, normal), mul(1 - f, sub(relative, normal)));
+    const double keep = f >= 1 ? 0.0 : std::pow(1 - f, 60 * c.dt);
+    v = add(add(vs, normal), mul(keep, sub(relative, normal)));
   }
   return v;
 }

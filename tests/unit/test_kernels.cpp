@@ -373,3 +373,82 @@ TEST_CASE("particles on one point are pushed apart, opposite ways, the same way 
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) CHECK(again[i][a] == dp[i][a]);
 }
+
+TEST_CASE("moving colliders: density, collision, drag and friction match the reference where the pose puts them",
+          "[lambda][collide][xsph][moving]") {
+  Fixture f(900, 31);  // as dense as the other cases: no list longer than max_neighbors
+  const std::size_t n = f.x.size();
+  ColliderAnimation turn;  // the block: moved and turned about two axes, with friction
+  turn.keys = {{0.0, {0, 0, 0}, {0, 0, 0}}, {1.0, {0.05, 0.02, 0}, {0, 40, 10}}};
+  f.scene.colliders[0].animation = turn;
+  f.scene.colliders[0].friction = 0.4;
+  ColliderAnimation sway;  // the ball: the seed's sine motion, free slip
+  sway.type = ColliderAnimation::Type::Sine;
+  sway.translate = {0.1, 0, 0.05};
+  sway.period = 1;
+  f.scene.colliders[1].animation = sway;
+  f.scene.colliders[1].no_slip = false;
+  f.params = make_params(f.scene, f.constants, static_cast<std::uint32_t>(n));
+  f.params.dt = static_cast<float>(kTestDt);
+  f.params.inv_dt = static_cast<float>(1 / kTestDt);
+  const std::vector<PbfPose> poses = collider_poses(f.scene, 0.37);
+  f.walls.poses = poses;
+  REQUIRE(std::abs(poses[0].spin[1]) > 0.5);      // turning (rad/s)
+  REQUIRE(std::abs(poses[1].velocity[0]) > 0.1);  // moving
+  const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
+  std::vector<std::uint32_t> counts(n);
+  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
+  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
+             lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
+             density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
+             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)), solids = upload(std::vector<float>(4 * n)),
+             pose = upload(poses), grids = upload(std::vector<float>(1));
+
+  SECTION("density and lambda") {
+    run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max,
+               pose, grids);
+    std::vector<double> ref_density, ref_lambda;
+    reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, ref_density, ref_lambda);
+    const std::vector<float> got = download<float>(density, n);
+    std::size_t near_moved_solid = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      INFO("particle " << i << ": density " << got[i] << " want " << ref_density[i]);
+      REQUIRE(close(got[i], ref_density[i], f.ref.rest_density, 1e-5));
+      V3 unused;
+      PbfParams walls_only = f.params;
+      walls_only.num_colliders = 0;
+      near_moved_solid += reference::boundary_density(f.params, f.ref, f.x[i], f.walls, unused) >
+                          reference::boundary_density(walls_only, f.ref, f.x[i], f.walls, unused) + 1;
+    }
+    REQUIRE(near_moved_solid > 20);  // the posed colliders are really sampled
+  }
+  SECTION("collision") {
+    std::vector<V3> delta = random_points(n, {-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}, 32);
+    cl::Buffer d = upload(to_float4(delta));
+    run_kernel("apply_delta_p", n, params, pos, d, f.box_min, f.box_max, pose, grids);
+    const auto got = from_float4(download<float>(pos, 4 * n));
+    std::vector<V3> want(n);
+    for (std::size_t i = 0; i < n; ++i)
+      want[i] = reference::collide(f.params, f.ref,
+                                   {float(f.x[i][0] + float(delta[i][0])), float(f.x[i][1] + float(delta[i][1])),
+                                    float(f.x[i][2] + float(delta[i][2]))},
+                                   f.walls);
+    check_vectors(got, want, 1e-5);
+  }
+  SECTION("XSPH drag with the solids' velocity, and friction") {
+    const std::vector<V3> v = random_points(n, {-1, -1, -1}, {1, 1, 1}, 33);
+    std::vector<double> rho, lam;
+    reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, rho, lam);
+    std::vector<float> rho_f(rho.begin(), rho.end());
+    rho.assign(rho_f.begin(), rho_f.end());
+    cl::Buffer vel = upload(to_float4(v)), r = upload(rho_f), omega = upload(std::vector<float>(4 * n)),
+               out = upload(std::vector<float>(4 * n));
+    run_kernel("compute_vorticity", n, params, pos, vel, cnt, lists, r, omega);
+    const std::vector<V3> omega_device = from_float4(download<float>(omega, 4 * n));
+    run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, r, out, f.box_min, f.box_max,
+               pose, grids);
+    check_vectors(from_float4(download<float>(out, 4 * n)),
+                  reference::vorticity_and_viscosity(f.params, f.ref, f.x, v, as_float(omega_device), nb, rho, f.walls),
+                  1e-3);
+  }
+}

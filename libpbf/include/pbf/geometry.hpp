@@ -38,11 +38,11 @@ struct SolidShape {
 /// Loads `file` (a mesh, or with `level_set` an OpenVDB file's level-set grid `grid`, the first one
 /// when empty), places it (scale, rotate, translate) and samples its signed distance with `voxel`
 /// spacing over its bounds grown by `band` and cut to `clip` (grown by `band`) when `clip` is given.
-/// Refuses missing or unreadable files, meshes without faces, non-finite vertices, and grids of
-/// more than `max_voxels`.
+/// Refuses missing or unreadable files, meshes without faces, non-finite vertices, shapes wider
+/// than `max_extent`, and grids or narrow bands of more than `max_voxels`.
 SolidShape load_solid_shape(const std::string& file, bool level_set, const std::string& grid,
                             const Placement& placement, double voxel, double band, const Box* clip,
-                            std::size_t max_voxels);
+                            std::size_t max_voxels, double max_extent);
 
 /// Whether this build can read geometry files (OpenVDB and Assimp were found).
 bool geometry_available();

@@ -77,7 +77,7 @@ struct Collider {
   Box box;
   Sphere sphere;
   ShapeFile file;          ///< Mesh, Vdb
-  double friction = 0;     ///< share of the tangential velocity lost on contact, 0 to 1
+  double friction = 0;     ///< share of the tangential velocity lost per 1/60 s of contact, 0 to 1
   bool no_slip = true;     ///< XSPH drags the fluid along with the solid (false: free slip)
   std::optional<ColliderAnimation> animation;
 };
