@@ -202,6 +202,26 @@ std::optional<Checkpoint> newest_valid_checkpoint(const Scene& scene, const Outp
 
 // Keeps the newest `keep` checkpoints at or before `frame`; later ones belong to other chunks.
 // Only checkpoints pbf wrote are removed.
+/// Where each moving collider is at every frame, for importers (Blender keys its objects from it):
+/// the world position of its pivot (its centre at rest) and its rotation in degrees, about x,
+/// then y, then z. Empty when nothing moves.
+std::string collider_motion_table(const Scene& scene) {
+  std::string table;
+  char row[256];
+  for (int f = 0; f <= scene.output.frames; ++f) {
+    const double t = f / scene.output.fps;
+    for (std::size_t c = 0; c < scene.colliders.size(); ++c) {
+      if (!scene.colliders[c].animation) continue;
+      const RigidPose pose = collider_pose_at(scene.colliders[c], t);
+      const Vec3 r = collider_rotation_at(scene.colliders[c], t);
+      std::snprintf(row, sizeof row, "%d,%.17g,%zu,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", f, t, c, pose.origin[0],
+                    pose.origin[1], pose.origin[2], r[0], r[1], r[2]);
+      table += row;
+    }
+  }
+  return table.empty() ? table : "frame,time,collider,x,y,z,rotate_x,rotate_y,rotate_z\n" + table;
+}
+
 void prune_checkpoints(const Scene& scene, const OutputPaths& paths, int frame, Manifest& manifest) {
   std::vector<int> older;
   for (int f : list_frames(paths.checkpoints, scene.name, "pbfck"))
@@ -538,8 +558,11 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
 
   std::vector<std::string> folder_files{"scene.yaml", "stats.csv"};
   if (scene.output.particles && scene.output.particle_formats.vtu) folder_files.push_back("particles/" + scene.name + ".pvd");
+  const std::string motion = collider_motion_table(scene);
+  if (!motion.empty()) folder_files.push_back("colliders.csv");
   manifest.record_run_files(folder_files, hash);
   write_text_atomically(paths.dir / "scene.yaml", to_yaml(scene));
+  if (!motion.empty()) write_text_atomically(paths.dir / "colliders.csv", motion);
   SequenceFiles sequence(scene, paths, std::move(stats), manifest);
   sequence.rewrite();
 

@@ -152,6 +152,10 @@ RigidPose collider_pose_at(const Collider& c, double t) {
   return pose;
 }
 
+Vec3 collider_rotation_at(const Collider& c, double t) {
+  return c.animation ? animation_offset(*c.animation, t).rotate : Vec3{0, 0, 0};
+}
+
 Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world) {
   Vec3 d, out;
   for (int a = 0; a < 3; ++a) d[a] = world[a] - pose.origin[a];

@@ -121,6 +121,10 @@ def _parse_block(lines, start, indent):
             if result is None:
                 result = []
             item_text = body[2:]
+            if item_text[:1] in "{[":  # "- {time: 0, ...}": a flow item
+                result.append(_parse_flow(item_text))
+                i += 1
+                continue
             # "- key: value" opens a map item whose further keys are indented by 2 more.
             sub = [" " * (depth + 2) + item_text] + []
             j = i + 1
@@ -390,6 +394,59 @@ def sphere_object(name, center, radius, parent, collection):
     return obj
 
 
+def read_collider_motion(folder):
+    """colliders.csv -> {collider: {frame: ((x, y, z), (rx, ry, rz) degrees)}}; empty when nothing moves."""
+    path = os.path.join(folder, "colliders.csv")
+    motion = {}
+    if os.path.isfile(path):
+        with open(path, encoding="utf-8") as f:
+            next(f)
+            for line in f:
+                v = line.strip().split(",")
+                motion.setdefault(int(v[2]), {})[int(v[0])] = (tuple(map(float, v[3:6])), tuple(map(float, v[6:9])))
+    return motion
+
+
+def collider_object(name, c, collection):
+    """A collider's object, positioned relative to its pivot; returns (object, pivot)."""
+    if "box" in c:
+        lo, hi = Vector(c["box"]["min"]), Vector(c["box"]["max"])
+        pivot = (lo + hi) / 2
+        obj = box_object(name, lo - pivot, hi - pivot, None, collection)
+        return obj, pivot
+    if "sphere" in c:
+        obj = sphere_object(name, (0, 0, 0), c["sphere"]["radius"], None, collection)
+        return obj, Vector(c["sphere"]["center"])
+    shape = c.get("mesh") or c.get("vdb")
+    path = shape["file"]
+    if "mesh" in c:
+        ext = os.path.splitext(path)[1].lower()
+        if ext == ".obj":  # pbf's axes as they are: no Y-up conversion (the root object does it)
+            bpy.ops.wm.obj_import(filepath=path, forward_axis="Y", up_axis="Z")
+        elif ext == ".ply":
+            bpy.ops.import_mesh.ply(filepath=path)
+        else:
+            bpy.ops.import_mesh.stl(filepath=path, axis_forward="Y", axis_up="Z")
+        obj = bpy.context.selected_objects[0]
+        for other in obj.users_collection:
+            other.objects.unlink(obj)
+        collection.objects.link(obj)
+        obj.name = name
+    else:  # a level set: its bounding box (Blender reads the VDB itself where wanted)
+        obj = box_object(name, (0, 0, 0), (1, 1, 1), None, collection)
+        obj.display_type = "BOUNDS"
+    obj.rotation_mode = "XYZ"
+    obj.scale = shape["scale"]
+    obj.rotation_euler = [math.radians(d) for d in shape["rotate"]]
+    obj.location = shape["translate"]
+    bpy.context.view_layer.update()
+    # pbf's pivot: the centre of the placed vertices' bounds
+    placed = [obj.matrix_world @ v.co for v in obj.data.vertices] or [obj.matrix_world @ Vector(v) for v in obj.bound_box]
+    pivot = (Vector([min(p[a] for p in placed) for a in range(3)]) + Vector([max(p[a] for p in placed) for a in range(3)])) / 2
+    obj.location = Vector(shape["translate"]) - pivot
+    return obj, pivot
+
+
 def new_collection(name, parent):
     collection = bpy.data.collections.new(name)
     parent.children.link(collection)
@@ -505,14 +562,26 @@ def import_folder(folder, context=None):
         made["note"] = ("particles: only VTU frames here, which Blender cannot read; add ply to "
                         "output.particles.format (e.g. format: [vtu, ply]) and run again")
 
-    # Colliders and the domain box.
+    # Colliders and the domain box. Each collider turns about its centre at rest (its pivot): a
+    # mesh object whose vertices sit relative to the pivot (or, for mesh files, the file placed
+    # by the scene's scale, rotate and translate), under an empty at the pivot that the motion
+    # pbf wrote (colliders.csv) moves and turns frame by frame.
     solids = new_collection("pbf colliders", top)
+    motion = read_collider_motion(folder)
     made["colliders"] = []
     for i, c in enumerate(resolved.get("colliders") or []):
-        if "box" in c:
-            obj = box_object("pbf collider %d" % i, c["box"]["min"], c["box"]["max"], root, solids)
-        else:
-            obj = sphere_object("pbf collider %d" % i, c["sphere"]["center"], c["sphere"]["radius"], root, solids)
+        obj, pivot = collider_object("pbf collider %d" % i, c, solids)
+        holder = bpy.data.objects.new("pbf collider %d motion" % i, None)
+        holder.parent = root
+        holder.location = pivot
+        holder.rotation_mode = "XYZ"
+        solids.objects.link(holder)
+        obj.parent = holder
+        for f, (origin, degrees) in sorted(motion.get(i, {}).items()):
+            holder.location = origin
+            holder.rotation_euler = [math.radians(d) for d in degrees]
+            holder.keyframe_insert("location", frame=f)
+            holder.keyframe_insert("rotation_euler", frame=f)
         made["colliders"].append(obj)
     box = box_object("pbf domain", domain["min"], domain["max"], root, top)
     box.display_type = "WIRE"

@@ -85,11 +85,24 @@ def open_folder(folder):
             lo, hi = c["box"]["min"], c["box"]["max"]
             solid.Center = [(a + b) / 2 for a, b in zip(lo, hi)]
             solid.XLength, solid.YLength, solid.ZLength = [b - a for a, b in zip(lo, hi)]
-        else:
+        elif "sphere" in c:
             solid = Sphere(registrationName="collider %d" % i)
             solid.Center = c["sphere"]["center"]
             solid.Radius = c["sphere"]["radius"]
             solid.ThetaResolution, solid.PhiResolution = 32, 16
+        elif "mesh" in c:  # the file, placed as the scene says (scale, then rotate x, y, z, then move)
+            placed = c["mesh"]
+            reader = OpenDataFile(placed["file"])
+            solid = Transform(registrationName="collider %d" % i, Input=reader)
+            solid.Transform.Scale = placed["scale"]
+            solid.Transform.Rotate = placed["rotate"]
+            solid.Transform.Translate = placed["translate"]
+        else:  # a level set: its zero contour
+            reader = OpenDataFile(c["vdb"]["file"])
+            solid = Contour(registrationName="collider %d" % i, Input=reader)
+            solid.Isosurfaces = [0.0]
+        # Moving colliders are drawn where they are at rest; Blender's importer plays their motion
+        # (colliders.csv).
         Show(solid, view)
 
     GetAnimationScene().UpdateAnimationUsingDataTimeSteps()

@@ -21,6 +21,13 @@ status=${PIPESTATUS[0]}
 echo "blender: $(python3 -c "import time; print(f'{time.time() - $start:.1f}')") s, exit $status"
 [ "$status" -eq 0 ] || exit 1
 
+# Moving and mesh colliders: the paddle turned by keys, the ramp placed from its mesh file.
+"$pbf" run "$source/scenes/paddle.yaml" -o "$work/paddle" --frames 0:8 -q
+"$pbf" run "$source/scenes/bunny_ramp.yaml" -o "$work/ramp" --frames 0:0 -q
+blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_colliders.py" -- \
+  "$source/scripts/blender/pbf_import.py" "$work/paddle" "$work/ramp" 2>&1 | grep -E '^(ok|FAILED|blender)'
+[ "${PIPESTATUS[0]}" -eq 0 ] || exit 1
+
 # The command-line use the docs give: saves <name>.blend into the folder.
 blender -b --factory-startup --python-exit-code 1 --python "$source/scripts/blender/pbf_import.py" -- \
   "$work/out" | grep '^pbf: '

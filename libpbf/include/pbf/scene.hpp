@@ -98,6 +98,8 @@ std::array<double, 9> rotation_matrix(const Vec3& degrees);
 Vec3 collider_centre(const Collider& c);
 /// Where collider `c` is at time t, and how fast it moves.
 RigidPose collider_pose_at(const Collider& c, double t);
+/// The rotation of collider `c` at time t as the animation gives it: degrees about x, then y, then z.
+Vec3 collider_rotation_at(const Collider& c, double t);
 /// world -> rest frame, and back.
 Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world);
 Vec3 to_world_frame(const RigidPose& pose, const Vec3& rest);
