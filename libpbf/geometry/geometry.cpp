@@ -14,7 +14,6 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #endif
@@ -118,10 +117,16 @@ void read_mesh(const std::string& path, const Placement& placement, SolidShape& 
     }
   }
   if (shape.triangles.empty()) throw GeometryError("mesh " + describe_file(path) + " has no faces");
+}
+
+// Edges with one face: a closed surface has none.
+std::size_t count_open_edges(const SolidShape& shape) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
   for (const auto& t : shape.triangles)
     for (int k = 0; k < 3; ++k) ++edges[std::minmax(t[k], t[(k + 1) % 3])];
-  for (const auto& [edge, faces] : edges) shape.open_edges += faces == 1;
+  std::size_t open = 0;
+  for (const auto& [edge, faces] : edges) open += faces == 1;
+  return open;
 }
 
 openvdb::FloatGrid::Ptr read_level_set(const std::string& path, const std::string& name) {
@@ -268,49 +273,32 @@ SolidShape load_solid_shape(const std::string& file, bool level_set, const std::
   SolidShape shape;
   openvdb::initialize();
   const float exterior = static_cast<float>(std::ceil(band / voxel) + 2);
-  if (!level_set) {
+  if (level_set) {
+    // The level set's zero crossing, re-distanced like a mesh: the file's own narrow band may be
+    // narrower than the kernel's reach, and any placement (non-uniform scale too) stays exact.
+    level_set_triangles(*read_level_set(file, grid_name), placement, shape);
+  } else {
     read_mesh(file, placement, shape);
-    set_bounds(shape);
-    check_extent(shape, max_extent);
-    check_band_size(shape, voxel, exterior, max_voxels);
-    const openvdb::Coord first = lay_out_grid(shape, voxel, band, clip, max_voxels);
-    std::vector<openvdb::Vec3s> points;
-    std::vector<openvdb::Vec3I> triangles;
-    for (const Point& v : shape.vertices) points.emplace_back(v[0] / voxel, v[1] / voxel, v[2] / voxel);
-    for (const auto& t : shape.triangles) triangles.emplace_back(t[0], t[1], t[2]);
-    // Points in index space with a unit transform: the dense grid's voxels are the VDB's.
-    const auto xform = openvdb::math::Transform::createLinearTransform(1.0);
-    openvdb::FloatGrid::Ptr sdf =
-        shape.closed() ? openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
-                             *xform, points, triangles, {}, exterior, std::numeric_limits<float>::max())
-                       : openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(*xform, points, triangles, {},
-                                                                                           exterior);
-    const auto accessor = sdf->getConstAccessor();
-    fill_grid(shape, [&](int i, int j, int k) {
-      return accessor.getValue(first.offsetBy(i, j, k)) * static_cast<float>(voxel);
-    });
-    return shape;
   }
-
-  const openvdb::FloatGrid::Ptr grid = read_level_set(file, grid_name);
-  const double s = placement.scale[0];
-  if (placement.scale[1] != s || placement.scale[2] != s)
-    throw GeometryError("a level set scales only uniformly (distances scale with it): give one scale for x, y and z");
-  level_set_triangles(*grid, placement, shape);
+  shape.open_edges = count_open_edges(shape);
   set_bounds(shape);
   check_extent(shape, max_extent);
-  lay_out_grid(shape, voxel, band, clip, max_voxels);
-  const std::array<double, 9> r = rotation_matrix(placement.rotate);
-  const auto accessor = grid->getConstAccessor();
-  const float far = static_cast<float>(exterior * voxel);
+  check_band_size(shape, voxel, exterior, max_voxels);
+  const openvdb::Coord first = lay_out_grid(shape, voxel, band, clip, max_voxels);
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  for (const Point& v : shape.vertices) points.emplace_back(v[0] / voxel, v[1] / voxel, v[2] / voxel);
+  for (const auto& t : shape.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  // Points in index space with a unit transform: the dense grid's voxels are the VDB's.
+  const auto xform = openvdb::math::Transform::createLinearTransform(1.0);
+  openvdb::FloatGrid::Ptr sdf =
+      shape.closed() ? openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(
+                           *xform, points, triangles, {}, exterior, std::numeric_limits<float>::max())
+                     : openvdb::tools::meshToUnsignedDistanceField<openvdb::FloatGrid>(*xform, points, triangles, {},
+                                                                                         exterior);
+  const auto accessor = sdf->getConstAccessor();
   fill_grid(shape, [&](int i, int j, int k) {
-    // rest-frame voxel centre -> the file's world space: undo translate, rotate (R^T), scale
-    const Vec3 y{shape.origin[0] + i * voxel - placement.translate[0], shape.origin[1] + j * voxel - placement.translate[1],
-                 shape.origin[2] + k * voxel - placement.translate[2]};
-    const openvdb::Vec3d p((r[0] * y[0] + r[3] * y[1] + r[6] * y[2]) / s, (r[1] * y[0] + r[4] * y[1] + r[7] * y[2]) / s,
-                           (r[2] * y[0] + r[5] * y[1] + r[8] * y[2]) / s);
-    const float d = openvdb::tools::BoxSampler::sample(accessor, grid->transform().worldToIndex(p)) * static_cast<float>(s);
-    return std::clamp(d, -1e30f, far);
+    return accessor.getValue(first.offsetBy(i, j, k)) * static_cast<float>(voxel);
   });
   return shape;
 }

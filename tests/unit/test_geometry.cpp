@@ -11,6 +11,9 @@
 #include <map>
 #include <random>
 
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
 #include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 
@@ -214,4 +217,33 @@ TEST_CASE("the seed's motions move a collider by their profile", "[geometry][ani
     INFO("type " << static_cast<int>(type) << " t " << t);
     CHECK(collider_pose_at(c, t).origin[0] - 0.5 == Approx(want).margin(1e-9));
   }
+}
+
+TEST_CASE("an OpenVDB level set is a collider and a fluid volume, placed and scaled", "[geometry][vdb]") {
+  openvdb::initialize();
+  // A sphere of radius 0.5 at the origin, voxel 0.02, written as a level-set grid named "ball".
+  openvdb::FloatGrid::Ptr ball = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.5f, openvdb::Vec3f(0), 0.02f);
+  ball->setName("ball");
+  const fs::path path = scratch_dir() / "ball.vdb";
+  openvdb::io::File(path.string()).write({ball});
+  Placement place;
+  place.scale = {0.2, 0.2, 0.2};  // radius 0.1
+  place.translate = {0.3, 0.25, 0.2};
+  const double voxel = 0.005;
+  const SolidShape shape = load_solid_shape(path.string(), true, "ball", place, voxel, 0.03, nullptr, 1u << 26, 100);
+  CHECK(shape.triangles.size() > 100);  // its zero crossing, for previews and importers
+  CHECK(shape.closed());
+  // Re-distanced from the zero crossing: right beyond the file's own narrow band (0.012 m here).
+  for (const auto& [x, want] : std::vector<std::pair<Vec3, double>>{
+           {{0.3, 0.25, 0.2}, -0.1}, {{0.42, 0.25, 0.2}, 0.02}, {{0.3, 0.33, 0.2}, -0.02}, {{0.3, 0.25, 0.31}, 0.01}}) {
+    INFO("x " << x[0] << " " << x[1] << " " << x[2]);
+    CHECK(shape.distance_at(x, 1.0) == Approx(want).margin(0.3 * voxel));
+  }
+  CHECK_THROWS_WITH(load_solid_shape(path.string(), true, "nope", place, voxel, 0.03, nullptr, 1u << 26, 100),
+                    Catch::Contains("has no grid named \"nope\" (grids: ball)"));
+  Placement stretched = place;  // an ellipsoid: distances stay exact under any placement
+  stretched.scale = {0.2, 0.3, 0.2};
+  const SolidShape tall = load_solid_shape(path.string(), true, "", stretched, voxel, 0.03, nullptr, 1u << 26, 100);
+  CHECK(tall.distance_at({0.3, 0.25 + 0.15 + 0.01, 0.2}, 1.0) == Approx(0.01).margin(0.3 * voxel));
+  CHECK(tall.bounds.max[1] == Approx(0.25 + 0.15).margin(voxel));
 }
