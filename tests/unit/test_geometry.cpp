@@ -15,6 +15,7 @@
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include "pbf/geometry.hpp"
+#include "pbf/lattice.hpp"
 #include "pbf/scene.hpp"
 
 namespace fs = std::filesystem;
@@ -246,4 +247,18 @@ TEST_CASE("an OpenVDB level set is a collider and a fluid volume, placed and sca
   const SolidShape tall = load_solid_shape(path.string(), true, "", stretched, voxel, 0.03, nullptr, 1u << 26, 100);
   CHECK(tall.distance_at({0.3, 0.25 + 0.15 + 0.01, 0.2}, 1.0) == Approx(0.01).margin(0.3 * voxel));
   CHECK(tall.bounds.max[1] == Approx(0.25 + 0.15).margin(voxel));
+}
+
+TEST_CASE("fluid from a closed mesh fills the lattice points inside it, as the same box does", "[geometry][lattice]") {
+  auto scene_with = [](const std::string& volume) {
+    return load_scene_from_string("domain: {min: [0, 0, 0], max: [1, 1, 1]}\nsolver: {particle_spacing: 0.05}\nfluid:\n  - " +
+                                      volume + "\n",
+                                  "fill.yaml");
+  };
+  const Scene box = scene_with("box: {min: [0.1, 0.1, 0.1], max: [0.4, 0.6, 0.3]}");
+  const Scene mesh = scene_with("mesh: {file: " + kCube + ", scale: [0.3, 0.5, 0.2], translate: [0.1, 0.1, 0.1]}");
+  REQUIRE(mesh.fluid[0].shape == FluidVolume::Shape::Mesh);
+  const LatticeFill a = fill_lattice(box), b = fill_lattice(mesh);
+  CHECK(a.positions.size() == 6 * 10 * 4);
+  CHECK(b.positions == a.positions);
 }
