@@ -177,14 +177,16 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
 }
 
 /* The solve's error and the flow's top speed, as per work-group partials the host finishes:
- * x = sum of compression max(rho / rho_0 - 1, 0), y = max speed^2. A fixed tree order, so the
- * sums are the same in every run. The work-group size must be a power of two. */
+ * x = sum of compression max(rho / rho_0 - 1, 0), y = max speed^2, z = the largest compression.
+ * A fixed tree order, so the sums are the same in every run. The work-group size must be a power
+ * of two. */
 __kernel void reduce_solver_error(Params p, __global const float* density, __global const float4* velocity,
-                                  __global float2* partial, __local float2* scratch) {
+                                  __global float4* partial, __local float4* scratch) {
   const uint i = get_global_id(0), l = get_local_id(0);
-  float2 mine = (float2)(0.0f);
+  float4 mine = (float4)(0.0f);
   if (i < p->num_particles) {
     mine.x = fmax(density[i] * p->inv_rest_density - 1.0f, 0.0f);
+    mine.z = mine.x;
     const float3 v = velocity[i].xyz;
     mine.y = dot(v, v);
   }
@@ -193,7 +195,7 @@ __kernel void reduce_solver_error(Params p, __global const float* density, __glo
   for (uint half_size = get_local_size(0) / 2; half_size > 0; half_size /= 2) {
     if (l < half_size) {
       scratch[l].x += scratch[l + half_size].x;
-      scratch[l].y = fmax(scratch[l].y, scratch[l + half_size].y);
+      scratch[l].yz = fmax(scratch[l].yz, scratch[l + half_size].yz);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
   }

@@ -280,7 +280,7 @@ std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particl
       + 2 * word                 // density, lambda
       + 2 * word                 // ids and their reorder target
       + 3 * word                 // particle cell, sorted index, neighbor count
-      + 2 * word / 256 + 1       // error partials per work-group
+      + 4 * word / 256 + 1       // error partials per work-group
       + slots * (word + float4);  // neighbor lists and their pair terms
   const double per_cell = 2 * word + word / 128 + 1;  // start table, fill counters, scan sums
   double distance_grids = 0;  // SDF colliders

@@ -12,6 +12,9 @@ namespace pbf {
 namespace {
 
 constexpr std::size_t kFloat4 = 4 * sizeof(float);
+/// The adaptive solve also stops only when no particle is compressed more than this many times
+/// solver.max_density_error (docs: README, The solver).
+constexpr double kPeakErrorFactor = 5;
 
 cl_float4 to_float4(const Vec3& v) {
   return cl_float4{{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]), 0.0f}};
@@ -44,12 +47,12 @@ struct Solver::Impl {
   cl::Buffer particle_cell, sorted_index, neighbor_count, neighbors;
   cl::Buffer pair_terms, boundary_gradient;  // per neighbor slot / per particle, from compute_lambda
   cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
-  cl::Buffer error_partials;         // per work-group (compression sum, max speed^2)
+  cl::Buffer error_partials;         // per work-group (compression sum, max speed^2, max compression)
   cl::Buffer poses, distance_grids;  // colliders where they are at the step's end; SDF colliders' grids
   std::vector<std::vector<PbfPose>> step_poses;  // the frame's, per step: written before each step
   bool colliders_move = false;
   bool colliders_grip = false;  // some collider has friction (applied with viscosity)
-  std::vector<cl_float2> partials_host;
+  std::vector<cl_float4> partials_host;
   std::unique_ptr<PrefixSum> prefix_sum;
 
   cl::Kernel predict_positions, count_particles_per_cell, scatter_particles_to_cells, sort_cells_by_id,
@@ -95,7 +98,7 @@ struct Solver::Impl {
   void step(double step_dt, double t_end, int step_in_frame);
   void set_dt(double step_dt);
   struct Reduced {
-    double mean_compression = 0, max_speed = 0;
+    double mean_compression = 0, max_speed = 0, peak_compression = 0;
   };
   Reduced reduce();
   int choose_substeps();
@@ -118,7 +121,7 @@ void Solver::Impl::allocate() {
   cell_start = buffer(sizeof(std::uint32_t) * cells);
   cell_fill = buffer(sizeof(std::uint32_t) * cells);
   const std::size_t groups = (n + work_group - 1) / work_group;
-  error_partials = buffer(sizeof(cl_float2) * groups);
+  error_partials = buffer(sizeof(cl_float4) * groups);
   partials_host.resize(groups);
   prefix_sum = std::make_unique<PrefixSum>(cl, static_cast<std::uint32_t>(cells));
   fill_zero(counters, sizeof(PbfCounters));
@@ -185,15 +188,16 @@ void Solver::Impl::compute_initial_density() {
 // work-group order (deterministic). One small blocking read: the solve's only host round trip.
 Solver::Impl::Reduced Solver::Impl::reduce() {
   launch(reduce_solver_error, n, params_buffer, density, velocity, error_partials,
-         cl::Local(sizeof(cl_float2) * work_group));
-  cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float2) * partials_host.size(),
+         cl::Local(sizeof(cl_float4) * work_group));
+  cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float4) * partials_host.size(),
                                partials_host.data());
-  double sum = 0, speed2 = 0;
-  for (const cl_float2& g : partials_host) {
+  double sum = 0, speed2 = 0, peak = 0;
+  for (const cl_float4& g : partials_host) {
     sum += g.s[0];
     speed2 = std::max(speed2, static_cast<double>(g.s[1]));
+    peak = std::max(peak, static_cast<double>(g.s[2]));
   }
-  return {n ? sum / n : 0, std::sqrt(speed2)};
+  return {n ? sum / n : 0, std::sqrt(speed2), peak};
 }
 
 // Substeps of the next frame, from the state at its start: the fastest particle, plus what
@@ -258,8 +262,13 @@ void Solver::Impl::step(double step_dt, double t_end, int step_in_frame) {
     launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
            boundary_gradient, box_min, box_max, poses, distance_grids);
     if (adaptive && iterations >= settings.min_iterations) {
-      error = reduce().mean_compression;
-      if (error <= settings.max_density_error) break;
+      // The mean alone lets a deep column end a step with its bottom compressed and its top still
+      // falling (the correction has not reached it): the next steps give that compression back as
+      // velocity and the pool bounces. The peak bound keeps every particle near the target.
+      const Reduced r = reduce();
+      error = r.mean_compression;
+      if (error <= settings.max_density_error && r.peak_compression <= kPeakErrorFactor * settings.max_density_error)
+        break;
     }
     if (iterations == max_iterations) break;
     launch(compute_delta_p, n, params_buffer, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda, delta);

@@ -26,6 +26,22 @@ TEST_CASE("resting pools 10, 20 and 40 layers deep rest at the defaults", "[phys
   CHECK(r.highest_offset < 0.5);  // nothing thrown above the surface
 }
 
+TEST_CASE("a pool 80 layers deep starts at the defaults without bouncing: nothing is thrown up", "[physics][pool]") {
+  // Its first steps are large (2 per frame): a solve stopped by the mean compression alone left
+  // the bottom compressed and the top still falling, and within 0.3 s the pool bounced, throwing
+  // particles 20 spacings up (peak kinetic energy 7.6 J, 7.5% of its potential energy).
+  PoolCase c;
+  c.layers = 80;
+  c.width = 8;
+  c.seconds = 0.5;
+  const PoolResult r = run_pool(c);
+  INFO("peak kinetic energy " << r.peak_kinetic_energy << " J of " << r.potential_energy << " J potential, highest "
+                              << r.highest_offset << " spacings, surface " << r.surface_offset << ", "
+                              << r.iterations_per_step << " iterations/step");
+  CHECK(r.highest_offset < 0.5);
+  CHECK(r.peak_kinetic_energy < 0.01 * r.potential_energy);
+}
+
 TEST_CASE("a dam break of 10,000 particles gains no energy, stacks no particles and stays physical", "[physics][dam]") {
   DamCase c;  // a = 0.25 m column, 0.5 m high, spacing 0.0125: 10,400 particles
   c.width = 0.25;
