@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 #include "pbf/cl.hpp"
+#include "pbf/emission.hpp"
 #include "pbf/key_location.hpp"
 #include "pbf/memory.hpp"
 #include "pbf/geometry.hpp"
@@ -32,17 +33,30 @@ int validate(const std::string& path, const std::string& device_id) {
   const Scene scene = resolve_solver_defaults(load_scene(path));
   for (const std::string& w : scene.warnings) std::cerr << "pbf: warning: " << w << "\n";
   const DeviceInfo device = choose_device(device_id);
-  std::size_t particles = 0;
+  std::size_t particles = 0, capacity = 0;
+  const std::vector<EmitterPlan> plans = plan_emitters(scene);
   try {
     particles = fill_lattice_for_device(scene, device).positions.size();
+    capacity = static_cast<std::size_t>(particle_capacity(scene, plans, particles));
+    if (capacity > particles) check_fits_device(scene, capacity, device);  // buffers hold the capacity
   } catch (const SceneError& e) {
     throw with_location(scene, e);  // the memory estimate names the key; the file says where it is
   }
-  check_enabled_outputs_fit_memory(scene, static_cast<double>(particles));  // as `pbf run` does
+  check_enabled_outputs_fit_memory(scene, static_cast<double>(capacity));  // as `pbf run` does
   const SolverConstants c = derive_constants(scene);
-  const std::uint64_t memory = estimate_device_memory(scene, particles);
+  const std::uint64_t memory = estimate_device_memory(scene, capacity);
   std::cout << path << ": valid scene \"" << scene.name << "\"\n"
-            << "  particles:   " << particles << "\n"
+            << "  particles:   " << particles << (plans.empty() ? "" : " initially") << "\n";
+  if (!plans.empty() || scene.solver.max_particles > 0 || !scene.sinks.empty()) {
+    double rate = 0;
+    for (const EmitterPlan& p : plans) rate += p.volume_rate(scene.solver.particle_spacing);
+    std::cout << "  capacity:    " << capacity << " particles ("
+              << (scene.solver.max_particles > 0 ? "solver.max_particles" : "auto: the initial fluid plus the emitters' injections")
+              << ")\n"
+              << "  emitters:    " << plans.size() << " injecting " << rate << " m^3/s while on; " << scene.sinks.size()
+              << " sinks\n";
+  }
+  std::cout
             << "  grid:        " << c.grid_dims[0] << " x " << c.grid_dims[1] << " x " << c.grid_dims[2]
             << " cells of " << scene.solver.kernel_radius << " m\n"
             << "  frames:      0.." << scene.output.frames << " at " << scene.output.fps << " fps\n"

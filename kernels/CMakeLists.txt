@@ -5,5 +5,6 @@ pbf_embed_kernels(TARGET pbf_kernels SOURCES
   grid.cl
   prefix_sum.cl
   solver.cl
+  emit.cl
   layout.cl
 )

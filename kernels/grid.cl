@@ -14,12 +14,15 @@ static inline uint cell_index(Params p, int3 c) {
   return (uint)c.x + (uint)p->grid_dims[0] * ((uint)c.y + (uint)p->grid_dims[1] * (uint)c.z);
 }
 
-/* cell_start[] holds counts on exit (zeroed before); the prefix sum turns them into starts. */
+/* cell_start[] holds counts on exit (zeroed before); the prefix sum turns them into starts.
+ * A particle a sink took (predicted.w != 0, emit.cl) goes to the extra cell num_cells, past
+ * every real one: cell_start[num_cells] is then the count of particles that stay. */
 __kernel void count_particles_per_cell(Params p, __global const float4* predicted,
                                        __global uint* particle_cell, __global uint* cell_start) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
-  const uint c = cell_index(p, cell_of_position(p, predicted[i].xyz));
+  const float4 x = predicted[i];
+  const uint c = x.w != 0.0f ? p->num_cells : cell_index(p, cell_of_position(p, x.xyz));
   particle_cell[i] = c;
   atomic_inc(&cell_start[c]);
 }

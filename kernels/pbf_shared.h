@@ -102,6 +102,16 @@ typedef struct PbfParams {
   PbfCollider colliders[PBF_MAX_COLLIDERS];
 } PbfParams;
 
+/* Sinks: volumes that remove the particles entering them (kernels/emit.cl). Box: a = min,
+ * b = max. Sphere: a = centre, b[0] = radius. Types as PBF_COLLIDER_BOX / _SPHERE. */
+#define PBF_MAX_SINKS 32
+typedef struct PbfSink {
+  pbf_float a[4];
+  pbf_float b[4];
+  pbf_int type;
+  pbf_int pad[3];
+} PbfSink;
+
 /* Counters the device raises when something needs the host's attention. */
 typedef struct PbfCounters {
   pbf_uint neighbor_overflow;  /* particles whose neighbor list was truncated */

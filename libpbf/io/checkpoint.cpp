@@ -1,6 +1,7 @@
 // Checkpoint file (.pbfck), little-endian:
 //   "PBFCKPT\0"  u32 version  u32 particle count n  u64 scene hash  i32 frame  u32 reserved  u64 steps
 //   3 x (u32 length, bytes): device name, driver, build (see DeviceRecord)
+//   u32 next id  u32 emitter count m  u64 batches emitted[m]
 //   f32 positions[4n]  f32 velocities[4n]  f32 densities[n]  u32 ids[n]
 //   u64 FNV-1a of every byte before it
 //
@@ -23,10 +24,11 @@ namespace pbf {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'B', 'F', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;  // 3: next id and emitter progress (emitters and sinks)
 constexpr std::size_t kFixedHeader = 8 + 4 + 4 + 8 + 4 + 4 + 8;
 constexpr std::uint32_t kMaxText = 4096;  ///< bound on each DeviceRecord string
 constexpr std::size_t kBytesPerParticle = 4 * 4 + 4 * 4 + 4 + 4;
+constexpr std::uint32_t kMaxEmitters = scene_limits::kMaxEmitters;
 
 std::uint64_t fnv1a(const char* data, std::size_t size, std::uint64_t hash = 14695981039346656037ull) {
   for (std::size_t i = 0; i < size; ++i) {
@@ -99,7 +101,7 @@ std::string read_bytes(const std::filesystem::path& path, std::size_t size) {
   return bytes;
 }
 
-Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> particles) {
+Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> capacity) {
   const std::string name = path.string();
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);  // follows symlinks: /dev/zero is no checkpoint
@@ -110,9 +112,9 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
   if (file_size < kFixedHeader + 3 * 4 + sizeof(std::uint64_t)) throw CheckpointError(name + ": not a pbf checkpoint");
 
   // The header first: it must say how large the file is before the file is read.
-  const std::string head = read_bytes(path, kFixedHeader + 3 * (4 + kMaxText) < file_size
-                                                ? kFixedHeader + 3 * (4 + kMaxText)
-                                                : static_cast<std::size_t>(file_size));
+  const std::size_t longest_head = kFixedHeader + 3 * (4 + kMaxText) + 8 + 8 * kMaxEmitters;
+  const std::string head =
+      read_bytes(path, longest_head < file_size ? longest_head : static_cast<std::size_t>(file_size));
   if (std::memcmp(head.data(), kMagic, sizeof kMagic) != 0) throw CheckpointError(name + ": not a pbf checkpoint");
   Reader h(head, name);
   h.get<std::array<char, 8>>();
@@ -121,15 +123,18 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
     throw CheckpointError(name + ": checkpoint version " + std::to_string(version) + ", this pbf reads version " +
                           std::to_string(kVersion));
   const std::uint64_t n = h.get<std::uint32_t>();
-  if (particles && n != *particles)
-    throw CheckpointError(name + ": checkpoint holds " + std::to_string(n) + " particles, the scene has " +
-                          std::to_string(*particles));
+  if (capacity && n > *capacity)
+    throw CheckpointError(name + ": checkpoint holds " + std::to_string(n) + " particles, the scene holds at most " +
+                          std::to_string(*capacity) + " (solver.max_particles)");
   h.get<std::uint64_t>();
   h.get<std::int32_t>();
   h.get<std::uint32_t>();
   h.get<std::uint64_t>();
   for (int i = 0; i < 3; ++i) h.get_text();
-  const std::uint64_t expected = h.offset() + n * kBytesPerParticle + sizeof(std::uint64_t);
+  h.get<std::uint32_t>();
+  const std::uint64_t emitters = h.get<std::uint32_t>();
+  if (emitters > kMaxEmitters) throw CheckpointError(name + ": checkpoint header is corrupt (emitter count)");
+  const std::uint64_t expected = h.offset() + 8 * emitters + n * kBytesPerParticle + sizeof(std::uint64_t);
   if (expected != file_size)
     throw CheckpointError(name + ": checkpoint is " + std::to_string(file_size) + " bytes, its header (" +
                           std::to_string(n) + " particles) says " + std::to_string(expected));
@@ -152,6 +157,8 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
   c.made_by.device = r.get_text();
   c.made_by.driver = r.get_text();
   c.made_by.build = r.get_text();
+  c.state.next_id = r.get<std::uint32_t>();
+  r.get_array(c.state.emitted, r.get<std::uint32_t>());
   r.get_array(c.state.positions, 4 * n);
   r.get_array(c.state.velocities, 4 * n);
   r.get_array(c.state.densities, n);
@@ -192,12 +199,15 @@ void validate_state(const SolverState& s, std::size_t n, const std::string& wher
   check_finite(s.positions, "position");
   check_finite(s.velocities, "velocity");
   check_finite(s.densities, "density");
-  std::vector<bool> seen(n, false);
+  if (n > s.next_id)
+    throw CheckpointError(where + ": " + std::to_string(n) + " particles, but ids only up to " +
+                          std::to_string(s.next_id) + " were given out");
+  std::vector<bool> seen(s.next_id, false);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t id = s.ids[i];
-    if (id >= n)
+    if (id >= s.next_id)
       throw CheckpointError(where + ": particle id " + std::to_string(id) + " in slot " + std::to_string(i) +
-                            " is out of range (" + std::to_string(n) + " particles)");
+                            " is out of range (ids below " + std::to_string(s.next_id) + " were given out)");
     if (seen[id]) throw CheckpointError(where + ": particle id " + std::to_string(id) + " appears twice");
     seen[id] = true;
   }
@@ -216,6 +226,9 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put_text(c.made_by.device);
   w.put_text(c.made_by.driver);
   w.put_text(c.made_by.build);
+  w.put(c.state.next_id);
+  w.put(static_cast<std::uint32_t>(c.state.emitted.size()));
+  w.put_array(c.state.emitted);
   w.put_array(c.state.positions);
   w.put_array(c.state.velocities);
   w.put_array(c.state.densities);
@@ -225,9 +238,9 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   write_text_atomically(path, w.bytes());  // failures name `path` and the reason
 }
 
-Checkpoint read_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> particles) {
+Checkpoint read_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> capacity) {
   try {
-    return parse_checkpoint(path, particles);
+    return parse_checkpoint(path, capacity);
   } catch (const CheckpointError&) {
     throw;
   } catch (const std::bad_alloc&) {

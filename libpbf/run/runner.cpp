@@ -170,10 +170,10 @@ DeviceRecord device_record(const ClContext& cl) {
 // The checkpoint of `frame` if it reads back, holds the scene's particles and belongs to this
 // scene (hash); a corrupt or foreign one is reported through `warn` and passed over.
 std::optional<Checkpoint> valid_checkpoint_at(const Scene& scene, const OutputPaths& paths, int frame,
-                                              std::uint64_t hash, std::size_t particles, const Note& warn) {
+                                              std::uint64_t hash, std::size_t capacity, const Note& warn) {
   const fs::path path = paths.checkpoint(scene, frame);
   try {
-    Checkpoint c = read_checkpoint(path, particles);
+    Checkpoint c = read_checkpoint(path, capacity);
     if (c.scene_hash != hash) throw CheckpointError(path.string() + ": checkpoint of a different scene");
     if (c.frame != frame) throw CheckpointError(path.string() + ": checkpoint holds frame " + std::to_string(c.frame));
     return c;
@@ -472,7 +472,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   ClContext cl(options.device, options.profile);
   const std::unique_ptr<Solver> solver_owner = make_solver(scene, cl);  // refuses before anything is written
   Solver& solver = *solver_owner;
-  check_enabled_outputs_fit_memory(scene, static_cast<double>(solver.num_particles()));  // surfaces, previews
+  check_enabled_outputs_fit_memory(scene, static_cast<double>(solver.capacity()));  // surfaces, previews, at the most particles
   const Note note = options.on_note;
   const Note warn = options.on_warning ? options.on_warning : options.on_note;
 
@@ -513,12 +513,12 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
     // (checkpoints of finished chunks may have been pruned since).
     const bool recorded_done = manifest.done(hash, asked.first, asked.last) && outputs_present(scene, paths, asked);
     std::optional<Checkpoint> c;
-    if (!recorded_done) c = newest_valid_checkpoint(scene, paths, target, hash, solver.num_particles(), warn);
+    if (!recorded_done) c = newest_valid_checkpoint(scene, paths, target, hash, solver.capacity(), warn);
     if (c && !options.frames) span.first = c->frame;
     const bool finished =
         recorded_done ||
         (c && outputs_present(scene, paths, span) &&
-         (c->frame == span.last || valid_checkpoint_at(scene, paths, span.last, hash, solver.num_particles(), nullptr)));
+         (c->frame == span.last || valid_checkpoint_at(scene, paths, span.last, hash, solver.capacity(), nullptr)));
     if (finished) {
       if (recorded_done) span = asked;
       say(note, "frames " + std::to_string(span.first) + ".." + std::to_string(span.last) +
@@ -654,6 +654,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   }
   manifest.record_done(hash, span.first, span.last);
   summary.steps = solver.steps_taken() - steps_at_start;
+  summary.particles = solver.num_particles();  // at the last frame: emitters and sinks change it
   summary.seconds = seconds_since(started);
   return summary;
 }

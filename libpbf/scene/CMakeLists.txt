@@ -3,6 +3,7 @@ add_library(pbf_scene STATIC
   scene_writer.cpp
   domain.cpp
   lattice.cpp
+  emission.cpp      # the emitters' batches and their schedule
   key_location.cpp
   memory.cpp        # host memory, and what the lattice fill, surfacing and previews need
 )

@@ -729,6 +729,102 @@ std::vector<Collider> read_colliders(const Field& f, const Box& domain, const So
   return colliders;
 }
 
+// ------------------------------------------------------------------------------ emitters, sinks
+
+/// A disc's bounding box: the centre plus r sqrt(1 - n_a^2) along each axis.
+Box disc_bounds(const Vec3& center, const Vec3& normal, double radius) {
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    const double reach = radius * std::sqrt(std::max(0.0, 1.0 - normal[a] * normal[a]));
+    b.min[a] = center[a] - reach;
+    b.max[a] = center[a] + reach;
+  }
+  return b;
+}
+
+double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+Emitter read_emitter(const Field& f, const Box& domain) {
+  const MapReader m(f, {"box", "sphere", "disc", "velocity", "speed", "start", "end"});
+  Emitter e;
+  Box bounds;
+  Field shape_field = m.self();
+  const auto disc = m.get("disc");
+  if (disc) {
+    for (const char* other : {"box", "sphere"})
+      if (m.get(other)) m.key_of(other).fail(R"(expected exactly one of "box", "sphere" or "disc", got both ")" +
+                                            std::string(other) + R"(" and "disc")");
+    shape_field = *disc;
+    const MapReader dm(*disc, {"center", "normal", "radius"});
+    e.shape = Emitter::Shape::Disc;
+    e.sphere.center = to_position(dm.require("center"));
+    e.sphere.radius = to_number(dm.require("radius"), interval(0, kMaxCoordinate, "(]"));
+    if (auto n = dm.get("normal")) {
+      const Vec3 normal = to_vec3(*n, interval(-1e6, 1e6, "[]"));
+      const double length = std::sqrt(dot(normal, normal));
+      if (!(length > 1e-12)) n->expected("a non-zero direction");
+      for (int a = 0; a < 3; ++a) e.normal[a] = normal[a] / length;
+    }
+    bounds = disc_bounds(e.sphere.center, e.normal, e.sphere.radius);
+  } else {
+    if (!m.get("box") && !m.get("sphere")) m.self().fail(R"(expected exactly one of "box", "sphere" or "disc", got none)");
+    const Shape s = read_shape(m);
+    shape_field = s.field;
+    e.shape = s.is_sphere ? Emitter::Shape::Sphere : Emitter::Shape::Box;
+    if (s.is_sphere) e.sphere = s.sphere; else e.box = s.box;
+    bounds = s.bounds;
+  }
+  if (!inside(bounds, domain))
+    shape_field.fail("expected an emitter inside the domain " + format_box(domain) + ", got " + format_box(bounds));
+
+  const auto velocity = m.get("velocity");
+  const auto speed = m.get("speed");
+  if (velocity && speed) m.key_of("speed").fail("give either velocity or speed, not both");
+  if (speed && !disc) m.key_of("speed").fail("unknown key for a box or sphere emitter (speed is a disc's, along its normal); give velocity");
+  if (!velocity && !speed)
+    m.self().fail(disc ? R"(missing required key "velocity" or "speed")" : R"(missing required key "velocity")");
+  if (speed) {
+    const double v = to_number(*speed, interval(0, 1e4, "(]"));
+    for (int a = 0; a < 3; ++a) e.velocity[a] = v * e.normal[a];
+  } else {
+    e.velocity = to_vec3(*velocity, velocity_range());
+    if (disc && !(dot(e.velocity, e.normal) > 0))
+      velocity->expected("a velocity leaving the disc (velocity . normal > 0)");
+    if (!disc && !(dot(e.velocity, e.velocity) > 0)) velocity->expected("a non-zero velocity");
+  }
+  opt_number(m, "start", e.start, interval(0, 1e6, "[]"));
+  e.end = kInf;
+  if (auto end = m.get("end")) e.end = to_number(*end, interval(e.start, 1e6, "(]", "after start"));
+  return e;
+}
+
+std::vector<Emitter> read_emitters(const Field& f, const Box& domain) {
+  if (!f.node.IsSequence()) f.expected("a sequence of emitters");
+  if (f.node.size() > scene_limits::kMaxEmitters)
+    f.fail("expected at most " + std::to_string(scene_limits::kMaxEmitters) + " emitters, got " +
+           std::to_string(f.node.size()));
+  std::vector<Emitter> emitters;
+  for (std::size_t i = 0; i < f.node.size(); ++i) emitters.push_back(read_emitter(f.item(i), domain));
+  return emitters;
+}
+
+std::vector<Sink> read_sinks(const Field& f, const Box& domain) {
+  if (!f.node.IsSequence()) f.expected("a sequence of sinks");
+  if (f.node.size() > scene_limits::kMaxSinks)
+    f.fail("expected at most " + std::to_string(scene_limits::kMaxSinks) + " sinks, got " + std::to_string(f.node.size()));
+  std::vector<Sink> sinks;
+  for (std::size_t i = 0; i < f.node.size(); ++i) {
+    const Shape s = read_shape(MapReader(f.item(i), {"box", "sphere"}));
+    if (!overlaps(s, domain))
+      s.field.fail("expected a volume overlapping the domain " + format_box(domain) + ", got " + describe_volume(s));
+    Sink k;
+    k.shape = s.is_sphere ? Sink::Shape::Sphere : Sink::Shape::Box;
+    if (s.is_sphere) k.sphere = s.sphere; else k.box = s.box;
+    sinks.push_back(k);
+  }
+  return sinks;
+}
+
 // ------------------------------------------------------------------------------ sections
 
 WallAnimation read_animation(const Field& f, const Box& domain) {
@@ -840,6 +936,9 @@ SolverSettings read_solver(const MapReader& m, const Box& domain) {
 
   opt_number(m, "vorticity", s.vorticity, interval(0, 100, "[]"));
   opt_number(m, "viscosity", s.viscosity, interval(0, 1, "[]"));
+  int max_particles = 0;
+  opt_auto_integer(m, "max_particles", max_particles, interval(1, 2147483647, "[]"));
+  s.max_particles = static_cast<std::uint32_t>(max_particles);
   return s;
 }
 
@@ -965,7 +1064,7 @@ OutputSettings read_output(const MapReader& m, const SolverSettings& solver, con
 /// each check against another key then sees that key's final value.
 Scene read_scene(const Field& root) {
   if (!root.node.IsMap()) root.expected(R"(a scene: a map with at least "domain" and "fluid")");
-  const MapReader top(root, {"version", "name", "output", "solver", "domain", "fluid", "colliders"});
+  const MapReader top(root, {"version", "name", "output", "solver", "domain", "fluid", "colliders", "emitters", "sinks"});
   Scene scene;
   if (auto v = top.get("version")) {
     if (to_integer(*v, any_value()) != 1) v->expected("1 (the only scene format version)");
@@ -976,7 +1075,7 @@ Scene read_scene(const Field& root) {
                                                 "max_density_error", "min_iterations", "max_iterations", "chebyshev",
                                                 "gravity", "particle_spacing",
                                                 "kernel_radius", "rest_density", "relaxation",
-                                                "artificial_pressure", "vorticity", "viscosity"}),
+                                                "artificial_pressure", "vorticity", "viscosity", "max_particles"}),
                              scene.domain.box);
   scene.output = read_output(top.map("output", {"fps", "frames", "particles", "surface", "mesh", "preview",
                                                 "checkpoint_every", "checkpoint_keep"}),
@@ -984,6 +1083,8 @@ Scene read_scene(const Field& root) {
   scene.fluid = read_fluid(top.require("fluid"), scene.domain.box, scene.solver, scene.warnings);
   if (auto c = top.get("colliders"))
     scene.colliders = read_colliders(*c, scene.domain.box, scene.solver, scene.warnings);
+  if (auto e = top.get("emitters")) scene.emitters = read_emitters(*e, scene.domain.box);
+  if (auto k = top.get("sinks")) scene.sinks = read_sinks(*k, scene.domain.box);
   return scene;
 }
 

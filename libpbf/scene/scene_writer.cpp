@@ -130,6 +130,8 @@ void write_solver(YAML::Emitter& out, const SolverSettings& s) {
   out << YAML::EndMap;
   put(out, "vorticity", s.vorticity);
   put(out, "viscosity", s.viscosity);
+  if (s.max_particles > 0) put(out, "max_particles", static_cast<int>(s.max_particles));
+  else put(out, "max_particles", std::string("auto"));
   out << YAML::EndMap;
 }
 
@@ -217,6 +219,43 @@ void write_colliders(YAML::Emitter& out, const std::vector<Collider>& colliders)
   out << YAML::EndSeq;
 }
 
+void write_emitters(YAML::Emitter& out, const std::vector<Emitter>& emitters) {
+  out << YAML::Key << "emitters" << YAML::Value;
+  if (emitters.empty()) out << YAML::Flow;
+  out << YAML::BeginSeq;
+  for (const auto& e : emitters) {
+    out << YAML::BeginMap;
+    if (e.shape == Emitter::Shape::Box) {
+      put_box(out, "box", e.box);
+    } else if (e.shape == Emitter::Shape::Sphere) {
+      put_sphere(out, e.sphere);
+    } else {
+      out << YAML::Key << "disc" << YAML::Value << YAML::Flow << YAML::BeginMap;
+      put(out, "center", e.sphere.center);
+      put(out, "normal", e.normal);
+      put(out, "radius", e.sphere.radius);
+      out << YAML::EndMap;
+    }
+    put(out, "velocity", e.velocity);
+    put(out, "start", e.start);
+    if (std::isfinite(e.end)) put(out, "end", e.end);  // absent: the run's end
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+}
+
+void write_sinks(YAML::Emitter& out, const std::vector<Sink>& sinks) {
+  out << YAML::Key << "sinks" << YAML::Value;
+  if (sinks.empty()) out << YAML::Flow;
+  out << YAML::BeginSeq;
+  for (const auto& k : sinks) {
+    out << YAML::BeginMap;
+    if (k.shape == Sink::Shape::Box) put_box(out, "box", k.box); else put_sphere(out, k.sphere);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+}
+
 }  // namespace
 
 std::string to_yaml(const Scene& scene) {
@@ -229,6 +268,8 @@ std::string to_yaml(const Scene& scene) {
   write_domain(out, scene.domain);
   write_fluid(out, scene.fluid);
   write_colliders(out, scene.colliders);
+  write_emitters(out, scene.emitters);
+  write_sinks(out, scene.sinks);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

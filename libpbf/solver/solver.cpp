@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <numeric>
 
+#include "pbf/emission.hpp"
 #include "pbf/lattice.hpp"
 #include "pbf/prefix_sum.hpp"
 
@@ -27,7 +30,15 @@ struct Solver::Impl {
   ClContext& cl;
   SolverConstants constants;
   PbfParams params{};
-  std::uint32_t n = 0;
+  // The particle count: `n` is exact between frames (read back once per frame); inside a frame
+  // the device holds the live count in params_buffer's num_particles, and the host launches
+  // over `n_bound` >= it (n plus what the emitters injected since). Buffers hold `capacity`.
+  std::uint32_t n = 0, n_bound = 0, capacity = 0;
+  std::vector<EmitterPlan> plans;
+  std::vector<std::uint64_t> emitted;  // batches injected per emitter
+  std::vector<std::uint32_t> first_point;  // each plan's first point in emitter_points
+  std::uint32_t next_id = 0;           // ids are never reused: sunk particles' ids stay retired
+  std::uint32_t num_sinks = 0;
   std::uint64_t steps = 0;
   int frame = 0;       // frames advanced: simulated time = frame / fps
   double frame_dt = 0;  // 1 / fps; a step is frame_dt / substeps
@@ -52,12 +63,14 @@ struct Solver::Impl {
   std::vector<std::vector<PbfPose>> step_poses;  // the frame's, per step: written before each step
   bool colliders_move = false;
   bool colliders_grip = false;  // some collider has friction (applied with viscosity)
+  cl::Buffer emitter_points, sinks, live_count;  // every plan's batch (float4); PbfSink[]; one uint
   std::vector<cl_float4> partials_host;
   std::unique_ptr<PrefixSum> prefix_sum;
 
   cl::Kernel predict_positions, count_particles_per_cell, scatter_particles_to_cells, sort_cells_by_id,
       reorder_particles, find_neighbors, compute_lambda, compute_delta_p, apply_delta_p, update_velocity,
-      compute_vorticity, apply_vorticity_and_viscosity, reduce_solver_error, apply_delta_p_accelerated;
+      compute_vorticity, apply_vorticity_and_viscosity, reduce_solver_error, apply_delta_p_accelerated,
+      emit_particles, set_live_count, mark_sunk_particles;
 
   Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
 
@@ -90,12 +103,27 @@ struct Solver::Impl {
     if (cl.profiling()) profile.record("copy_buffer", event);
   }
 
+  // The device's live count (PbfParams.num_particles) from a uint in a device buffer, on the device.
+  void copy_count(const cl::Buffer& from, std::size_t offset) {
+    cl::Event event;
+    cl.queue().enqueueCopyBuffer(from, params_buffer, offset, offsetof(PbfParams, num_particles), sizeof(cl_uint),
+                                 nullptr, cl.profiling() ? &event : nullptr);
+    if (cl.profiling()) profile.record("copy_count", event);
+  }
+  void write_count(std::uint32_t count) {
+    params.num_particles = count;
+    cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, offsetof(PbfParams, num_particles), sizeof(cl_uint),
+                                  &params.num_particles);
+  }
+  void upload_emitters_and_sinks();
+  void emit(double t);
+  std::uint32_t read_live_count();
   void allocate();
   void allocate_neighbor_lists();
   void compute_initial_density();
   void upload_initial_particles(const LatticeFill& fill);
   void build_neighbor_grid();
-  void step(double step_dt, double t_end, int step_in_frame);
+  void step(double step_dt, double t_start, double t_end, int step_in_frame);
   void set_dt(double step_dt);
   struct Reduced {
     double mean_compression = 0, max_speed = 0, peak_compression = 0;
@@ -108,25 +136,25 @@ struct Solver::Impl {
 };
 
 void Solver::Impl::allocate() {
-  const std::size_t cells = params.num_cells + 1;
+  const std::size_t cells = params.num_cells + 2;  // + the end of the last cell, + the sinks' cell
   params_buffer = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfParams), &params);
   counters = buffer(sizeof(PbfCounters));
   for (cl::Buffer* b : {&position, &velocity, &predicted, &position_next, &velocity_next, &predicted_next,
                         &frame_position, &frame_velocity, &delta, &vorticity, &velocity_smoothed, &boundary_gradient,
                         &previous})
-    *b = buffer(kFloat4 * n);
+    *b = buffer(kFloat4 * capacity);
   for (cl::Buffer* b : {&ids, &ids_next, &frame_ids, &density, &lambda, &particle_cell, &sorted_index, &neighbor_count})
-    *b = buffer(sizeof(std::uint32_t) * n);
+    *b = buffer(sizeof(std::uint32_t) * capacity);
   allocate_neighbor_lists();
   cell_start = buffer(sizeof(std::uint32_t) * cells);
   cell_fill = buffer(sizeof(std::uint32_t) * cells);
-  const std::size_t groups = (n + work_group - 1) / work_group;
+  const std::size_t groups = (capacity + work_group - 1) / work_group;
   error_partials = buffer(sizeof(cl_float4) * groups);
   partials_host.resize(groups);
   prefix_sum = std::make_unique<PrefixSum>(cl, static_cast<std::uint32_t>(cells));
   fill_zero(counters, sizeof(PbfCounters));
-  fill_zero(vorticity, kFloat4 * n);
-  fill_zero(density, sizeof(float) * n);
+  fill_zero(vorticity, kFloat4 * capacity);
+  fill_zero(density, sizeof(float) * capacity);
   const std::vector<float> grids = collider_distance_grids(scene);
   distance_grids = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(float) * grids.size(),
                               const_cast<float*>(grids.data()));
@@ -137,6 +165,7 @@ void Solver::Impl::allocate() {
     colliders_move = colliders_move || c.animation.has_value();
     colliders_grip = colliders_grip || c.friction > 0;
   }
+  live_count = buffer(sizeof(cl_uint));
 
   predict_positions = kernel("predict_positions");
   count_particles_per_cell = kernel("count_particles_per_cell");
@@ -152,11 +181,78 @@ void Solver::Impl::allocate() {
   apply_vorticity_and_viscosity = kernel("apply_vorticity_and_viscosity");
   reduce_solver_error = kernel("reduce_solver_error");
   apply_delta_p_accelerated = kernel("apply_delta_p_accelerated");
+  emit_particles = kernel("emit_particles");
+  set_live_count = kernel("set_live_count");
+  mark_sunk_particles = kernel("mark_sunk_particles");
+}
+
+// Every emitter's batch (as float4, one buffer) and the sinks, uploaded once.
+void Solver::Impl::upload_emitters_and_sinks() {
+  std::vector<float> points;
+  for (const EmitterPlan& plan : plans) {
+    first_point.push_back(static_cast<std::uint32_t>(points.size() / 4));
+    for (const Vec3& x : plan.points)
+      points.insert(points.end(), {static_cast<float>(x[0]), static_cast<float>(x[1]), static_cast<float>(x[2]), 0.0f});
+  }
+  emitter_points = buffer(sizeof(float) * points.size());
+  if (!points.empty()) cl.queue().enqueueWriteBuffer(emitter_points, CL_TRUE, 0, sizeof(float) * points.size(), points.data());
+  std::vector<PbfSink> table;
+  for (const Sink& k : scene.sinks) {
+    PbfSink out{};
+    if (k.shape == Sink::Shape::Sphere) {
+      out.type = PBF_COLLIDER_SPHERE;
+      for (int a = 0; a < 3; ++a) out.a[a] = static_cast<float>(k.sphere.center[a]);
+      out.b[0] = static_cast<float>(k.sphere.radius);
+    } else {
+      out.type = PBF_COLLIDER_BOX;
+      for (int a = 0; a < 3; ++a) {
+        out.a[a] = static_cast<float>(k.box.min[a]);
+        out.b[a] = static_cast<float>(k.box.max[a]);
+      }
+    }
+    table.push_back(out);
+  }
+  num_sinks = static_cast<std::uint32_t>(table.size());
+  sinks = buffer(sizeof(PbfSink) * table.size());
+  if (!table.empty()) cl.queue().enqueueWriteBuffer(sinks, CL_TRUE, 0, sizeof(PbfSink) * table.size(), table.data());
+}
+
+// Injects every batch born by simulated time t (the start of a step) into the slots after the
+// live particles, each moved on from its emitter by velocity x its age, so that batches born
+// within one step still lie a batch apart. The host knows the counts: no read back.
+void Solver::Impl::emit(double t) {
+  std::uint32_t added = 0;
+  for (std::size_t e = 0; e < plans.size(); ++e) {
+    const EmitterPlan& plan = plans[e];
+    const std::uint64_t due = plan.batches_until(t);
+    const auto count = static_cast<cl_uint>(plan.points.size());
+    for (std::uint64_t j = emitted[e]; j < due; ++j) {
+      const double age = t - plan.birth(j);
+      const Vec3 shift{plan.velocity[0] * age, plan.velocity[1] * age, plan.velocity[2] * age};
+      launch(emit_particles, count, params_buffer, emitter_points, static_cast<cl_uint>(first_point[e]), count,
+             static_cast<cl_uint>(added), to_float4(shift), to_float4(plan.velocity), static_cast<cl_uint>(next_id),
+             position, velocity, ids);
+      next_id += count;
+      added += count;
+    }
+    emitted[e] = std::max(emitted[e], due);
+  }
+  if (added == 0) return;
+  launch(set_live_count, 1, params_buffer, static_cast<cl_uint>(added), live_count);
+  copy_count(live_count, 0);
+  n_bound += added;
+}
+
+// The live count, waiting for the queue.
+std::uint32_t Solver::Impl::read_live_count() {
+  cl_uint live = 0;
+  cl.queue().enqueueReadBuffer(params_buffer, CL_TRUE, offsetof(PbfParams, num_particles), sizeof live, &live);
+  return live;
 }
 
 void Solver::Impl::allocate_neighbor_lists() {
-  neighbors = buffer(sizeof(std::uint32_t) * n * params.max_neighbors);
-  pair_terms = buffer(kFloat4 * n * params.max_neighbors);
+  neighbors = buffer(sizeof(std::uint32_t) * capacity * params.max_neighbors);
+  pair_terms = buffer(kFloat4 * capacity * params.max_neighbors);
 }
 
 void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
@@ -169,6 +265,7 @@ void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
     }
     id[i] = i;
   }
+  next_id = n;
   cl.queue().enqueueWriteBuffer(position, CL_TRUE, 0, kFloat4 * n, x.data());
   cl.queue().enqueueWriteBuffer(velocity, CL_TRUE, 0, kFloat4 * n, v.data());
   cl.queue().enqueueWriteBuffer(ids, CL_TRUE, 0, sizeof(std::uint32_t) * n, id.data());
@@ -187,17 +284,21 @@ void Solver::Impl::compute_initial_density() {
 // Mean compression of the last density evaluation and the top speed, finished on the host in
 // work-group order (deterministic). One small blocking read: the solve's only host round trip.
 Solver::Impl::Reduced Solver::Impl::reduce() {
-  launch(reduce_solver_error, n, params_buffer, density, velocity, error_partials,
+  launch(reduce_solver_error, n_bound, params_buffer, density, velocity, error_partials,
          cl::Local(sizeof(cl_float4) * work_group));
-  cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float4) * partials_host.size(),
-                               partials_host.data());
+  // Sinks may have taken particles this frame: the live count comes with the partials.
+  cl_uint live = n_bound;
+  if (num_sinks > 0)
+    cl.queue().enqueueReadBuffer(params_buffer, CL_FALSE, offsetof(PbfParams, num_particles), sizeof live, &live);
+  const std::size_t groups = (n_bound + work_group - 1) / work_group;
+  cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float4) * groups, partials_host.data());
   double sum = 0, speed2 = 0, peak = 0;
-  for (const cl_float4& g : partials_host) {
-    sum += g.s[0];
-    speed2 = std::max(speed2, static_cast<double>(g.s[1]));
-    peak = std::max(peak, static_cast<double>(g.s[2]));
+  for (std::size_t g = 0; g < groups; ++g) {
+    sum += partials_host[g].s[0];
+    speed2 = std::max(speed2, static_cast<double>(partials_host[g].s[1]));
+    peak = std::max(peak, static_cast<double>(partials_host[g].s[2]));
   }
-  return {n ? sum / n : 0, std::sqrt(speed2), peak};
+  return {live ? sum / live : 0, std::sqrt(speed2), peak};
 }
 
 // Substeps of the next frame, from the state at its start: the fastest particle, plus what
@@ -216,33 +317,39 @@ void Solver::Impl::set_dt(double step_dt) {
   if (dt == params.dt) return;
   params.dt = dt;
   params.inv_dt = static_cast<float>(1.0 / step_dt);
-  cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, 0, sizeof(PbfParams), &params);
+  // dt and inv_dt only: the device's live count must not be overwritten mid-frame.
+  static_assert(offsetof(PbfParams, inv_dt) == offsetof(PbfParams, dt) + sizeof(float), "dt, inv_dt adjacent");
+  cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, offsetof(PbfParams, dt), 2 * sizeof(float), &params.dt);
 }
 
 // Line 6 of Algorithm 1, by counting sort: histogram -> prefix sum -> scatter -> canonical
 // order inside cells -> reorder all particle arrays -> neighbor lists.
+// Particles inside a sink go to a cell past the last one and are left out of the reorder: the
+// live count becomes cell_start[num_cells], copied on the device into the kernels' parameters.
 void Solver::Impl::build_neighbor_grid() {
-  const std::size_t cells = params.num_cells + 1;
+  const std::size_t cells = params.num_cells + 2;
   fill_zero(cell_start, sizeof(std::uint32_t) * cells);
   fill_zero(cell_fill, sizeof(std::uint32_t) * cells);
-  launch(count_particles_per_cell, n, params_buffer, predicted, particle_cell, cell_start);
+  if (num_sinks > 0) launch(mark_sunk_particles, n_bound, params_buffer, predicted, sinks, static_cast<cl_uint>(num_sinks));
+  launch(count_particles_per_cell, n_bound, params_buffer, predicted, particle_cell, cell_start);
   prefix_sum->enqueue(cell_start, cl.profiling() ? &profile : nullptr);
-  launch(scatter_particles_to_cells, n, params_buffer, particle_cell, cell_start, cell_fill, sorted_index);
+  launch(scatter_particles_to_cells, n_bound, params_buffer, particle_cell, cell_start, cell_fill, sorted_index);
+  if (num_sinks > 0) copy_count(cell_start, sizeof(std::uint32_t) * params.num_cells);
   launch(sort_cells_by_id, params.num_cells, params_buffer, cell_start, ids, sorted_index);
-  launch(reorder_particles, n, params_buffer, sorted_index, position, velocity, predicted, ids, position_next,
+  launch(reorder_particles, n_bound, params_buffer, sorted_index, position, velocity, predicted, ids, position_next,
          velocity_next, predicted_next, ids_next);
   std::swap(position, position_next);
   std::swap(velocity, velocity_next);
   std::swap(predicted, predicted_next);
   std::swap(ids, ids_next);
-  launch(find_neighbors, n, params_buffer, cell_start, predicted, neighbor_count, neighbors, counters);
+  launch(find_neighbors, n_bound, params_buffer, cell_start, predicted, neighbor_count, neighbors, counters);
 }
 
 // One step of Algorithm 1 (Macklin & Mueller 2013), ending at simulated time t_end. The density
 // loop runs a fixed solver.iterations, or until the mean compression meets
 // solver.max_density_error (checked on the device's density of the current positions, so the
 // check costs one small read and no extra neighbor pass).
-void Solver::Impl::step(double step_dt, double t_end, int step_in_frame) {
+void Solver::Impl::step(double step_dt, double t_start, double t_end, int step_in_frame) {
   const Box walls = domain_box_at(scene, t_end);
   const cl_float4 box_min = to_float4(walls.min), box_max = to_float4(walls.max);
   set_dt(step_dt);
@@ -254,12 +361,13 @@ void Solver::Impl::step(double step_dt, double t_end, int step_in_frame) {
   const bool adaptive = settings.iterations == 0;
   const int max_iterations = adaptive ? settings.max_iterations : settings.iterations;
 
-  launch(predict_positions, n, params_buffer, position, velocity, predicted, box_min, box_max, poses, distance_grids);
+  emit(t_start);
+  launch(predict_positions, n_bound, params_buffer, position, velocity, predicted, box_min, box_max, poses, distance_grids);
   build_neighbor_grid();
   int iterations = 0;
   double error = 0, omega = 1;
   for (;;) {
-    launch(compute_lambda, n, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
+    launch(compute_lambda, n_bound, params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
            boundary_gradient, box_min, box_max, poses, distance_grids);
     if (adaptive && iterations >= settings.min_iterations) {
       // The mean alone lets a deep column end a step with its bottom compressed and its top still
@@ -271,28 +379,28 @@ void Solver::Impl::step(double step_dt, double t_end, int step_in_frame) {
         break;
     }
     if (iterations == max_iterations) break;
-    launch(compute_delta_p, n, params_buffer, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda, delta);
+    launch(compute_delta_p, n_bound, params_buffer, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda, delta);
     // The adaptive solve is accelerated after its first min_iterations: omega_1 = 1,
     // omega_2 = 2 / (2 - rho^2), omega_k = 4 / (4 - rho^2 omega_{k-1}).
     const int k = iterations - settings.min_iterations;
     if (adaptive && settings.chebyshev > 0 && k >= 0) {
       const double rho2 = settings.chebyshev * settings.chebyshev;
       omega = k == 0 ? 1.0 : k == 1 ? 2.0 / (2.0 - rho2) : 4.0 / (4.0 - rho2 * omega);
-      if (k == 0) copy(predicted, previous, kFloat4 * n);
-      launch(apply_delta_p_accelerated, n, params_buffer, predicted, delta, previous, static_cast<float>(omega),
+      if (k == 0) copy(predicted, previous, kFloat4 * n_bound);
+      launch(apply_delta_p_accelerated, n_bound, params_buffer, predicted, delta, previous, static_cast<float>(omega),
              box_min, box_max, poses, distance_grids);
     } else {
-      launch(apply_delta_p, n, params_buffer, predicted, delta, box_min, box_max, poses, distance_grids);
+      launch(apply_delta_p, n_bound, params_buffer, predicted, delta, box_min, box_max, poses, distance_grids);
     }
     ++iterations;
     // A fixed count ends on a correction; its density is the last iteration's (as in the paper).
     if (!adaptive && iterations == max_iterations) break;
   }
-  launch(update_velocity, n, params_buffer, position, predicted, velocity);
+  launch(update_velocity, n_bound, params_buffer, position, predicted, velocity);
   if (params.vorticity > 0 || params.viscosity > 0 || colliders_grip) {
     if (params.vorticity > 0)
-      launch(compute_vorticity, n, params_buffer, position, velocity, neighbor_count, neighbors, density, vorticity);
-    launch(apply_vorticity_and_viscosity, n, params_buffer, position, velocity, vorticity, neighbor_count, neighbors,
+      launch(compute_vorticity, n_bound, params_buffer, position, velocity, neighbor_count, neighbors, density, vorticity);
+    launch(apply_vorticity_and_viscosity, n_bound, params_buffer, position, velocity, vorticity, neighbor_count, neighbors,
            density, velocity_smoothed, box_min, box_max, poses, distance_grids);
     std::swap(velocity, velocity_smoothed);
   }
@@ -311,7 +419,7 @@ void Solver::Impl::run_frame(int substeps) {
     step_poses.resize(static_cast<std::size_t>(substeps));
     for (int k = 1; k <= substeps; ++k) step_poses[k - 1] = collider_poses(scene, frame_start + k * step_dt);
   }
-  for (int k = 1; k <= substeps; ++k) step(step_dt, frame_start + k * step_dt, k - 1);
+  for (int k = 1; k <= substeps; ++k) step(step_dt, frame_start + (k - 1) * step_dt, frame_start + k * step_dt, k - 1);
 }
 
 std::uint32_t Solver::Impl::read_overflow() {
@@ -325,9 +433,9 @@ std::uint32_t Solver::Impl::read_overflow() {
 // would have: growing keeps runs reproducible.
 void Solver::Impl::grow_neighbor_lists() {
   const std::uint32_t grown = (params.max_neighbors * 3 / 2 + 7) / 8 * 8;
-  const std::uint64_t bytes = static_cast<std::uint64_t>(n) * grown * kFloat4;
+  const std::uint64_t bytes = static_cast<std::uint64_t>(capacity) * grown * kFloat4;
   if (grown > PBF_MAX_NEIGHBORS || bytes > cl.info().max_allocation ||
-      estimate_device_memory(scene, n, grown) > cl.info().global_memory * 9 / 10)
+      estimate_device_memory(scene, capacity, grown) > cl.info().global_memory * 9 / 10)
     throw DivergenceError("frame " + std::to_string(frame + 1) + ": particles have more than " +
                           std::to_string(params.max_neighbors) + " neighbors (the fluid is compressed far beyond " +
                           "rest density) and the lists cannot grow on " + cl.info().name +
@@ -341,7 +449,12 @@ void Solver::Impl::grow_neighbor_lists() {
 Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>(scene, cl)) {
   Impl& s = *impl_;
   const LatticeFill fill = fill_lattice_for_device(scene, cl.info());
-  s.n = static_cast<std::uint32_t>(fill.positions.size());
+  s.n = s.n_bound = static_cast<std::uint32_t>(fill.positions.size());
+  s.plans = plan_emitters(scene);
+  s.emitted.assign(s.plans.size(), 0);
+  const std::uint64_t capacity = particle_capacity(scene, s.plans, s.n);
+  if (capacity > s.n) check_fits_device(scene, static_cast<std::size_t>(capacity), cl.info());
+  s.capacity = static_cast<std::uint32_t>(capacity);
   s.constants = derive_constants(scene);
   s.params = make_params(scene, s.constants, s.n);
   s.frame_dt = 1.0 / scene.output.fps;
@@ -351,7 +464,7 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   while (s.work_group > cl.info().max_work_group) s.work_group /= 2;
   if (cl.info().is_gpu) {
     s.params.neighbor_stride_i = 1;
-    s.params.neighbor_stride_k = s.n;
+    s.params.neighbor_stride_k = s.capacity;
   }
   try {
     s.allocate();
@@ -360,8 +473,10 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
                                    s.compute_delta_p, s.apply_delta_p, s.update_velocity, s.compute_vorticity,
                                    s.apply_vorticity_and_viscosity},
                                   cl.device(), s.work_group);
+    s.upload_emitters_and_sinks();
     s.upload_initial_particles(fill);
     s.compute_initial_density();
+    if (s.num_sinks > 0) s.n = s.n_bound = s.params.num_particles = s.read_live_count();  // fluid a sink holds at t = 0
   } catch (const cl::Error& e) {
     throw_device_error(e, "allocating the solver's device buffers");
   }
@@ -374,8 +489,19 @@ Solver::~Solver() = default;
 void Solver::advance_frame() {
   Impl& s = *impl_;
   try {
+    // The frame's injections are known now; the count can only fall below this bound (sinks).
+    const double frame_end = (s.frame + 1) * s.frame_dt;
+    std::uint64_t injected = 0;
+    for (std::size_t e = 0; e < s.plans.size(); ++e)
+      injected += (s.plans[e].batches_until(frame_end) - s.emitted[e]) * s.plans[e].points.size();
+    if (s.n + injected > s.capacity)
+      throw DivergenceError("frame " + std::to_string(s.frame + 1) + ": the emitters would bring the fluid to " +
+                            std::to_string(s.n + injected) + " particles, more than solver.max_particles (" +
+                            std::to_string(s.capacity) + "): raise it, or leave it auto");
     const int substeps = s.choose_substeps();
     const std::uint64_t steps_at_start = s.steps;
+    const std::uint32_t n_at_start = s.n, next_id_at_start = s.next_id;
+    const std::vector<std::uint64_t> emitted_at_start = s.emitted;
     s.copy(s.position, s.frame_position, kFloat4 * s.n);
     s.copy(s.velocity, s.frame_velocity, kFloat4 * s.n);
     s.copy(s.ids, s.frame_ids, sizeof(std::uint32_t) * s.n);
@@ -384,13 +510,19 @@ void Solver::advance_frame() {
       const std::uint32_t overflow = s.read_overflow();
       if (overflow == 0) break;
       s.overflow_seen += overflow;
+      s.params.num_particles = n_at_start;  // grow_neighbor_lists writes the whole parameter block
       s.grow_neighbor_lists();
       s.fill_zero(s.counters, sizeof(PbfCounters));
-      s.copy(s.frame_position, s.position, kFloat4 * s.n);
-      s.copy(s.frame_velocity, s.velocity, kFloat4 * s.n);
-      s.copy(s.frame_ids, s.ids, sizeof(std::uint32_t) * s.n);
+      s.copy(s.frame_position, s.position, kFloat4 * n_at_start);
+      s.copy(s.frame_velocity, s.velocity, kFloat4 * n_at_start);
+      s.copy(s.frame_ids, s.ids, sizeof(std::uint32_t) * n_at_start);
       s.steps = steps_at_start;
+      s.n = s.n_bound = n_at_start;
+      s.next_id = next_id_at_start;
+      s.emitted = emitted_at_start;
     }
+    // The once-per-frame read of the live count (after the overflow counter's, the queue is idle).
+    s.n = s.n_bound = s.params.num_particles = s.read_live_count();
     ++s.frame;
     ++s.totals.frames;
     s.totals.steps += s.frame_stats.substeps;
@@ -430,19 +562,24 @@ ParticleFrame Solver::read_frame(int frame_index) {
   frame.velocities.resize(3 * n);
   frame.densities.resize(n);
   frame.ids.resize(n);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint32_t i = id[k];  // ids are 0..n-1: place each particle at its id
+  // In id order (the device's is the grid's): ids are unique, so the order is the same every run.
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; });
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t k = order[i];
     for (int a = 0; a < 3; ++a) {
       frame.positions[3 * i + a] = x[4 * k + a];
       frame.velocities[3 * i + a] = v[4 * k + a];
     }
     frame.densities[i] = rho[k];
-    frame.ids[i] = i;
+    frame.ids[i] = id[k];
   }
   return frame;
 }
 
 std::size_t Solver::num_particles() const { return impl_->n; }
+std::size_t Solver::capacity() const { return impl_->capacity; }
 std::uint64_t Solver::steps_taken() const { return impl_->steps; }
 double Solver::time() const { return impl_->frame * impl_->frame_dt; }
 const SolverConstants& Solver::constants() const { return impl_->constants; }
@@ -453,6 +590,8 @@ SolverState Solver::save_state() {
   Impl& s = *impl_;
   SolverState state;
   state.steps = s.steps;
+  state.next_id = s.next_id;
+  state.emitted = s.emitted;
   state.positions.resize(4 * s.n);
   state.velocities.resize(4 * s.n);
   state.densities.resize(s.n);
@@ -472,20 +611,28 @@ SolverState Solver::save_state() {
 
 void Solver::load_state(const SolverState& state, int frame) {
   Impl& s = *impl_;
-  if (state.ids.size() != s.n || state.positions.size() != 4 * s.n || state.velocities.size() != 4 * s.n ||
-      state.densities.size() != s.n)
-    throw InputError("checkpoint holds " + std::to_string(state.ids.size()) + " particles, the scene has " +
-                     std::to_string(s.n));
+  const std::size_t n = state.ids.size();
+  if (n > s.capacity || state.positions.size() != 4 * n || state.velocities.size() != 4 * n ||
+      state.densities.size() != n)
+    throw InputError("checkpoint holds " + std::to_string(n) + " particles, the scene holds at most " +
+                     std::to_string(s.capacity) + " (solver.max_particles)");
+  if (state.emitted.size() != s.plans.size())
+    throw InputError("checkpoint holds the progress of " + std::to_string(state.emitted.size()) +
+                     " emitters, the scene has " + std::to_string(s.plans.size()));
+  s.n = s.n_bound = static_cast<std::uint32_t>(n);
   try {
     cl::CommandQueue& q = s.cl.queue();
     q.enqueueWriteBuffer(s.position, CL_TRUE, 0, kFloat4 * s.n, state.positions.data());
     q.enqueueWriteBuffer(s.velocity, CL_TRUE, 0, kFloat4 * s.n, state.velocities.data());
     q.enqueueWriteBuffer(s.density, CL_TRUE, 0, sizeof(float) * s.n, state.densities.data());
     q.enqueueWriteBuffer(s.ids, CL_TRUE, 0, sizeof(std::uint32_t) * s.n, state.ids.data());
+    s.write_count(s.n);
   } catch (const cl::Error& e) {
     throw_device_error(e, "restoring the solver state");
   }
   s.steps = state.steps;
+  s.next_id = state.next_id;
+  s.emitted = state.emitted;
   s.frame = frame;
 }
 

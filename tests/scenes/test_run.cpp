@@ -49,6 +49,23 @@ bool has_moving_solids(const Scene& s) {
   return false;
 }
 
+// More than `depth` inside a sink: a particle is taken at the first step that predicts it inside,
+// so a frame may show one that the frame's last step carried in by a fraction of a spacing.
+bool inside_a_sink(const Scene& s, const float* x, double depth) {
+  for (const Sink& k : s.sinks) {
+    if (k.shape == Sink::Shape::Sphere) {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += (x[a] - k.sphere.center[a]) * (x[a] - k.sphere.center[a]);
+      if (std::sqrt(d2) < k.sphere.radius - depth) return true;
+    } else {
+      bool in = true;
+      for (int a = 0; a < 3; ++a) in = in && x[a] > k.box.min[a] + depth && x[a] < k.box.max[a] - depth;
+      if (in) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics", "[scene][golden]") {
@@ -77,7 +94,7 @@ TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics
 
     // Independent of the goldens: what each scene must do whatever the code.
     const std::vector<double> energy = total_energy(stats);
-    if (!has_moving_solids(scene)) {
+    if (!has_moving_solids(scene) && scene.emitters.empty()) {
       // A closed, passive scene never gains energy: at most 2% of the potential energy released.
       double released = 0;
       for (const FrameStats& r : stats.rows()) released = std::max(released, stats.rows()[0].potential_energy - r.potential_energy);
@@ -89,14 +106,18 @@ TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics
     for (int f = 0; f <= kGoldenFrames; ++f) {
       const ParticleFrame frame = read_vtu(dir / "particles" / frame_file_name(scene.name, f, "vtu"));
       const Box walls = domain_box_at(scene, frame.time);
-      std::size_t outside = 0, in_solid = 0;
+      std::size_t outside = 0, in_solid = 0, in_sink = 0;
       for (std::size_t i = 0; i < frame.size(); ++i) {
         const float* x = &frame.positions[3 * i];
         for (int a = 0; a < 3; ++a) outside += x[a] < walls.min[a] - 1e-6 || x[a] > walls.max[a] + 1e-6;
         in_solid += inside_a_collider(scene, frame.time, x, 0.25 * scene.solver.particle_spacing);
+        in_sink += inside_a_sink(scene, x, 0.5 * scene.solver.particle_spacing);
       }
       INFO("frame " << f);
-      CHECK(frame.size() == stats.rows()[0].particles);  // particle count conserved
+      if (scene.emitters.empty() && scene.sinks.empty())
+        CHECK(frame.size() == stats.rows()[0].particles);  // particle count conserved
+      CHECK(frame.size() == stats.rows()[static_cast<std::size_t>(f)].particles);
+      CHECK(in_sink == 0);                              // sinks take what enters them
       CHECK(outside == 0);                              // inside the (moving) walls
       CHECK(in_solid == 0);                             // and out of every collider
     }

@@ -421,6 +421,7 @@ TEST_CASE("a checkpoint write that fails part-way keeps the previous checkpoint 
     c.state.velocities.assign(4 * n, -1.0f);
     c.state.densities.assign(n, 1000.0f);
     for (std::uint32_t i = 0; i < n; ++i) c.state.ids.push_back(i);
+    c.state.next_id = static_cast<std::uint32_t>(n);
     return c;
   };
   const fs::path path = dir / "dam.0010.pbfck";
@@ -812,6 +813,7 @@ TEST_CASE("every writer reports a failed write in one line with the final file a
   checkpoint.state.densities.assign(2000, 1000.f);
   checkpoint.state.ids.resize(2000);
   std::iota(checkpoint.state.ids.begin(), checkpoint.state.ids.end(), 0u);
+  checkpoint.state.next_id = 2000;
   StatsTable stats;
   for (int f = 0; f < 2000; ++f) stats.upsert(FrameStats{f, f / 30.0, 2000, 0.1, 1.0, 2.0, 0.01});
   const std::pair<std::string, std::function<void(const fs::path&)>> writers[] = {

@@ -20,6 +20,8 @@ struct SolverState {
   std::vector<float> velocities;     ///< x, y, z, w
   std::vector<float> densities;      ///< of the last step (written with the frame)
   std::vector<std::uint32_t> ids;
+  std::uint32_t next_id = 0;            ///< the id the next emitted particle gets; every id is below it
+  std::vector<std::uint64_t> emitted;   ///< batches each emitter has injected
 };
 
 /// What made a checkpoint, beyond the scene: results are bitwise reproducible only on the same
@@ -53,12 +55,13 @@ std::uint64_t scene_hash(const Scene& scene);
 /// Versioned, checksummed, written atomically.
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
 /// Throws CheckpointError naming the file and what is wrong with it. Every header field is
-/// checked against the file's size (and against `particles`, the scene's count, when given)
-/// before anything is allocated, and the state is checked with validate_state().
-Checkpoint read_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> particles = {});
+/// checked against the file's size (and against `capacity`, the most particles the scene's
+/// solver holds, when given) before anything is allocated, and the state is checked with
+/// validate_state().
+Checkpoint read_checkpoint(const std::filesystem::path& path, std::optional<std::size_t> capacity = {});
 
 /// Throws CheckpointError (prefixed by `where`) unless every array of the state holds the
-/// values of `particles` particles, the ids are a permutation of 0..particles-1 and every float
+/// values of `particles` particles, the ids are distinct and below next_id and every float
 /// is finite. Generic over the state's arrays, so that fields added to SolverState are checked
 /// by adding them here.
 void validate_state(const SolverState& state, std::size_t particles, const std::string& where);

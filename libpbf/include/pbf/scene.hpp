@@ -3,6 +3,8 @@
 /// @brief The resolved scene: every key of SCENE-FORMAT v1 with its default filled in.
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -104,6 +106,25 @@ Vec3 collider_rotation_at(const Collider& c, double t);
 Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world);
 Vec3 to_world_frame(const RigidPose& pose, const Vec3& rest);
 
+/// A source of fluid (README, Emitters and sinks): batches of particles on the lattice, injected
+/// with `velocity` from `start` to `end`, each batch once the previous one has moved clear.
+struct Emitter {
+  enum class Shape { Box, Sphere, Disc } shape = Shape::Disc;
+  Box box;
+  Sphere sphere;              ///< sphere; a disc's centre and radius
+  Vec3 normal{0, 1, 0};       ///< disc: unit normal, the side the fluid leaves by
+  Vec3 velocity{0, 0, 0};     ///< m/s; a disc's default: speed x normal
+  double start = 0;           ///< s
+  double end = std::numeric_limits<double>::infinity();  ///< s; infinity: until the run ends
+};
+
+/// A volume that removes every particle entering it.
+struct Sink {
+  enum class Shape { Box, Sphere } shape = Shape::Box;
+  Box box;
+  Sphere sphere;
+};
+
 /// The optional moving wall of the domain box (seed presentation's demo).
 struct WallAnimation {
   enum class Type { Sine, Ramp, Compress } type = Type::Sine;
@@ -202,6 +223,9 @@ struct SolverSettings {
   ArtificialPressure artificial_pressure;
   double vorticity = 0.0;
   double viscosity = 0.01;
+  /// Particle capacity allocated on the device; 0 (auto): the initial fluid plus everything the
+  /// emitters inject by the last frame.
+  std::uint32_t max_particles = 0;
 };
 
 struct Domain {
@@ -222,6 +246,8 @@ struct Scene {
   std::vector<Collider> colliders;
   /// Problems the loader noticed but did not refuse (a mesh that is not closed), one line each.
   std::vector<std::string> warnings;
+  std::vector<Emitter> emitters;
+  std::vector<Sink> sinks;
 
   /// Where to report a problem with `key_path`: its value's position when the file gives it,
   /// else the position of the nearest enclosing section the file gives, else the file alone.
@@ -234,6 +260,8 @@ constexpr std::size_t kMaxFileBytes = 1 << 20;    ///< scene file size
 constexpr std::size_t kMaxScalarLength = 256;     ///< characters of any one value or key
 constexpr std::size_t kMaxNameLength = 128;       ///< `name`: leaves room for frame, extension, temporaries
 constexpr std::size_t kMaxFluidVolumes = 256;     ///< entries of `fluid`
+constexpr std::size_t kMaxEmitters = 64;         ///< entries of `emitters`
+constexpr std::size_t kMaxSinks = 32;            ///< entries of `sinks` (PBF_MAX_SINKS)
 constexpr double kMaxCoordinate = 1e6;            ///< |x| of every position, metres
 /// Particle spacing is at least this many float32 steps (ulp) at the domain's largest |coordinate|,
 /// so that the device's float32 positions resolve it.

@@ -89,10 +89,12 @@ class Solver {
   void advance_frame();
   const FrameSolveStats& last_frame_stats() const;
   SolverTotals totals() const;
-  /// Waits for the queue and reads the particles back, in id order.
+  /// Waits for the queue and reads the particles back, sorted by id (ids are unique and never
+  /// reused; emitted particles get new ones, sunk ones leave gaps).
   ParticleFrame read_frame(int frame_index);
 
-  std::size_t num_particles() const;
+  std::size_t num_particles() const;  ///< live particles after the last frame
+  std::size_t capacity() const;       ///< particles the device buffers hold (solver.max_particles)
   std::uint64_t steps_taken() const;
   double time() const;  ///< simulated seconds: frames advanced / fps
   const SolverConstants& constants() const;
