@@ -762,7 +762,7 @@ Emitter read_emitter(const Field& f, const Box& domain) {
     if (auto n = dm.get("normal")) {
       const Vec3 normal = to_vec3(*n, interval(-1e6, 1e6, "[]"));
       const double length = std::sqrt(dot(normal, normal));
-      if (!(length > 1e-12)) n->expected("a non-zero direction");
+      if (!(length > 1e-12)) n->fail("expected a non-zero direction, got " + format_vec(normal));
       for (int a = 0; a < 3; ++a) e.normal[a] = normal[a] / length;
     }
     bounds = disc_bounds(e.sphere.center, e.normal, e.sphere.radius);
@@ -789,8 +789,11 @@ Emitter read_emitter(const Field& f, const Box& domain) {
   } else {
     e.velocity = to_vec3(*velocity, velocity_range());
     if (disc && !(dot(e.velocity, e.normal) > 0))
-      velocity->expected("a velocity leaving the disc (velocity . normal > 0)");
-    if (!disc && !(dot(e.velocity, e.velocity) > 0)) velocity->expected("a non-zero velocity");
+      velocity->fail("expected a velocity leaving the disc (velocity . normal > 0, normal " + format_vec(e.normal) +
+                     "), got " + format_vec(e.velocity));
+    if (!disc && !(dot(e.velocity, e.velocity) > 0))
+      velocity->fail("expected a non-zero velocity (the emitter refills as its fluid moves out), got " +
+                     format_vec(e.velocity));
   }
   opt_number(m, "start", e.start, interval(0, 1e6, "[]"));
   e.end = kInf;

@@ -82,6 +82,7 @@ struct Solver::Impl {
   // The kernel's own name labels its profiling record.
   template <class... Args>
   void launch(cl::Kernel& k, std::size_t items, const Args&... args) {
+    if (items == 0) return;  // a sink may take every particle
     cl_uint index = 0;
     (k.setArg(index++, args), ...);
     const std::size_t global = (items + work_group - 1) / work_group * work_group;
@@ -98,6 +99,7 @@ struct Solver::Impl {
   }
 
   void copy(const cl::Buffer& from, cl::Buffer& to, std::size_t bytes) {
+    if (bytes == 0) return;
     cl::Event event;
     cl.queue().enqueueCopyBuffer(from, to, 0, 0, bytes, nullptr, cl.profiling() ? &event : nullptr);
     if (cl.profiling()) profile.record("copy_buffer", event);
@@ -291,7 +293,10 @@ Solver::Impl::Reduced Solver::Impl::reduce() {
   if (num_sinks > 0)
     cl.queue().enqueueReadBuffer(params_buffer, CL_FALSE, offsetof(PbfParams, num_particles), sizeof live, &live);
   const std::size_t groups = (n_bound + work_group - 1) / work_group;
-  cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float4) * groups, partials_host.data());
+  if (groups > 0)
+    cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float4) * groups, partials_host.data());
+  else
+    cl.queue().finish();
   double sum = 0, speed2 = 0, peak = 0;
   for (std::size_t g = 0; g < groups; ++g) {
     sum += partials_host[g].s[0];
@@ -545,10 +550,12 @@ ParticleFrame Solver::read_frame(int frame_index) {
   std::vector<std::uint32_t> id(n);
   try {
     cl::CommandQueue& q = s.cl.queue();
-    q.enqueueReadBuffer(s.position, CL_FALSE, 0, kFloat4 * n, x.data());
-    q.enqueueReadBuffer(s.velocity, CL_FALSE, 0, kFloat4 * n, v.data());
-    q.enqueueReadBuffer(s.density, CL_FALSE, 0, sizeof(float) * n, rho.data());
-    q.enqueueReadBuffer(s.ids, CL_FALSE, 0, sizeof(std::uint32_t) * n, id.data());
+    if (n > 0) {  // a sink may have taken every particle
+      q.enqueueReadBuffer(s.position, CL_FALSE, 0, kFloat4 * n, x.data());
+      q.enqueueReadBuffer(s.velocity, CL_FALSE, 0, kFloat4 * n, v.data());
+      q.enqueueReadBuffer(s.density, CL_FALSE, 0, sizeof(float) * n, rho.data());
+      q.enqueueReadBuffer(s.ids, CL_FALSE, 0, sizeof(std::uint32_t) * n, id.data());
+    }
     q.finish();
     if (s.cl.profiling()) s.profile.collect();
   } catch (const cl::Error& e) {
@@ -598,10 +605,12 @@ SolverState Solver::save_state() {
   state.ids.resize(s.n);
   try {
     cl::CommandQueue& q = s.cl.queue();
-    q.enqueueReadBuffer(s.position, CL_FALSE, 0, kFloat4 * s.n, state.positions.data());
-    q.enqueueReadBuffer(s.velocity, CL_FALSE, 0, kFloat4 * s.n, state.velocities.data());
-    q.enqueueReadBuffer(s.density, CL_FALSE, 0, sizeof(float) * s.n, state.densities.data());
-    q.enqueueReadBuffer(s.ids, CL_FALSE, 0, sizeof(std::uint32_t) * s.n, state.ids.data());
+    if (s.n > 0) {
+      q.enqueueReadBuffer(s.position, CL_FALSE, 0, kFloat4 * s.n, state.positions.data());
+      q.enqueueReadBuffer(s.velocity, CL_FALSE, 0, kFloat4 * s.n, state.velocities.data());
+      q.enqueueReadBuffer(s.density, CL_FALSE, 0, sizeof(float) * s.n, state.densities.data());
+      q.enqueueReadBuffer(s.ids, CL_FALSE, 0, sizeof(std::uint32_t) * s.n, state.ids.data());
+    }
     q.finish();
   } catch (const cl::Error& e) {
     throw_device_error(e, "reading the solver state");
@@ -622,10 +631,12 @@ void Solver::load_state(const SolverState& state, int frame) {
   s.n = s.n_bound = static_cast<std::uint32_t>(n);
   try {
     cl::CommandQueue& q = s.cl.queue();
-    q.enqueueWriteBuffer(s.position, CL_TRUE, 0, kFloat4 * s.n, state.positions.data());
-    q.enqueueWriteBuffer(s.velocity, CL_TRUE, 0, kFloat4 * s.n, state.velocities.data());
-    q.enqueueWriteBuffer(s.density, CL_TRUE, 0, sizeof(float) * s.n, state.densities.data());
-    q.enqueueWriteBuffer(s.ids, CL_TRUE, 0, sizeof(std::uint32_t) * s.n, state.ids.data());
+    if (s.n > 0) {
+      q.enqueueWriteBuffer(s.position, CL_TRUE, 0, kFloat4 * s.n, state.positions.data());
+      q.enqueueWriteBuffer(s.velocity, CL_TRUE, 0, kFloat4 * s.n, state.velocities.data());
+      q.enqueueWriteBuffer(s.density, CL_TRUE, 0, sizeof(float) * s.n, state.densities.data());
+      q.enqueueWriteBuffer(s.ids, CL_TRUE, 0, sizeof(std::uint32_t) * s.n, state.ids.data());
+    }
     s.write_count(s.n);
   } catch (const cl::Error& e) {
     throw_device_error(e, "restoring the solver state");

@@ -17,3 +17,6 @@ add_dependencies(test_farm_hardening pbf)
 pbf_add_test(test_formats LABEL cli SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_formats.cpp LIBS pbf_io)
 add_dependencies(test_formats pbf)
 pbf_add_test(test_colliders LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_colliders.cpp LIBS pbf_run)
+# Emitters and sinks: injected volume, counts and ids, determinism and resume, capacity refusals.
+pbf_add_test(test_emitters LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_emitters.cpp LIBS pbf_run)
+add_dependencies(test_emitters pbf)

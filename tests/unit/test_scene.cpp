@@ -112,6 +112,7 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
   CHECK(sa.artificial_pressure.dq == sb.artificial_pressure.dq);
   CHECK(sa.vorticity == sb.vorticity);
   CHECK(sa.viscosity == sb.viscosity);
+  CHECK(sa.max_particles == sb.max_particles);
 
   check_box(a.domain.box, b.domain.box);
   REQUIRE(a.domain.animation.has_value() == b.domain.animation.has_value());
@@ -134,6 +135,22 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
     CHECK(a.colliders[i].shape == b.colliders[i].shape);
     check_box(a.colliders[i].box, b.colliders[i].box);
     check_sphere(a.colliders[i].sphere, b.colliders[i].sphere);
+  }
+  REQUIRE(a.emitters.size() == b.emitters.size());
+  for (std::size_t i = 0; i < a.emitters.size(); ++i) {
+    CHECK(a.emitters[i].shape == b.emitters[i].shape);
+    check_box(a.emitters[i].box, b.emitters[i].box);
+    check_sphere(a.emitters[i].sphere, b.emitters[i].sphere);
+    check_vec(a.emitters[i].normal, b.emitters[i].normal);
+    check_vec(a.emitters[i].velocity, b.emitters[i].velocity);
+    CHECK(a.emitters[i].start == b.emitters[i].start);
+    CHECK(a.emitters[i].end == b.emitters[i].end);
+  }
+  REQUIRE(a.sinks.size() == b.sinks.size());
+  for (std::size_t i = 0; i < a.sinks.size(); ++i) {
+    CHECK(a.sinks[i].shape == b.sinks[i].shape);
+    check_box(a.sinks[i].box, b.sinks[i].box);
+    check_sphere(a.sinks[i].sphere, b.sinks[i].sphere);
   }
 }
 
@@ -255,6 +272,28 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   check_box(s.colliders[0].box, {{0.8, -0.1, 0.2}, {0.9, 0.2, 0.4}});  // reaches through the floor
   CHECK(s.colliders[1].shape == pbf::Collider::Shape::Sphere);
   check_sphere(s.colliders[1].sphere, {{1.0, 0.2, 0.3}, 0.08});
+
+  CHECK(s.solver.max_particles == 90000);
+  REQUIRE(s.emitters.size() == 3);
+  CHECK(s.emitters[0].shape == pbf::Emitter::Shape::Disc);
+  check_sphere(s.emitters[0].sphere, {{0.5, 0.3, 0.3}, 0.05});
+  check_vec(s.emitters[0].normal, {0.6, 0.8, 0});            // normalised
+  check_vec(s.emitters[0].velocity, {1.2, 1.6, 0});          // speed 2 along the normal
+  CHECK(s.emitters[0].start == 0);                            // default
+  CHECK(std::isinf(s.emitters[0].end));                      // default: the run's end
+  CHECK(s.emitters[1].shape == pbf::Emitter::Shape::Box);
+  check_box(s.emitters[1].box, {{0.6, 0.5, 0.2}, {0.7, 0.6, 0.3}});
+  check_vec(s.emitters[1].velocity, {0, -1, 0});
+  CHECK(s.emitters[1].start == 0.5);
+  CHECK(s.emitters[1].end == 1.5);
+  CHECK(s.emitters[2].shape == pbf::Emitter::Shape::Sphere);
+  check_sphere(s.emitters[2].sphere, {{1.2, 0.6, 0.3}, 0.05});
+  check_vec(s.emitters[2].normal, {0, 1, 0});                // unused, the default
+  REQUIRE(s.sinks.size() == 2);
+  CHECK(s.sinks[0].shape == pbf::Sink::Shape::Box);
+  check_box(s.sinks[0].box, {{1.4, -0.1, 0}, {1.6, 0.05, 0.6}});  // reaches through the walls
+  CHECK(s.sinks[1].shape == pbf::Sink::Shape::Sphere);
+  check_sphere(s.sinks[1].sphere, {{0.1, 0.1, 0.1}, 0.05});
 }
 
 TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", "[scene]") {
@@ -490,24 +529,30 @@ TEST_CASE("the broken corpus holds a refused file for every rule of bad input th
       {"not a single scene map", {"top_level_scalar.yaml", "top_level_sequence.yaml", "two_documents.yaml", "empty_file.yaml"}, ""},
       {"a missing required key",
        {"missing_domain.yaml", "missing_fluid.yaml", "missing_domain_max.yaml", "missing_sphere_radius.yaml",
-        "camera_missing_look_at.yaml"},
+        "camera_missing_look_at.yaml", "emitter_no_velocity.yaml"},
        "missing required key"},
       {"a value of the wrong type",
        {"iterations_word.yaml", "iterations_bool.yaml", "fps_quoted.yaml", "gravity_map.yaml", "gravity_word.yaml",
         "particles_yes.yaml", "velocity_scalar.yaml", "domain_not_a_map.yaml", "solver_not_a_map.yaml",
-        "fluid_not_sequence.yaml", "colliders_not_sequence.yaml", "particles_format_unknown.yaml"},
+        "fluid_not_sequence.yaml", "colliders_not_sequence.yaml", "particles_format_unknown.yaml",
+        "emitters_not_sequence.yaml", "sinks_not_sequence.yaml", "max_particles_word.yaml"},
        ": expected "},
       {"a value out of range",
        {"substeps_zero.yaml", "fps_zero.yaml", "fps_infinite.yaml", "frames_too_many.yaml", "viscosity_above_one.yaml",
         "vorticity_negative.yaml", "spacing_negative.yaml", "relaxation_zero.yaml", "rest_density_too_large.yaml",
-        "animation_period_zero.yaml", "preview_width_small.yaml", "checkpoint_keep_zero.yaml"},
+        "animation_period_zero.yaml", "preview_width_small.yaml", "checkpoint_keep_zero.yaml",
+        "emitter_end_before_start.yaml", "emitter_disc_velocity_backwards.yaml", "emitter_box_zero_velocity.yaml"},
        ": expected "},
       {"an unknown key, the nearest known one suggested",
-       {"unknown_key_top.yaml", "unknown_key_solver.yaml", "unknown_key_surface.yaml", "unknown_key_fluid_entry.yaml"},
+       {"unknown_key_top.yaml", "unknown_key_solver.yaml", "unknown_key_surface.yaml", "unknown_key_fluid_entry.yaml",
+        "emitter_key_typo.yaml"},
        "unknown key; did you mean"},
       {"a duplicate key", {"duplicate_key.yaml", "duplicate_key_top.yaml"}, "duplicate key; first given at"},
       {"a fluid volume outside the domain", {"fluid_box_outside_domain.yaml", "fluid_sphere_outside_domain.yaml"},
        "expected a volume inside the domain"},
+      {"an emitter outside the domain", {"emitter_outside_domain.yaml"}, "expected an emitter inside the domain"},
+      {"an emitter with more or less than one shape", {"emitter_box_and_disc.yaml", "emitter_no_shape.yaml"},
+       R"(expected exactly one of "box", "sphere" or "disc")"},
       {"a kernel radius smaller than the particle spacing", {"kernel_radius_below_spacing.yaml"},
        "solver.kernel_radius: expected a number in [0.02, 0.08] (1 to 4 x particle_spacing)"},
   };

@@ -48,6 +48,7 @@ solver:
   artificial_pressure: { k: 0.05, n: 3, dq: 0.25 }
   vorticity: 0.001
   viscosity: 0.02
+  max_particles: 90000
 
 domain:
   min: [-0.1, 0, 0]
@@ -66,3 +67,17 @@ fluid:
 colliders:
   - box: { min: [0.8, -0.1, 0.2], max: [0.9, 0.2, 0.4] }
   - sphere: { center: [1.0, 0.2, 0.3], radius: 0.08 }
+
+emitters:
+  - disc: { center: [0.5, 0.3, 0.3], normal: [3, 4, 0], radius: 0.05 }
+    speed: 2
+  - box: { min: [0.6, 0.5, 0.2], max: [0.7, 0.6, 0.3] }
+    velocity: [0, -1, 0]
+    start: 0.5
+    end: 1.5
+  - sphere: { center: [1.2, 0.6, 0.3], radius: 0.05 }
+    velocity: [0.5, 0, 0]
+
+sinks:
+  - box: { min: [1.4, -0.1, 0], max: [1.6, 0.05, 0.6] }
+  - sphere: { center: [0.1, 0.1, 0.1], radius: 0.05 }

@@ -1,0 +1,9 @@
+# expect-line: 9:3
+# expect-message: emitters: expected a sequence of emitters, got a map
+domain:
+  min: [0, 0, 0]
+  max: [1.6, 0.8, 0.6]
+fluid:
+  - box: { min: [0, 0, 0], max: [0.4, 0.8, 0.6] }
+emitters:
+  disc: { center: [1, 0.4, 0.3], radius: 0.05 }

@@ -1,0 +1,246 @@
+// Emitters and sinks, through whole runs: the injected volume against the requested rate, the
+// particle count against what was injected and what the sinks took, unique ids that are never
+// reused, bitwise determinism and resume identity, and bad input refused with its position.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "pbf/io.hpp"
+#include "pbf/run.hpp"
+#include "pbf/scene.hpp"
+#include "scene_util.hpp"
+
+using namespace pbf;
+using namespace pbf::test;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+RunSummary run(const Scene& scene, const fs::path& dir, std::optional<FrameSpan> frames = {}, bool resume = false) {
+  RunOptions options;
+  options.output_dir = dir;
+  options.frames = frames;
+  options.resume = resume;
+  return run_scene(scene, options);
+}
+
+ParticleFrame frame_of(const Scene& scene, const fs::path& dir, int f) {
+  return read_vtu(dir / "particles" / frame_file_name(scene.name, f, "vtu"));
+}
+
+// A jet without gravity along +x from a disc of radius r (spacing 0.04), 4 fixed substeps per
+// frame; `extra` adds sections (sinks). One resting particle sits out of the way.
+Scene jet(double radius, const std::string& extra = "", const std::string& fluid_box = "[0.92, 0, 0], max: [0.96, 0.04, 0.04]") {
+  return load_scene_from_string(R"(name: jet
+output: { fps: 30, frames: 15 }
+solver: { particle_spacing: 0.04, gravity: [0, 0, 0], substeps: 4 }
+domain: { min: [0, 0, 0], max: [1.0, 1.0, 1.0] }
+fluid:
+  - box: { min: )" + fluid_box + R"( }
+emitters:
+  - disc: { center: [0.1, 0.5, 0.5], normal: [1, 0, 0], radius: )" + std::to_string(radius) + R"( }
+    speed: 1
+)" + extra, "jet.yaml");
+}
+
+}  // namespace
+
+TEST_CASE("an emitter injects its requested rate x time within one lattice layer, in every frame", "[scene][emitters]") {
+  const double s = 0.04;
+  SECTION("a disc: pi r^2 |v| per second") {
+    const double r = 0.4;  // 10 spacings: the lattice covers the disc's area within 1%
+    const Scene scene = jet(r);
+    const fs::path dir = fresh_dir("disc-rate");
+    run(scene, dir);
+    const double layer = kPi * r * r * s;  // one lattice layer of the jet, m^3
+    for (int f = 0; f <= scene.output.frames; ++f) {
+      const double t = f / scene.output.fps;
+      const ParticleFrame frame = frame_of(scene, dir, f);
+      const double injected = (static_cast<double>(frame.size()) - 1) * s * s * s;
+      INFO("frame " << f << ": " << frame.size() << " particles, injected " << injected << " m^3, requested "
+                    << kPi * r * r * 1.0 * t << " m^3");
+      CHECK(std::abs(injected - kPi * r * r * 1.0 * t) <= layer);
+    }
+    // 15 frames at 1 m/s: the jet holds about half a metre of layers.
+    CHECK(frame_of(scene, dir, 15).size() > 12 * 317);
+  }
+  SECTION("a box on the lattice: its volume per extent / |v|") {
+    // 0.2 m on a side, on lattice boundaries: 5 x 5 x 5 points, refilled every 0.2 m of travel.
+    Scene scene = load_scene_from_string(R"(name: box_source
+output: { fps: 30, frames: 15 }
+solver: { particle_spacing: 0.04, gravity: [0, 0, 0], substeps: 4 }
+domain: { min: [0, 0, 0], max: [1.0, 1.0, 1.0] }
+fluid:
+  - box: { min: [0.96, 0, 0], max: [1.0, 0.04, 0.04] }
+emitters:
+  - box: { min: [0.08, 0.4, 0.4], max: [0.28, 0.6, 0.6] }
+    velocity: [1.5, 0, 0]
+)", "box.yaml");
+    const fs::path dir = fresh_dir("box-rate");
+    run(scene, dir);
+    const double volume = 0.2 * 0.2 * 0.2, rate = volume * 1.5 / 0.2;
+    for (int f = 0; f <= scene.output.frames; ++f) {
+      const double t = f / scene.output.fps;
+      const double injected = (static_cast<double>(frame_of(scene, dir, f).size()) - 1) * s * s * s;
+      INFO("frame " << f << ": injected " << injected << " m^3, requested " << rate * t);
+      CHECK(std::abs(injected - rate * t) <= volume);  // one batch
+    }
+  }
+}
+
+TEST_CASE("the particle count is injected minus sunk, and ids stay unique and are never reused", "[scene][emitters]") {
+  // The jet runs into a sink filling the far half of the tank, where the only initial fluid
+  // sits: a sink takes fluid that starts inside it too, so frame 0 is empty.
+  Scene scene = jet(0.2, "sinks:\n  - box: { min: [0.5, 0, 0], max: [1.2, 1, 1] }\n");
+  scene.output.frames = 30;
+  const fs::path dir = fresh_dir("sink-count");
+  run(scene, dir);
+  const double s = 0.04, v = 1.0, dt = 1.0 / 120;
+  const std::size_t per_layer = 81;  // lattice points within 5 spacings of the disc's centre
+  std::set<std::uint32_t> seen, gone;
+  std::map<std::uint32_t, float> last_x;
+  std::uint32_t highest = 0;
+  for (int f = 0; f <= scene.output.frames; ++f) {
+    const ParticleFrame frame = frame_of(scene, dir, f);
+    INFO("frame " << f << ": " << frame.size() << " particles");
+    // Injected by the frame's last step (layers are born every s / v from t = 0).
+    const double last_step = f / scene.output.fps - dt;
+    const std::size_t injected = f == 0 ? 0 : per_layer * static_cast<std::size_t>(std::floor(last_step * v / s + 1e-9) + 1);
+    std::set<std::uint32_t> here;
+    std::uint32_t new_ids = 0;
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+      const std::uint32_t id = frame.ids[i];
+      CHECK(here.insert(id).second);            // unique in the frame
+      CHECK(gone.count(id) == 0);               // a sunk particle never comes back
+      if (!seen.count(id)) {
+        ++new_ids;
+        CHECK((seen.empty() || id > highest));  // fresh ids only: above every id given out before
+      }
+      CHECK(id >= 1);
+      CHECK(id <= injected);                    // ids 1..injected were given out
+      CHECK(frame.positions[3 * i] < 0.5 + 0.5 * s);  // nothing deep in the sink
+    }
+    for (std::uint32_t id : seen)
+      if (!here.count(id) && gone.insert(id).second) {
+        // It left through the sink: last seen within a frame's travel of it.
+        CHECK(last_x[id] >= 0.5 - v / scene.output.fps - s);
+      }
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+      seen.insert(frame.ids[i]);
+      last_x[frame.ids[i]] = frame.positions[3 * i];
+      highest = std::max(highest, frame.ids[i]);
+    }
+    // The initial particle (id 0) was taken at t = 0, before frame 0: every particle seen is an
+    // injected one, and those the sink took were seen first (the jet takes 0.4 s to reach it).
+    CHECK(frame.size() == injected - gone.size());
+    CHECK(new_ids == injected - (seen.size() - new_ids));
+    if (f >= 18)  // in steady flow the jet reaches 0.4 m from the disc to the sink: 10 layers
+      CHECK(std::abs(static_cast<double>(frame.size()) - 10.0 * per_layer) <= per_layer);
+  }
+  CHECK(gone.size() > 500);  // the sink took most of what was injected
+}
+
+TEST_CASE("runs with an emitter and a sink are bitwise reproducible, and resumed chunks equal one long run",
+          "[scene][emitters][determinism]") {
+  // A jet arcing under gravity into a pool drained by a sink; the emitter stops mid-run.
+  const Scene scene = load_scene_from_string(R"(name: spout
+output: { fps: 30, frames: 16 }
+solver: { particle_spacing: 0.04 }
+domain: { min: [0, 0, 0], max: [0.8, 0.6, 0.4] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.8, 0.08, 0.4] }
+emitters:
+  - disc: { center: [0.1, 0.3, 0.2], normal: [1, 0.5, 0], radius: 0.06 }
+    speed: 1.5
+    end: 0.4
+sinks:
+  - box: { min: [0.6, 0, 0], max: [0.8, 0.05, 0.2] }
+)", "spout.yaml");
+  const fs::path a = fresh_dir("spout-a"), b = fresh_dir("spout-b"), c = fresh_dir("spout-c");
+  run(scene, a);
+  run(scene, b);
+  run(scene, c, FrameSpan{0, 7});
+  const RunSummary resumed = run(scene, c, FrameSpan{8, 16}, true);
+  REQUIRE(resumed.resumed_from == 7);
+  // The count changed (emitted and sunk) across the chunk boundary.
+  CHECK(frame_of(scene, a, 7).size() != frame_of(scene, a, 0).size());
+  CHECK(frame_of(scene, a, 16).size() != frame_of(scene, a, 7).size());
+  for (int f = 0; f <= 16; ++f) {
+    const std::string name = frame_file_name(scene.name, f, "vtu");
+    INFO(name);
+    CHECK(read_file(a / "particles" / name) == read_file(b / "particles" / name));
+    CHECK(read_file(a / "particles" / name) == read_file(c / "particles" / name));
+  }
+  const std::string last = frame_file_name(scene.name, 16, "pbfck");
+  CHECK(read_file(a / "checkpoints" / last) == read_file(c / "checkpoints" / last));
+}
+
+TEST_CASE("a capacity too small for the scene is refused at solver.max_particles, at load or when reached",
+          "[cli][emitters]") {
+  const fs::path dir = fresh_dir("capacity");
+  const std::string head = R"(name: capacity
+output: { fps: 30, frames: 10 }
+solver:
+  particle_spacing: 0.04
+  max_particles: )";
+  const std::string body = R"(
+domain: { min: [0, 0, 0], max: [1, 1, 1] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.2, 0.2, 0.2] }
+emitters:
+  - disc: { center: [0.5, 0.5, 0.5], normal: [1, 0, 0], radius: 0.1 }
+    speed: 1
+)";
+  // 125 particles initially; the disc injects 21 every 0.04 s from t = 0: 9 x 21 by the last frame.
+  auto write = [&](const std::string& name, const std::string& capacity, const std::string& extra) {
+    const fs::path path = dir / name;
+    std::ofstream(path) << head << capacity << body << extra;
+    return path;
+  };
+  SECTION("below the initial fluid") {
+    const fs::path scene = write("below_fluid.yaml", "100", "");
+    for (const std::string command : {"validate", "run"}) {
+      const fs::path cwd = fresh_dir("capacity-run");
+      const CommandResult r = run_pbf(command + " '" + scene.string() + "'", cwd);
+      INFO(r.output);
+      CHECK(r.status == 2);
+      CHECK_THAT(r.output, Catch::Contains(scene.string() + ":5:18: solver.max_particles: expected at least the "
+                                           "initial fluid's 125 particles, got 100"));
+      CHECK(fs::is_empty(cwd));
+    }
+  }
+  SECTION("below what the emitters bring, in a scene without sinks") {
+    const fs::path scene = write("below_emitted.yaml", "200", "");
+    const CommandResult r = run_pbf("run '" + scene.string() + "'", fresh_dir("capacity-run"));
+    INFO(r.output);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.output, Catch::Contains(scene.string() + ":5:18: solver.max_particles: expected at least 314 (the initial 125 particles"));
+  }
+  SECTION("enough with its sink until the flow outgrows it: exit 1 at that frame, the frames before kept") {
+    const fs::path scene = write("outgrown.yaml", "170", "sinks:\n  - sphere: { center: [0.9, 0.9, 0.9], radius: 0.05 }\n");
+    const fs::path out = fresh_dir("capacity-out");
+    const CommandResult v = run_pbf("validate '" + scene.string() + "'");
+    INFO(v.output);
+    CHECK(v.status == 0);
+    CHECK_THAT(v.output, Catch::Contains("capacity:    170 particles (solver.max_particles)"));
+    const CommandResult r = run_pbf("run '" + scene.string() + "' -o '" + out.string() + "'");
+    INFO(r.output);
+    CHECK(r.status == 1);
+    CHECK_THAT(r.output, Catch::Contains("more than solver.max_particles (170)"));
+    CHECK(fs::exists(out / "particles" / "capacity.0001.vtu"));
+  }
+  SECTION("auto: the initial fluid plus everything the emitters inject") {
+    const fs::path scene = write("auto.yaml", "auto", "");
+    const CommandResult r = run_pbf("validate '" + scene.string() + "'");
+    INFO(r.output);
+    CHECK(r.status == 0);
+    CHECK_THAT(r.output, Catch::Contains("capacity:    314 particles (auto"));
+  }
+}
