@@ -11,3 +11,8 @@ if(PBF_WITH_OSMESA)
   add_executable(pbf-bench-preview bench_preview.cpp)
   target_link_libraries(pbf-bench-preview PRIVATE pbf_preview)
 endif()
+
+# Steps per second with and without emitters and sinks, and their device time per step
+# (scripts/bench_emitters.sh).
+add_executable(pbf-bench-emitters bench_emitters.cpp)
+target_link_libraries(pbf-bench-emitters PRIVATE pbf_solver pbf_scene pbf_cl)
