@@ -12,4 +12,7 @@ __kernel void report_shared_layout(__global const PbfParams* s, __global uint* o
   out[n++] = sizeof(PbfCounters);
   out[n++] = sizeof(PbfPose);
   PBF_PARAMS_FIELDS(PBF_REPORT_OFFSET)
+  out[n++] = sizeof(PbfSink);
+  __global const PbfSink* k = (__global const PbfSink*)s;  /* for its offsets only */
+  out[n++] = (uint)((__global const char*)&k->type - (__global const char*)k);
 }

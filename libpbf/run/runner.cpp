@@ -270,6 +270,7 @@ Scene physics_of(const Scene& scene) {
   physics.source.clear();
   physics.output = OutputSettings{};
   physics.output.fps = scene.output.fps;
+  physics.solver.max_particles = 0;  // as scene_hash: not physics
   return physics;
 }
 

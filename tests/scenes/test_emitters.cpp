@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "pbf/checkpoint.hpp"
 #include "pbf/io.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
@@ -243,4 +244,15 @@ emitters:
     CHECK(r.status == 0);
     CHECK_THAT(r.output, Catch::Contains("capacity:    314 particles (auto"));
   }
+}
+
+TEST_CASE("emitters and sinks are part of the scene's physics, its capacity is not", "[scene][emitters]") {
+  const Scene base = jet(0.2, "sinks:\n  - box: { min: [0.5, 0, 0], max: [1.2, 1, 1] }\n");
+  Scene raised = base, faster = base, sink_moved = base;
+  raised.solver.max_particles = 100000;  // a chunk that ran out of room may resume with more
+  faster.emitters[0].velocity[0] = 1.5;
+  sink_moved.sinks[0].box.min[0] = 0.6;
+  CHECK(scene_hash(raised) == scene_hash(base));
+  CHECK(scene_hash(faster) != scene_hash(base));
+  CHECK(scene_hash(sink_moved) != scene_hash(base));
 }

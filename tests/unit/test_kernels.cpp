@@ -126,6 +126,8 @@ TEST_CASE("host and device agree on the shared struct layout", "[layout]") {
 #define PBF_HOST_OFFSET(field) host_layout.push_back(offsetof(PbfParams, field));
   PBF_PARAMS_FIELDS(PBF_HOST_OFFSET)
 #undef PBF_HOST_OFFSET
+  host_layout.push_back(sizeof(PbfSink));  // the sinks' table (kernels/emit.cl)
+  host_layout.push_back(offsetof(PbfSink, type));
   for (std::size_t i = 0; i < host_layout.size(); ++i) {
     INFO("layout entry " << i);
     CHECK(device_layout[i] == host_layout[i]);

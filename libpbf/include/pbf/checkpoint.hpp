@@ -49,7 +49,8 @@ class CheckpointError : public IoError {
 };
 
 /// Hash of everything in the scene that shapes the simulation (solver, domain, fluid, colliders,
-/// fps, name); output settings such as frames or surfaces may change between chunks.
+/// fps, name, emitters, sinks); output settings such as frames or surfaces, and
+/// solver.max_particles, may change between chunks.
 std::uint64_t scene_hash(const Scene& scene);
 
 /// Versioned, checksummed, written atomically.
