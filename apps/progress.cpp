@@ -46,9 +46,9 @@ void Progress::frame(const FrameReport& r) {
     bar_open_ = true;
   } else {
     std::snprintf(line, sizeof line,
-                  "frame %d/%d t=%.4f s  %.1f steps/s  %.3f s  %d substeps x %.1f iterations (max %d)  "
+                  "frame %d/%d t=%.4f s  %zu particles  %.1f steps/s  %.3f s  %d substeps x %.1f iterations (max %d)  "
                   "density error %.2f%%  max speed %.3f m/s\n",
-                  r.frame, r.last_frame, r.sim_time, r.steps_per_second, r.seconds, r.stats.substeps,
+                  r.frame, r.last_frame, r.sim_time, r.stats.particles, r.steps_per_second, r.seconds, r.stats.substeps,
                   r.stats.iterations_mean, r.stats.iterations_max, r.stats.density_error, r.stats.max_speed);
   }
   std::cerr << line << std::flush;

@@ -176,6 +176,7 @@ std::uint64_t scene_hash(const Scene& scene) {
   physics.source.clear();
   physics.output = OutputSettings{};
   physics.output.fps = scene.output.fps;
+  physics.solver.max_particles = 0;  // the capacity changes no result: a chunk may raise it
   const std::string text = to_yaml(physics);
   return fnv1a(text.data(), text.size());
 }

@@ -306,13 +306,21 @@ Solver::Impl::Reduced Solver::Impl::reduce() {
   return {live ? sum / live : 0, std::sqrt(speed2), peak};
 }
 
-// Substeps of the next frame, from the state at its start: the fastest particle, plus what
-// gravity can add over the frame, crosses at most `cfl` particle spacings per step.
+// Substeps of the next frame, from the state at its start: the fastest particle (or emitter on
+// during the frame), plus what gravity can add over the frame, crosses at most `cfl` particle
+// spacings per step. Emitters' speeds depend on time alone: runs stay reproducible.
 int Solver::Impl::choose_substeps() {
   const SolverSettings& s = scene.solver;
   if (s.substeps > 0) return s.substeps;
   const double g = std::sqrt(s.gravity[0] * s.gravity[0] + s.gravity[1] * s.gravity[1] + s.gravity[2] * s.gravity[2]);
-  const double speed = reduce().max_speed + g * frame_dt;
+  // Emitters on during the frame inject at their own speed, whatever the flow does yet.
+  double speed = reduce().max_speed;
+  const double frame_start = frame * frame_dt, frame_end = frame_start + frame_dt;
+  for (const EmitterPlan& plan : plans)
+    if (!plan.points.empty() && plan.start < frame_end && plan.end > frame_start)
+      speed = std::max(speed, std::sqrt(plan.velocity[0] * plan.velocity[0] + plan.velocity[1] * plan.velocity[1] +
+                                        plan.velocity[2] * plan.velocity[2]));
+  speed += g * frame_dt;
   const double wanted = std::ceil(frame_dt * speed / (s.cfl * s.particle_spacing) - 1e-9);
   return static_cast<int>(std::clamp(wanted, 1.0, static_cast<double>(s.max_substeps)));
 }
