@@ -1,6 +1,7 @@
 # A fountain: a nozzle (a disc emitter) on a pedestal shoots a jet up and across the basin, the
 # water falls back into it, and a drain (a sink) in the basin's far corner takes water away.
-# About 3,700 particles at the start, 5,000 at the most; the jet runs for 2.5 s.
+# About 3,700 particles at the start and 4,100 at the most (7,000 allocated: the sink's share is not
+# known in advance); the jet runs for 2.5 s. Runs in about 5-15 s on 2 cores.
 name: fountain
 
 output:

@@ -7,15 +7,24 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <algorithm>
+#include <cstdio>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/io.hpp"
+#include "pbf/preview.hpp"
+#include "pbf/surface.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
 #include "scene_util.hpp"
+
+#if PBF_WITH_OPENVDB
+#include <openvdb/openvdb.h>
+#endif
 
 using namespace pbf;
 using namespace pbf::test;
@@ -255,4 +264,73 @@ TEST_CASE("emitters and sinks are part of the scene's physics, its capacity is n
   CHECK(scene_hash(raised) == scene_hash(base));
   CHECK(scene_hash(faster) != scene_hash(base));
   CHECK(scene_hash(sink_moved) != scene_hash(base));
+}
+
+TEST_CASE("every output follows a count that changes per frame, empty frames included", "[scene][emitters]") {
+  // The initial fluid lies in the sink (frames 0-2 are empty); the emitter starts at 0.1 s.
+  const fs::path dir = fresh_dir("outputs"), scene = dir / "drain.yaml";
+  std::ofstream(scene) << "name: drain\n"
+                          "output:\n"
+                          "  fps: 30\n"
+                          "  frames: 8\n"
+                          "  particles: { format: [vtu, ply] }\n"
+                       << "  surface: { enabled: " << (surface_available() ? "true" : "false") << " }\n"
+                       << "  preview: { enabled: " << (preview_available() ? "true" : "false") << ", width: 64, height: 48 }\n"
+                       << R"(solver: { particle_spacing: 0.04 }
+domain: { min: [0, 0, 0], max: [1.0, 1.0, 1.0] }
+fluid:
+  - box: { min: [0, 0, 0], max: [1.0, 0.2, 1.0] }
+emitters:
+  - disc: { center: [0.5, 0.8, 0.5], normal: [0, -1, 0], radius: 0.08 }
+    speed: 1
+    start: 0.1
+sinks:
+  - box: { min: [-1, -1, -1], max: [2, 0.3, 2] }
+)";
+  const fs::path out = dir / "out";
+  const CommandResult r = run_pbf("run '" + scene.string() + "' -o '" + out.string() + "' --log-format json");
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  std::map<int, std::size_t> logged;  // frame -> "particles" of its JSON line
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    int frame = -1;
+    std::size_t particles = 0;
+    const std::size_t at = line.find("\"particles\": ");
+    if (std::sscanf(line.c_str(), "{\"frame\": %d,", &frame) == 1 && at != std::string::npos &&
+        std::sscanf(line.c_str() + at, "\"particles\": %zu", &particles) == 1)
+      logged[frame] = particles;
+  }
+  const StatsTable stats = StatsTable::load(out / "stats.csv");
+  REQUIRE(stats.rows().size() == 9);
+  const std::string pvd = read_file(out / "particles" / "drain.pvd");
+  std::size_t datasets = 0;
+  for (std::size_t at = pvd.find("<DataSet"); at != std::string::npos; at = pvd.find("<DataSet", at + 1)) ++datasets;
+  CHECK(datasets == 9);
+#if PBF_WITH_OPENVDB
+  openvdb::initialize();
+#endif
+  std::set<std::size_t> counts;
+  for (int f = 0; f <= 8; ++f) {
+    INFO("frame " << f);
+    const ParticleFrame vtu = read_vtu(out / "particles" / frame_file_name("drain", f, "vtu"));
+    const ParticleFrame ply = read_ply(out / "particles" / frame_file_name("drain", f, "ply"));
+    const std::size_t n = stats.rows()[static_cast<std::size_t>(f)].particles;
+    counts.insert(n);
+    CHECK(vtu.size() == n);
+    CHECK(ply.size() == n);
+    CHECK(logged[f] == n);
+    CHECK(vtu.ids == ply.ids);
+    CHECK(std::is_sorted(vtu.ids.begin(), vtu.ids.end()));
+    if (f <= 2) CHECK(n == 0);
+#if PBF_WITH_OPENVDB
+    openvdb::io::File file((out / "surface" / frame_file_name("drain", f, "vdb")).string());
+    file.open();
+    const openvdb::GridBase::Ptr surface = file.readGrid("surface");
+    CHECK((surface->activeVoxelCount() > 0) == (n > 0));  // an empty frame gives an empty level set
+    file.close();
+#endif
+    if (preview_available()) CHECK(read_png(out / "preview" / frame_file_name("drain", f, "png")).width == 64);
+  }
+  CHECK(counts.size() >= 5);  // the count changed from frame to frame
 }
