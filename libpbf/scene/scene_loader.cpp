@@ -749,11 +749,18 @@ Emitter read_emitter(const Field& f, const Box& domain) {
   Emitter e;
   Box bounds;
   Field shape_field = m.self();
+  // Exactly one shape, reported as read_shape does (the later of two keys).
+  std::vector<std::string> given;
+  for (const char* k : {"box", "sphere", "disc"})
+    if (m.get(k)) given.push_back(k);
+  const std::string one_of = "expected exactly one of box, sphere, disc, got ";
+  if (given.empty()) m.self().fail(one_of + "none");
+  if (given.size() > 1) {
+    const Field a = m.key_of(given[0]), b = m.key_of(given[1]);
+    (a.mark.pos > b.mark.pos ? a : b).fail(one_of + given[0] + " and " + given[1]);
+  }
   const auto disc = m.get("disc");
   if (disc) {
-    for (const char* other : {"box", "sphere"})
-      if (m.get(other)) m.key_of(other).fail(R"(expected exactly one of "box", "sphere" or "disc", got both ")" +
-                                            std::string(other) + R"(" and "disc")");
     shape_field = *disc;
     const MapReader dm(*disc, {"center", "normal", "radius"});
     e.shape = Emitter::Shape::Disc;
@@ -767,7 +774,6 @@ Emitter read_emitter(const Field& f, const Box& domain) {
     }
     bounds = disc_bounds(e.sphere.center, e.normal, e.sphere.radius);
   } else {
-    if (!m.get("box") && !m.get("sphere")) m.self().fail(R"(expected exactly one of "box", "sphere" or "disc", got none)");
     const Shape s = read_shape(m);
     shape_field = s.field;
     e.shape = s.is_sphere ? Emitter::Shape::Sphere : Emitter::Shape::Box;

@@ -1,5 +1,5 @@
-# expect-line: 9:5
-# expect-message: emitters[0].box: expected exactly one of "box", "sphere" or "disc", got both "box" and "disc"
+# expect-line: 10:5
+# expect-message: emitters[0].disc: expected exactly one of box, sphere, disc, got box and disc
 domain:
   min: [0, 0, 0]
   max: [1.6, 0.8, 0.6]

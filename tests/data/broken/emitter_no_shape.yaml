@@ -1,5 +1,5 @@
 # expect-line: 9:5
-# expect-message: emitters[0]: expected exactly one of "box", "sphere" or "disc", got none
+# expect-message: emitters[0]: expected exactly one of box, sphere, disc, got none
 domain:
   min: [0, 0, 0]
   max: [1.6, 0.8, 0.6]
