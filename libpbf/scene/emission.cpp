@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -60,18 +61,18 @@ std::vector<Vec3> disc_points(const Emitter& e, double s) {
   return points;
 }
 
+/// Beyond any capacity (2^31 particles), and exact in a double: counts saturate here.
+constexpr double kManyBatches = 4503599627370496.0;  // 2^52
+
 }  // namespace
 
 std::uint64_t EmitterPlan::batches_until(double t) const {
   if (points.empty() || t < start) return 0;
   // A relative tolerance, so a batch born exactly at a step's start is not lost to rounding.
   const double slack = 1e-9 * interval;
-  std::uint64_t due = static_cast<std::uint64_t>(std::floor((t - start + slack) / interval)) + 1;
-  if (std::isfinite(end)) {
-    const double before_end = std::ceil((end - start - slack) / interval);  // batches j with birth(j) < end
-    due = std::min(due, static_cast<std::uint64_t>(std::max(0.0, before_end)));
-  }
-  return due;
+  double due = std::floor((t - start + slack) / interval) + 1;
+  if (std::isfinite(end)) due = std::min(due, std::max(0.0, std::ceil((end - start - slack) / interval)));  // birth < end
+  return static_cast<std::uint64_t>(std::min(due, kManyBatches));
 }
 
 double EmitterPlan::volume_rate(double spacing) const {
@@ -106,15 +107,23 @@ std::vector<EmitterPlan> plan_emitters(const Scene& scene) {
 }
 
 std::uint64_t particles_emitted_until(const std::vector<EmitterPlan>& plans, double t) {
-  std::uint64_t total = 0;
-  for (const EmitterPlan& p : plans) total += p.batches_until(t) * p.points.size();
-  return total;
+  double total = 0;  // saturates, like batches_until: far beyond any capacity either way
+  for (const EmitterPlan& p : plans) total += static_cast<double>(p.batches_until(t)) * static_cast<double>(p.points.size());
+  return static_cast<std::uint64_t>(std::min(total, kManyBatches));
 }
 
 std::uint64_t particle_capacity(const Scene& scene, const std::vector<EmitterPlan>& plans, std::uint64_t initial) {
   const double run_end = scene.output.frames / scene.output.fps;
   const std::uint64_t reach = initial + particles_emitted_until(plans, run_end);
   const std::uint32_t given = scene.solver.max_particles;
+  if (given == 0 && reach >= (std::uint64_t{1} << 31)) {
+    char about[32];
+    std::snprintf(about, sizeof about, "%.3g", static_cast<double>(reach));
+    throw SceneError(scene.where("emitters"), "emitters",
+                     std::string("expected emitters injecting fewer than 2^31 particles by the last frame (the capacity "
+                                 "solver.max_particles: auto allocates), got about ") +
+                         about + ": end them sooner, or give solver.max_particles and sinks that keep the count down");
+  }
   if (given == 0) return reach;
   const std::string key = "solver.max_particles";
   if (given < initial)

@@ -511,6 +511,9 @@ void Solver::advance_frame() {
       throw DivergenceError("frame " + std::to_string(s.frame + 1) + ": the emitters would bring the fluid to " +
                             std::to_string(s.n + injected) + " particles, more than solver.max_particles (" +
                             std::to_string(s.capacity) + "): raise it, or leave it auto");
+    if (s.next_id + injected > 0xffffffffull)
+      throw DivergenceError("frame " + std::to_string(s.frame + 1) + ": the emitters have given out all 2^32 " +
+                            "particle ids (ids are never reused); split the shot into shorter runs");
     const int substeps = s.choose_substeps();
     const std::uint64_t steps_at_start = s.steps;
     const std::uint32_t n_at_start = s.n, next_id_at_start = s.next_id;

@@ -246,6 +246,24 @@ emitters:
     CHECK_THAT(r.output, Catch::Contains("more than solver.max_particles (170)"));
     CHECK(fs::exists(out / "particles" / "capacity.0001.vtu"));
   }
+  SECTION("emitters that would need 2^31 particles or more, refused at emitters before anything is allocated") {
+    const fs::path scene = dir / "huge.yaml";
+    std::ofstream(scene) << R"(output: { fps: 0.01, frames: 1000000 }
+solver: { particle_spacing: 0.01 }
+domain: { min: [0, 0, 0], max: [1, 1, 1] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.1, 0.1, 0.1] }
+emitters:
+  - disc: { center: [0.5, 0.5, 0.5], radius: 0.4 }
+    speed: 10000
+)";
+    const fs::path cwd = fresh_dir("capacity-run");
+    const CommandResult r = run_pbf("run '" + scene.string() + "'", cwd);
+    INFO(r.output);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.output, Catch::Contains(scene.string() + ":7:3: emitters: expected emitters injecting fewer than 2^31"));
+    CHECK(fs::is_empty(cwd));
+  }
   SECTION("auto: the initial fluid plus everything the emitters inject") {
     const fs::path scene = write("auto.yaml", "auto", "");
     const CommandResult r = run_pbf("validate '" + scene.string() + "'");
