@@ -192,7 +192,7 @@ sinks:
   CHECK(read_file(a / "checkpoints" / last) == read_file(c / "checkpoints" / last));
 }
 
-TEST_CASE("a capacity too small for the scene is refused at solver.max_particles, at load or when reached",
+TEST_CASE("the particle capacity: refused at load when too small or too large, at the frame the flow outgrows it",
           "[cli][emitters]") {
   const fs::path dir = fresh_dir("capacity");
   const std::string head = R"(name: capacity
