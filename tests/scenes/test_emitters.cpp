@@ -157,9 +157,10 @@ TEST_CASE("the particle count is injected minus sunk, and ids stay unique and ar
   CHECK(gone.size() > 500);  // the sink took most of what was injected
 }
 
-TEST_CASE("runs with an emitter and a sink are bitwise reproducible, and resumed chunks equal one long run",
+TEST_CASE("runs with an emitter, a sink and a moving collider are bitwise reproducible, and resumed chunks equal one long run",
           "[scene][emitters][determinism]") {
-  // A jet arcing under gravity into a pool drained by a sink; the emitter stops mid-run.
+  // A jet arcing under gravity into a pool drained by a sink and stirred by a turning paddle; the
+  // emitter stops mid-run.
   const Scene scene = load_scene_from_string(R"(name: spout
 output: { fps: 30, frames: 16 }
 solver: { particle_spacing: 0.04 }
@@ -172,6 +173,10 @@ emitters:
     end: 0.4
 sinks:
   - box: { min: [0.6, 0, 0], max: [0.8, 0.05, 0.2] }
+colliders:
+  - box: { min: [0.35, 0.0, 0.18], max: [0.55, 0.12, 0.22] }
+    animation:
+      keys: [{ time: 0 }, { time: 1, rotate: [0, 180, 0] }]
 )", "spout.yaml");
   const fs::path a = fresh_dir("spout-a"), b = fresh_dir("spout-b"), c = fresh_dir("spout-c");
   run(scene, a);
