@@ -357,3 +357,41 @@ sinks:
   }
   CHECK(counts.size() >= 5);  // the count changed from frame to frame
 }
+
+TEST_CASE("a frame redone for longer neighbor lists injects its batches once, and stays reproducible",
+          "[scene][emitters][determinism]") {
+  // A box emitter inside a resting pool puts a batch onto the pool's own lattice points at
+  // 0.05 s: twice the neighbors, so frame 2's lists overflow, grow, and the frame is redone.
+  const Scene scene = load_scene_from_string(R"(name: grow
+output: { fps: 30, frames: 6 }
+solver: { particle_spacing: 0.04 }
+domain: { min: [0, 0, 0], max: [0.6, 0.6, 0.4] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.6, 0.2, 0.4] }
+emitters:
+  - box: { min: [0.2, 0.04, 0.12], max: [0.4, 0.16, 0.28] }
+    velocity: [0, 0.5, 0]
+    start: 0.05
+    end: 0.1
+)", "grow.yaml");
+  std::vector<std::string> notes;
+  RunOptions options;
+  options.on_note = [&](const std::string& note) { notes.push_back(note); };
+  const fs::path a = fresh_dir("grow-a"), b = fresh_dir("grow-b");
+  options.output_dir = a;
+  run_scene(scene, options);
+  REQUIRE(std::any_of(notes.begin(), notes.end(), [](const std::string& n) {
+    return n.find("frame 2: neighbor lists grew") != std::string::npos;
+  }));
+  // 750 particles at rest, one batch of 5 x 3 x 4: ids 0..809, each once.
+  const ParticleFrame last = frame_of(scene, a, 6);
+  REQUIRE(last.size() == 810);
+  for (std::size_t i = 0; i < last.size(); ++i) CHECK(last.ids[i] == i);
+  run(scene, b, FrameSpan{0, 1});
+  CHECK(run(scene, b, FrameSpan{2, 6}, true).resumed_from == 1);
+  for (int f = 0; f <= 6; ++f) {
+    const std::string name = frame_file_name(scene.name, f, "vtu");
+    INFO(name);
+    CHECK(read_file(a / "particles" / name) == read_file(b / "particles" / name));
+  }
+}
