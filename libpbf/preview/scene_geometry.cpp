@@ -2,6 +2,7 @@
 /// @brief Domain outline and collider meshes for the preview.
 #include "scene_geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pbf/geometry.hpp"
@@ -18,6 +19,54 @@ void push(std::vector<float>& out, const Vec3& v) {
 /// Sphere tessellation: fine enough that silhouettes look round at preview sizes.
 constexpr int kSphereSlices = 32;
 constexpr int kSphereStacks = 16;
+
+/// A circle of radius r about c in the plane spanned by the unit vectors u and w, as line segments.
+void append_circle_edges(const Vec3& c, const Vec3& u, const Vec3& w, double r, std::vector<float>& lines) {
+  const double pi = 3.14159265358979323846;
+  auto at = [&](int k) {
+    const double a = 2 * pi * k / kSphereSlices;
+    return Vec3{c[0] + r * (std::cos(a) * u[0] + std::sin(a) * w[0]), c[1] + r * (std::cos(a) * u[1] + std::sin(a) * w[1]),
+                c[2] + r * (std::cos(a) * u[2] + std::sin(a) * w[2])};
+  };
+  for (int k = 0; k < kSphereSlices; ++k) {
+    push(lines, at(k));
+    push(lines, at(k + 1));
+  }
+}
+
+/// Emitters and sinks as outlines: boxes by their edges (a sink cut to the domain, which it may
+/// reach through), spheres by three great circles, discs by their rim.
+void append_volume_edges(bool is_sphere, const Box& box, const Sphere& sphere, const Box& domain,
+                         std::vector<float>& lines) {
+  if (is_sphere) {
+    const Vec3 x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+    append_circle_edges(sphere.center, x, y, sphere.radius, lines);
+    append_circle_edges(sphere.center, y, z, sphere.radius, lines);
+    append_circle_edges(sphere.center, z, x, sphere.radius, lines);
+    return;
+  }
+  Box cut;
+  for (int a = 0; a < 3; ++a) {
+    cut.min[a] = std::max(box.min[a], domain.min[a]);
+    cut.max[a] = std::min(box.max[a], domain.max[a]);
+    if (!(cut.min[a] < cut.max[a])) return;
+  }
+  append_box_edges(cut, lines);
+}
+
+void append_disc_edges(const Emitter& e, std::vector<float>& lines) {
+  const Vec3& n = e.normal;
+  int least = 0;  // the axis least aligned with the normal gives the plane's first direction
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(n[a]) < std::abs(n[least])) least = a;
+  Vec3 axis{0, 0, 0};
+  axis[least] = 1;
+  Vec3 u{n[1] * axis[2] - n[2] * axis[1], n[2] * axis[0] - n[0] * axis[2], n[0] * axis[1] - n[1] * axis[0]};
+  const double length = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  for (double& c : u) c /= length;
+  const Vec3 w{n[1] * u[2] - n[2] * u[1], n[2] * u[0] - n[0] * u[2], n[0] * u[1] - n[1] * u[0]};
+  append_circle_edges(e.sphere.center, u, w, e.sphere.radius, lines);
+}
 
 }  // namespace
 
@@ -116,6 +165,12 @@ std::vector<float> outline_lines(const Scene& scene, double t) {
     append_box_edges(collider.box, lines);
     pose_vertices(collider_pose_at(collider, t), lines, from, 3);
   }
+  for (const Emitter& e : scene.emitters) {
+    if (e.shape == Emitter::Shape::Disc) append_disc_edges(e, lines);
+    else append_volume_edges(e.shape == Emitter::Shape::Sphere, e.box, e.sphere, scene.domain.box, lines);
+  }
+  for (const Sink& k : scene.sinks)
+    append_volume_edges(k.shape == Sink::Shape::Sphere, k.box, k.sphere, scene.domain.box, lines);
   return lines;
 }
 

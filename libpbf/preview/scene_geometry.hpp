@@ -15,7 +15,8 @@ void append_box_edges(const Box& box, std::vector<float>& lines);
 void append_box_faces(const Box& box, std::vector<float>& triangles);
 void append_sphere_faces(const Sphere& sphere, std::vector<float>& triangles);
 
-/// The domain at time t (animated wall included) and the box colliders' edges, as lines.
+/// The domain at time t (animated wall included), the box colliders' edges, and the emitters'
+/// and sinks' outlines, as lines.
 std::vector<float> outline_lines(const Scene& scene, double t);
 /// All colliders as lit triangles.
 std::vector<float> collider_triangles(const Scene& scene, double t);

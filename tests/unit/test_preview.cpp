@@ -458,6 +458,42 @@ TEST_CASE("Colliders are drawn where they are", "[preview][scene]") {
   CHECK(count_differences(with, without, w / 2 - 5, w / 2 + 5, 0, h) == 0);  // nor between them
 }
 
+TEST_CASE("Emitters and sinks are outlined where they are, and nowhere else", "[preview][scene]") {
+  Scene scene = box_scene();
+  scene.output.preview.camera = front_camera(scene);
+  PreviewRenderer renderer;
+  const PreviewOptions plain{false};
+  const Image without = renderer.render(scene, ParticleFrame{}, plain);
+  Sink drain;
+  drain.box = {{1.1, -0.5, 0.2}, {1.3, 0.3, 0.4}};  // right of centre, low, reaching through the floor
+  Emitter nozzle;
+  nozzle.shape = Emitter::Shape::Disc;
+  nozzle.sphere = {{0.4, 0.4, 0.3}, 0.1};  // left of centre, facing the camera: a circle
+  nozzle.normal = {0, 0, 1};
+  scene.sinks = {drain};
+  scene.emitters = {nozzle};
+  const Image with = renderer.render(scene, ParticleFrame{}, plain);
+  const int w = with.width, h = with.height;
+  // The drain's projection (cut at the floor, y = 0): the pixel box of its 8 corners.
+  int bx0 = w, by0 = h, bx1 = 0, by1 = 0;
+  for (double x : {1.1, 1.3})
+    for (double y : {0.0, 0.3})
+      for (double z : {0.2, 0.4}) {
+        const auto [px, py] = to_pixel(scene, {x, y, z});
+        bx0 = std::min(bx0, px), bx1 = std::max(bx1, px), by0 = std::min(by0, py), by1 = std::max(by1, py);
+      }
+  const auto [cx, cy] = to_pixel(scene, nozzle.sphere.center);
+  const auto [rx, ry] = to_pixel(scene, {0.5, 0.4, 0.3});  // the rim's right end
+  const int r = rx - cx;
+  REQUIRE(r > 3);
+  const int in_drain = count_differences(with, without, bx0 - 1, bx1 + 2, by0 - 1, by1 + 2);
+  const int in_nozzle = count_differences(with, without, cx - r - 2, cx + r + 3, cy - r - 2, cy + r + 3);
+  CHECK(in_drain > 2 * (bx1 - bx0));  // its edges
+  CHECK(in_nozzle > 4 * r);           // its rim
+  CHECK(same_pixel(with, without, cx, cy));  // an outline: the disc's centre is not drawn
+  CHECK(count_differences(with, without, 0, w, 0, h) == in_drain + in_nozzle);  // nothing elsewhere
+}
+
 TEST_CASE("The overlay labels the frame and the speed scale at the top only", "[preview][overlay]") {
   Scene scene = box_scene(640, 360);
   PreviewRenderer renderer;
