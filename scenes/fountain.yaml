@@ -7,6 +7,7 @@ name: fountain
 output:
   fps: 30
   frames: 90
+  preview: { enabled: true }
 
 solver:
   particle_spacing: 0.025
