@@ -1,5 +1,6 @@
 # Run inside Blender:  blender -b --factory-startup --python-exit-code 1 \
-#                        --python tests/dcc/blender_check.py -- OUTDIR IMPORTER.py RENDER.png REFERENCE.txt
+#                        --python tests/dcc/blender_check.py -- OUTDIR IMPORTER.py RENDER.png REFERENCE.txt \
+#                        [PADDLE_DIR RAMP_DIR]
 # (REFERENCE.txt: pbf-vdb-measure's output for OUTDIR/surface/*.vdb)
 # Loads a pbf output folder with the importer and checks, frame by frame, what a user would see:
 # every frame's VDB and particles load, the particles sit where the PLY says (read with Blender's
@@ -14,10 +15,12 @@ import time
 
 import bmesh
 import bpy
-from mathutils import Vector
+from mathutils import Euler, Vector
 
 started = time.time()
-folder, importer_path, render_path, reference_path = sys.argv[sys.argv.index("--") + 1:][:4]
+arguments = sys.argv[sys.argv.index("--") + 1:]
+folder, importer_path, render_path, reference_path = arguments[:4]
+paddle_dir, ramp_dir = (arguments[4:6] + [None, None])[:2]
 # pbf-vdb-measure's lines: FILE VOLUME MINX MINY MINZ MAXX MAXY MAXZ
 with open(reference_path) as f:
     reference = {os.path.basename(l.split()[0]): [float(x) for x in l.split()[1:]] for l in f if l.strip()}
@@ -177,6 +180,47 @@ values = set(round(v, 3) for v in pixels[0::4])
 check(tuple(image.size) == (64, 36) and len(values) > 10,
       "Cycles CPU render 64x36 of frame %d in %.1f s (%d distinct red levels)" %
       (scene.frame_current, time.time() - render_started, len(values)))
+
+def world_vertices(obj):
+    return [obj.matrix_world @ v.co for v in obj.data.vertices]
+
+
+# Moving and mesh colliders (when the two extra folders are given): the paddle (a box turned by
+# keys) sits, frame by frame, where pbf's pose puts it (its corners rotated about its centre by the
+# angles of colliders.csv), and the ramp (a mesh file placed by the scene) has the placed file's bounds.
+if paddle_dir:
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    made = pbf_import.import_folder(paddle_dir)
+    resolved = pbf_import.read_scene(paddle_dir)
+    box = resolved["colliders"][0]["box"]
+    lo, hi = Vector(box["min"]), Vector(box["max"])
+    pivot = (lo + hi) / 2
+    motion = pbf_import.read_collider_motion(paddle_dir)[0]
+    scene = bpy.context.scene
+    for f in sorted(motion):
+        scene.frame_set(f)
+        origin, degrees = motion[f]
+        r = Euler([math.radians(d) for d in degrees], "XYZ").to_matrix()
+        want = [to_blender(r @ (Vector(corner) - pivot) + Vector(origin))
+                for corner in [(x, y, z) for x in (lo.x, hi.x) for y in (lo.y, hi.y) for z in (lo.z, hi.z)]]
+        got = world_vertices(made["colliders"][0])
+        err = max(min((w - g).length for g in got) for w in want)  # every corner has a vertex on it
+        err = max(err, max(min((g - w).length for w in want) for g in got))  # and every vertex is a corner
+        check(err < 1e-4, "frame %d: the paddle turned %.1f degrees, corners where pbf puts them (%.1g m)" % (f, degrees[1], err))
+    check(len(motion) >= 6 and abs(motion[max(motion)][1][1]) > 5, "the paddle really turns")
+
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+    made = pbf_import.import_folder(ramp_dir)
+    points = world_vertices(made["colliders"][0])
+    lo = Vector([min(p[a] for p in points) for a in range(3)])
+    hi = Vector([max(p[a] for p in points) for a in range(3)])
+    want_lo, want_hi = to_blender((0.05, 0, 0.5)), to_blender((0.85, 0.3, 0.1))  # ramp.obj moved by (0.05, 0, 0.1)
+    check((lo - Vector([min(a, b) for a, b in zip(want_lo, want_hi)])).length < 1e-5 and
+          (hi - Vector([max(a, b) for a, b in zip(want_lo, want_hi)])).length < 1e-5,
+          "the ramp mesh where the scene places it: %s..%s" % (tuple(round(c, 3) for c in lo), tuple(round(c, 3) for c in hi)))
+    check(len(points) == 6, "the ramp's six vertices")
 
 print("blender check: %d failures, %.1f s" % (len(failures), time.time() - started))
 if failures:

@@ -14,19 +14,16 @@ trap 'rm -rf "$work"' EXIT
 # A second resolved scene for the importer's own scene.yaml reader: an animated wall, colliders.
 "$pbf" run "$source/scenes/wave_tank.yaml" -o "$work/wave" --frames 0:0 -q
 export PBF_RESOLVED_SCENE_2="$(cat "$work/wave/scene.yaml")"
-start=$(date +%s.%N)
-blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_check.py" -- \
-  "$work/out" "$source/scripts/blender/pbf_import.py" "$work/render.png" "$work/reference.txt" 2>&1 | grep -v '^$'
-status=${PIPESTATUS[0]}
-echo "blender: $(python3 -c "import time; print(f'{time.time() - $start:.1f}')") s, exit $status"
-[ "$status" -eq 0 ] || exit 1
-
 # Moving and mesh colliders: the paddle turned by keys, the ramp placed from its mesh file.
 "$pbf" run "$source/scenes/paddle.yaml" -o "$work/paddle" --frames 0:8 -q
 "$pbf" run "$source/scenes/bunny_ramp.yaml" -o "$work/ramp" --frames 0:0 -q
-blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_colliders.py" -- \
-  "$source/scripts/blender/pbf_import.py" "$work/paddle" "$work/ramp" 2>&1 | grep -E '^(ok|FAILED|blender)'
-[ "${PIPESTATUS[0]}" -eq 0 ] || exit 1
+start=$(date +%s.%N)
+blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_check.py" -- \
+  "$work/out" "$source/scripts/blender/pbf_import.py" "$work/render.png" "$work/reference.txt" \
+  "$work/paddle" "$work/ramp" 2>&1 | grep -v '^$'
+status=${PIPESTATUS[0]}
+echo "blender: $(python3 -c "import time; print(f'{time.time() - $start:.1f}')") s, exit $status"
+[ "$status" -eq 0 ] || exit 1
 
 # The command-line use the docs give: saves <name>.blend into the folder.
 blender -b --factory-startup --python-exit-code 1 --python "$source/scripts/blender/pbf_import.py" -- \
