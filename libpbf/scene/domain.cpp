@@ -156,6 +156,29 @@ Vec3 collider_rotation_at(const Collider& c, double t) {
   return c.animation ? animation_offset(*c.animation, t).rotate : Vec3{0, 0, 0};
 }
 
+double collider_signed_distance(const Collider& c, double t, const Vec3& world, double far) {
+  const Vec3 x = to_rest_frame(collider_pose_at(c, t), world);
+  switch (c.shape) {
+    case Collider::Shape::Sphere: {
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += (x[a] - c.sphere.center[a]) * (x[a] - c.sphere.center[a]);
+      return std::sqrt(d2) - c.sphere.radius;
+    }
+    case Collider::Shape::Box: {
+      double outside2 = 0, inside = -1e300;
+      for (int a = 0; a < 3; ++a) {
+        const double d = std::max(c.box.min[a] - x[a], x[a] - c.box.max[a]);
+        if (d > 0) outside2 += d * d;
+        inside = std::max(inside, d);
+      }
+      return outside2 > 0 ? std::sqrt(outside2) : inside;
+    }
+    case Collider::Shape::Mesh:
+    case Collider::Shape::Vdb: return c.file.shape ? c.file.shape->distance_at(x, far) : far;
+  }
+  return far;
+}
+
 Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world) {
   Vec3 d, out;
   for (int a = 0; a < 3; ++a) d[a] = world[a] - pose.origin[a];

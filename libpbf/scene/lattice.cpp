@@ -55,23 +55,7 @@ bool inside_volume(const FluidVolume& v, const Vec3& p, double eps) {
 }
 
 // Strictly inside a solid (where it is at time 0): lattice points on its surface stay fluid.
-bool inside_collider(const Collider& c, const Vec3& world) {
-  const Vec3 p = to_rest_frame(collider_pose_at(c, 0.0), world);
-  switch (c.shape) {
-    case Collider::Shape::Sphere: {
-      double d2 = 0;
-      for (int a = 0; a < 3; ++a) d2 += (p[a] - c.sphere.center[a]) * (p[a] - c.sphere.center[a]);
-      return d2 < c.sphere.radius * c.sphere.radius;
-    }
-    case Collider::Shape::Box:
-      for (int a = 0; a < 3; ++a)
-        if (p[a] <= c.box.min[a] || p[a] >= c.box.max[a]) return false;
-      return true;
-    case Collider::Shape::Mesh:
-    case Collider::Shape::Vdb: return c.file.shape && c.file.shape->distance_at(p, 1.0) < 0;
-  }
-  return false;
-}
+bool inside_collider(const Collider& c, const Vec3& p) { return collider_signed_distance(c, 0.0, p) < 0; }
 
 }  // namespace
 

@@ -16,30 +16,6 @@ namespace {
 
 const std::string kCube = std::string(PBF_SOURCE_DIR) + "/tests/data/meshes/cube.obj";
 
-// Signed distance from world x to collider c at time t, computed on the host from the scene.
-double distance_to(const Collider& c, double t, const Vec3& world) {
-  const Vec3 x = to_rest_frame(collider_pose_at(c, t), world);
-  switch (c.shape) {
-    case Collider::Shape::Sphere: {
-      double d2 = 0;
-      for (int a = 0; a < 3; ++a) d2 += (x[a] - c.sphere.center[a]) * (x[a] - c.sphere.center[a]);
-      return std::sqrt(d2) - c.sphere.radius;
-    }
-    case Collider::Shape::Box: {
-      double outside2 = 0, inside = -1e300;
-      for (int a = 0; a < 3; ++a) {
-        const double d = std::max(c.box.min[a] - x[a], x[a] - c.box.max[a]);
-        if (d > 0) outside2 += d * d;
-        inside = std::max(inside, d);
-      }
-      return outside2 > 0 ? std::sqrt(outside2) : inside;
-    }
-    case Collider::Shape::Mesh:
-    case Collider::Shape::Vdb: return c.file.shape->distance_at(x, 1.0);
-  }
-  return 0;
-}
-
 Vec3 position(const ParticleFrame& f, std::size_t i) {
   return {f.positions[3 * i], f.positions[3 * i + 1], f.positions[3 * i + 2]};
 }
@@ -92,7 +68,7 @@ colliders:
     const ParticleFrame f = solver.read_frame(frame);
     for (std::size_t i = 0; i < f.size(); ++i)
       for (std::size_t c = 0; c < scene.colliders.size(); ++c) {
-        const double d = distance_to(scene.colliders[c], f.time, position(f, i));
+        const double d = collider_signed_distance(scene.colliders[c], f.time, position(f, i));
         INFO("frame " << frame << " particle " << i << " collider " << c << " distance " << d);
         // Collision keeps the contact margin (half a spacing); the mesh's grid may round it by a
         // tenth of a spacing.

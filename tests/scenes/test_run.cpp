@@ -23,22 +23,10 @@ std::vector<double> total_energy(const StatsTable& stats) {
   return e;
 }
 
-// Deeper than `depth` inside a collider, where it is at time t (mesh colliders by their grid).
+// Deeper than `depth` inside a collider, where it is at time t.
 bool inside_a_collider(const Scene& s, double t, const float* world, double depth) {
-  for (const Collider& c : s.colliders) {
-    const Vec3 x = to_rest_frame(collider_pose_at(c, t), {world[0], world[1], world[2]});
-    if (c.shape == Collider::Shape::Sphere) {
-      double d2 = 0;
-      for (int a = 0; a < 3; ++a) d2 += (x[a] - c.sphere.center[a]) * (x[a] - c.sphere.center[a]);
-      if (std::sqrt(d2) < c.sphere.radius - depth) return true;
-    } else if (c.shape == Collider::Shape::Box) {
-      bool in = true;
-      for (int a = 0; a < 3; ++a) in = in && x[a] > c.box.min[a] + depth && x[a] < c.box.max[a] - depth;
-      if (in) return true;
-    } else if (c.file.shape->distance_at(x, 1.0) < -depth) {
-      return true;
-    }
-  }
+  for (const Collider& c : s.colliders)
+    if (collider_signed_distance(c, t, {world[0], world[1], world[2]}) < -depth) return true;
   return false;
 }
 

@@ -102,6 +102,9 @@ Vec3 collider_centre(const Collider& c);
 RigidPose collider_pose_at(const Collider& c, double t);
 /// The rotation of collider `c` at time t as the animation gives it: degrees about x, then y, then z.
 Vec3 collider_rotation_at(const Collider& c, double t);
+/// Signed distance (m, negative inside) from world position x to collider c where it is at time t;
+/// mesh and level-set colliders by their distance grid (`far` beyond it).
+double collider_signed_distance(const Collider& c, double t, const Vec3& world, double far = 1.0);
 /// world -> rest frame, and back.
 Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world);
 Vec3 to_world_frame(const RigidPose& pose, const Vec3& rest);
