@@ -5,6 +5,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pbf/errors.hpp"
@@ -82,7 +83,10 @@ class StatsTable {
   static StatsTable load(const fs::path& path);
   void upsert(const FrameStats& row);            ///< replaces the row of the same frame
   void erase_after(int frame);                   ///< drops rows of later frames
-  const std::vector<FrameStats>& rows() const { return rows_; }
+  const std::vector<FrameStats>& rows() const& { return rows_; }
+  /// Of a temporary table, by value: `for (auto& r : StatsTable::load(p).rows())` would
+  /// otherwise iterate rows freed at the end of the load expression.
+  std::vector<FrameStats> rows() && { return std::move(rows_); }
   void write(const fs::path& path) const;        ///< atomically, ordered by frame
   /// Appends one row to the file `write` made, by one synced write (O(1) per frame); on a short
   /// write the file is cut back, so it never holds half a row. Throws IoError.
