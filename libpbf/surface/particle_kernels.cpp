@@ -114,11 +114,12 @@ class NeighbourGrid {
 struct RestNeighbourhood {
   double variance = 0;
   double count = 0;
+  double surface_pull = 0;  ///< |weighted mean offset| of a flat surface's top particle, in units of h
 };
 
 RestNeighbourhood rest_neighbourhood(double spacing, double h) {
   const int reach = static_cast<int>(std::ceil(h / spacing));
-  double w_sum = 0, wx2 = 0;
+  double w_sum = 0, wx2 = 0, top_w_sum = 0, top_wy = 0;
   RestNeighbourhood rest;
   for (int a = -reach; a <= reach; ++a)
     for (int b = -reach; b <= reach; ++b)
@@ -129,8 +130,10 @@ RestNeighbourhood rest_neighbourhood(double spacing, double h) {
         w_sum += w;
         wx2 += w * spacing * spacing * a * a;
         rest.count += 1;
+        if (b <= 0) top_w_sum += w, top_wy += w * spacing * b;  // the half-space below a top particle
       }
   rest.variance = wx2 / w_sum;
+  rest.surface_pull = std::abs(top_wy / top_w_sum) / h;
   return rest;
 }
 
@@ -172,7 +175,14 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
         count += 1;
       });
       const openvdb::Vec3d mean = w_x * (1.0 / w_sum);
-      const openvdb::Vec3d centre = xi + (kSmoothing * h) * mean;
+      // Yu & Turk move the centre lambda of the way to the weighted mean, which pulls every
+      // surface particle inward, a flat surface's by lambda x surface_pull (a third of a
+      // spacing): the water loses that layer's volume. The shift is shortened by a flat
+      // surface's: a flat surface stays where the particles put it, a bump still moves in by
+      // what it stands out, and inside the water (mean ~ 0) nothing moves.
+      const double pull = mean.length();
+      const openvdb::Vec3d shift = pull > rest.surface_pull ? mean * ((pull - rest.surface_pull) / pull) : openvdb::Vec3d(0.0);
+      const openvdb::Vec3d centre = xi + (kSmoothing * h) * shift;
       openvdb::Vec3d axes(kIsolatedScale * h);
       openvdb::Mat3d rotation = openvdb::Mat3d::identity();
       if (count >= few) {

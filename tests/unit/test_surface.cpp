@@ -783,9 +783,9 @@ TEST_CASE("surface methods: resting block and ball keep their volume", "[surface
   const double s3 = std::pow(kSpacing, 3);
   const int m = GENERATE(0, 1, 2);
   INFO("method " << kMethodNames[m]);
-  // The anisotropic method's position smoothing pulls the surface layer in by ~0.3 spacing:
-  // 9% of this small block (20 x 15 x 20 particles).
-  const double tolerance = kMethods[m] == pbf::SurfaceMethod::Anisotropic ? 0.12 : 0.05;
+  // The anisotropic method's smoothing, unshortened, pulls the surface layer in by ~0.3 spacing
+  // (9% of this 20 x 15 x 20 block): the shortened shift must keep it within 5% too.
+  const double tolerance = 0.05;
   const pbf::ParticleFrame block = lattice_box(Vec3d(0), Vec3d(0.4, 0.3, 0.4), 0.1);
   const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.51, 0.51, 0.51), 0.15);
   const pbf::Scene scene = method_scene(kMethods[m]);
@@ -818,8 +818,7 @@ TEST_CASE("flat pool comes out flat with every method", "[surface][methods]") {
   const auto [rms, height] = pool_flatness(*surface_via_file(method_scene(kMethods[m]), pool, tmp.path));
   INFO("rms " << rms << " voxels, mean height " << height);
   CHECK(rms < 0.15);
-  // Anisotropic: the smoothed centres sit lower, so does the surface (less than a voxel).
-  CHECK(height == Approx(0.2).margin(kMethods[m] == pbf::SurfaceMethod::Anisotropic ? kVoxel : 0.5 * kVoxel));
+  CHECK(height == Approx(0.2).margin(0.5 * kVoxel));
 }
 
 TEST_CASE("thin sheet, one particle thick: one connected piece (spray, anisotropic)", "[surface][methods]") {
@@ -836,6 +835,7 @@ TEST_CASE("thin sheet, one particle thick: one connected piece (spray, anisotrop
 TEST_CASE("anisotropic kernels: spheres inside, flat discs at the surface, small spheres alone", "[surface][methods]") {
   pbf::SurfaceParams params = pbf::surface_params(method_scene(pbf::SurfaceMethod::Anisotropic));
   pbf::ParticleFrame pool = lattice_box(Vec3d(0), Vec3d(0.4, 0.2, 0.4));
+  add_particle(pool, Vec3d(0.11, 0.21, 0.11));  // a bump on the surface
   add_particle(pool, Vec3d(1, 1, 1));  // alone
   const pbf::SplatKernels k = pbf::particle_kernels(pool, params);
   REQUIRE(k.metrics.size() == 6 * pool.size());
@@ -856,14 +856,18 @@ TEST_CASE("anisotropic kernels: spheres inside, flat discs at the surface, small
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) CHECK(mi(a, b) * h * h == Approx(a == b ? 1.0 : 0.0).margin(0.03));
   CHECK(k.centres[3 * inner + 1] == Approx(0.11).margin(1e-5));
-  // Top layer: thinner along y (the normal) than along x and z, moved down by the smoothing.
+  // Top layer: thinner along y (the normal) than along x and z; a flat surface stays in place
+  // (the smoothing's shift is shortened by a flat surface's), a bump moves in.
   const std::size_t top = index_of(Vec3d(0.21, 0.19, 0.21));
   const openvdb::Mat3d mt = metric(top);
   const double ay = 1 / std::sqrt(mt(1, 1)), ax = 1 / std::sqrt(mt(0, 0)), az = 1 / std::sqrt(mt(2, 2));
   CHECK(ay < 0.7 * ax);
   CHECK(ax == Approx(az).epsilon(0.02));
   CHECK(std::abs(mt(0, 1)) * h * h < 0.01);
-  CHECK(k.centres[3 * top + 1] < 0.19 - 0.1 * kSpacing);
+  CHECK(k.centres[3 * top + 1] == Approx(0.19).margin(1e-5));
+  const std::size_t bump = pool.size() - 2;
+  CHECK(k.centres[3 * bump + 1] < 0.21 - 0.1 * kSpacing);
+  CHECK(k.centres[3 * bump + 0] == Approx(0.11).margin(1e-5));
   // Alone: a sphere of half the kernel radius (Yu & Turk's kn = 0.5), weighted to keep the integral.
   const std::size_t lone = pool.size() - 1;
   const openvdb::Mat3d ml = metric(lone);
