@@ -163,22 +163,18 @@ struct Sample {
 };
 
 /// The methods. Each returns its timing; the grid is dropped at the end of the call.
-/// part 0: build_surface (kernels, splat, level set); 1: mesh; 2: writing the VDB.
+/// part 0: build_surface as `pbf surface` writes a VDB (no velocity); 2: writing the VDB.
+/// With `measure`, also the level set's volume, area and pieces.
 Sample run_pbf(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p, const std::string& vdb_path, bool measure) {
   Sample s;
   auto t0 = Clock::now();
-  pbf::SurfaceGrids grids = pbf::build_surface(f, p, true);
+  pbf::SurfaceGrids grids = pbf::build_surface(f, p, false);
   s.part[0] = seconds_since(t0);
-  auto t1 = Clock::now();
-  const pbf::SurfaceMesh mesh = pbf::level_set_to_mesh(*grids.surface, grids.velocity.get(), 0);
-  s.part[1] = seconds_since(t1);
-  grids.velocity = nullptr;
   auto t2 = Clock::now();
   pbf::write_vdb(grids, p, vdb_path);
   s.part[2] = seconds_since(t2);
   s.total = s.part[0];
   s.active_voxels = static_cast<double>(grids.surface->activeVoxelCount());
-  s.triangles = static_cast<double>(mesh.triangles.size());
   if (measure && s.active_voxels > 0) {
     s.volume = openvdb::tools::levelSetVolume(*grids.surface) / (f.size() * std::pow(p.particle_spacing, 3));
     s.area = openvdb::tools::levelSetArea(*grids.surface);
@@ -186,6 +182,17 @@ Sample run_pbf(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p, const s
     openvdb::tools::segmentSDF(*grids.surface, pieces);
     s.pieces = static_cast<double>(pieces.size());
   }
+  return s;
+}
+
+/// The mesh as `pbf mesh` makes it: the build with the velocity splat, then volumeToMesh.
+Sample run_pbf_mesh(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p) {
+  Sample s;
+  auto t0 = Clock::now();
+  const pbf::SurfaceGrids grids = pbf::build_surface(f, p, true);
+  const pbf::SurfaceMesh mesh = pbf::level_set_to_mesh(*grids.surface, grids.velocity.get(), 0);
+  s.total = seconds_since(t0);
+  s.triangles = static_cast<double>(mesh.triangles.size());
   return s;
 }
 
@@ -314,14 +321,15 @@ int main(int argc, char** argv) {
     std::function<Sample()> body;
     Report report;
     std::function<Sample()> measure;  ///< method rows: one run that also measures the level set
+    std::function<Sample()> mesh;     ///< method rows: the mesh, timed in a child of its own
   };
   std::vector<Row> rows = {
       {"density", [&] { return run_pbf(frame, density, vdb_path, false); }, {},
-       [&] { return run_pbf(frame, density, vdb_path, true); }},
+       [&] { return run_pbf(frame, density, vdb_path, true); }, [&] { return run_pbf_mesh(frame, density); }},
       {"spray", [&] { return run_pbf(frame, spray, vdb_path, false); }, {},
-       [&] { return run_pbf(frame, spray, vdb_path, true); }},
+       [&] { return run_pbf(frame, spray, vdb_path, true); }, [&] { return run_pbf_mesh(frame, spray); }},
       {"anisotropic", [&] { return run_pbf(frame, anisotropic, vdb_path, false); }, {},
-       [&] { return run_pbf(frame, anisotropic, vdb_path, true); }},
+       [&] { return run_pbf(frame, anisotropic, vdb_path, true); }, [&] { return run_pbf_mesh(frame, anisotropic); }},
       {"pbf-smooth", [&] { return run_pbf(frame, smooth, vdb_path, false); }, {}, {}},
       {"pbf-fsm", [&] { return run_pbf(frame, sweeping, vdb_path, false); }, {}, {}},
       {"p2ls", [&] { return run_p2ls(frame, params); }, {}, {}},
@@ -338,17 +346,20 @@ int main(int argc, char** argv) {
       row.report.median.area = measured.median.area;
       row.report.median.pieces = measured.median.pieces;
     }
+    Report mesh;
+    if (row.mesh) mesh = in_child(o, row.mesh);
     const Sample& m = row.report.median;
     if (!row.report.ok) {
       std::printf("%-12s failed\n", row.name.c_str());
       continue;
     }
-    char notes[240] = "";
+    char notes[400] = "";
     if (row.name != "p2ls" && row.name != "rebuild" && m.pieces > 0)
-      std::snprintf(notes, sizeof notes, "mesh %.3f, write %.3f s more; volume %.3f N s^3, area %.2f m^2, %.0f pieces, %.0f tris",
-                    m.part[1], m.part[2], m.volume, m.area, m.pieces, m.triangles);
+      std::snprintf(notes, sizeof notes,
+                    "write %.3f s more; volume %.3f N s^3, area %.2f m^2, %.0f pieces; mesh %.3f s, %.0f MB, %.0f tris",
+                    m.part[2], m.volume, m.area, m.pieces, mesh.median.total, mesh.peak_mb, mesh.median.triangles);
     else if (row.name != "p2ls" && row.name != "rebuild")
-      std::snprintf(notes, sizeof notes, "mesh %.3f, write %.3f s more", m.part[1], m.part[2]);
+      std::snprintf(notes, sizeof notes, "write %.3f s more", m.part[2]);
     else if (row.name == "rebuild")
       std::snprintf(notes, sizeof notes, "splat %.3f + levelSetRebuild %.3f", m.part[0], m.part[1]);
     std::printf("%-12s %9.3f %9.3f %9.0f %12.0f %s\n", row.name.c_str(), m.total, row.report.cpu_per_frame,
@@ -357,7 +368,8 @@ int main(int argc, char** argv) {
   }
   std::remove(vdb_path.c_str());
   std::printf("s/frame: wall seconds to build the level set (median); cpu s: user + system seconds per frame of\n"
-              "the method's process (pbf rows include the mesh and writing the file); peak MB: its ru_maxrss.\n");
+              "the method's process (pbf rows: building and writing the VDB); peak MB: its ru_maxrss. The mesh\n"
+              "(with the velocity per vertex) is timed in a process of its own.\n");
 
   // Ratios: how many times faster (time) and leaner (memory) pbf is than each OpenVDB tool.
   const Report& ours = rows[0].report;

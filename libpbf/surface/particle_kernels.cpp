@@ -84,21 +84,36 @@ class NeighbourGrid {
     starts_.push_back(static_cast<std::uint32_t>(n));
   }
 
-  /// Calls visit(j) for every particle j in the 27 cells around particle i (i itself included),
-  /// in a fixed order; the caller tests the distance.
-  template <class Visit>
-  void for_each_near(std::size_t i, Visit&& visit) const {
-    std::int64_t c[3];
-    for (int a = 0; a < 3; ++a) c[a] = static_cast<std::int64_t>(std::floor(positions_[3 * i + a] * inv_h_));
+  std::size_t cells() const { return keys_.size(); }
+
+  /// Calls near(i, for_each_neighbour) for every particle i of cell `cell`, where
+  /// for_each_neighbour(visit) calls visit(j) for every particle j in the 27 cells around it
+  /// (i itself included) in a fixed order; the caller tests the distance. The 27 cells are
+  /// looked up once per cell, not once per particle.
+  template <class Near>
+  void for_each_in_cell(std::size_t cell, Near&& near) const {
+    const std::uint64_t key = keys_[cell];
+    const std::uint64_t mask = (std::uint64_t(1) << kKeyBits) - 1;
+    const std::int64_t c[3] = {static_cast<std::int64_t>((key >> (2 * kKeyBits)) & mask) - kKeyBias,
+                               static_cast<std::int64_t>((key >> kKeyBits) & mask) - kKeyBias,
+                               static_cast<std::int64_t>(key & mask) - kKeyBias};
+    std::uint32_t range[27][2];
+    int ranges = 0;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const std::uint64_t key = pack(c[0] + dx, c[1] + dy, c[2] + dz);
-          const auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
-          if (it == keys_.end() || *it != key) continue;
+          const auto it = std::lower_bound(keys_.begin(), keys_.end(), pack(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it == keys_.end() || *it != pack(c[0] + dx, c[1] + dy, c[2] + dz)) continue;
           const std::size_t b = static_cast<std::size_t>(it - keys_.begin());
-          for (std::uint32_t k = starts_[b]; k < starts_[b + 1]; ++k) visit(order_[k]);
+          range[ranges][0] = starts_[b];
+          range[ranges][1] = starts_[b + 1];
+          ++ranges;
         }
+    for (std::uint32_t k = starts_[cell]; k < starts_[cell + 1]; ++k)
+      near(static_cast<std::size_t>(order_[k]), [&](auto&& visit) {
+        for (int r = 0; r < ranges; ++r)
+          for (std::uint32_t m = range[r][0]; m < range[r][1]; ++m) visit(order_[m]);
+      });
   }
 
  private:
@@ -157,13 +172,13 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
   const std::vector<float>& x = frame.positions;
   k.metrics.resize(6 * n);
   std::vector<float> longest(n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 512), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cells(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t cell = r.begin(); cell != r.end(); ++cell) grid.for_each_in_cell(cell, [&](std::size_t i, auto&& for_each_neighbour) {
       const openvdb::Vec3d xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
       double w_sum = 0, count = 0;
       openvdb::Vec3d w_x(0.0);
       openvdb::Mat3d w_xx = openvdb::Mat3d::zero();
-      grid.for_each_near(i, [&](std::uint32_t j) {
+      for_each_neighbour([&](std::uint32_t j) {
         // Offsets in units of h: no cancellation, and the Jacobi tolerances see numbers near 1.
         const openvdb::Vec3d d = (openvdb::Vec3d(x[3 * j], x[3 * j + 1], x[3 * j + 2]) - xi) * inv_h;
         const double r2 = d.lengthSqr();
@@ -206,7 +221,7 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
       for (int a = 0; a < 3; ++a) k.centres[3 * i + a] = static_cast<float>(centre[a]);
       k.weights[i] = static_cast<float>(weight);
       longest[i] = static_cast<float>(std::max({axes[0], axes[1], axes[2]}));
-    }
+    });
   });
   k.radius = *std::max_element(longest.begin(), longest.end());
   return k;

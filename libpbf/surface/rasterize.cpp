@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,7 @@ struct Bins {
   std::vector<float> velocities;       ///< 3 per particle, in bin order; empty unless asked
   std::vector<float> weights;          ///< 1 per particle, in bin order; empty: all 1
   std::vector<float> metrics;          ///< 6 per particle (voxel units), in bin order; empty: spheres
+  std::vector<float> reach;            ///< per bin, the largest kernel half-size of its particles (voxels)
 };
 
 /// What is splatted, in particle (id) order: centres in metres, optional weights and metrics.
@@ -117,7 +119,10 @@ Bins bin_particles(const ParticleFrame& frame, const SplatInput& input, double v
       const std::size_t i = tagged[k].index;
       for (int a = 0; a < 3; ++a) {
         bins.positions[3 * k + a] = static_cast<float>(centres[3 * i + a] / voxel_size);
-        if (with_velocity) bins.velocities[3 * k + a] = have_velocity ? frame.velocities[3 * i + a] : 0.f;
+        // A velocity that is not finite counts as 0: it would spoil every voxel of its rows.
+        if (with_velocity)
+          bins.velocities[3 * k + a] =
+              have_velocity && std::isfinite(frame.velocities[3 * i + a]) ? frame.velocities[3 * i + a] : 0.f;
       }
       if (input.weights) bins.weights[k] = (*input.weights)[i];
 
@@ -158,6 +163,10 @@ struct VoxelKernel {
   float inv_radius2;
 };
 
+/// Four floats that GCC and Clang operate on lane by lane (SSE, NEON or plain scalar code).
+typedef float Float4 __attribute__((vector_size(16)));
+static_assert(kLeafDim % 4 == 0, "rows split into 4-lane vectors");
+
 /// floor and ceil to int without a libm call (the splat does several per particle and leaf).
 inline int floor_to_int(float x) {
   const int i = static_cast<int>(x);
@@ -168,25 +177,59 @@ inline int ceil_to_int(float x) {
   return i + (x > static_cast<float>(i));
 }
 
+/// Adds weight x t^3 (t clamped at 0) to one 8-voxel row of the leaf, 4 lanes at a time with
+/// GCC's vector extension (SSE, NEON or scalar code), and, with velocity, w v to the three
+/// velocity planes. Every lane of the row is computed: past a kernel's support t = +0, which
+/// adds +0 (or -0) and leaves a sum as it was, bit for bit, so the rows need no remainder loop.
+/// `t_of(lane0)` gives the four t - before the clamp - of lanes lane0..lane0+3.
+template <bool kWithVelocity, bool kMax, class T>
+inline void splat_row(float weight, const float* v, float* out, float* vel, T&& t_of) {
+  for (int lane = 0; lane < kLeafDim; lane += 4) {
+    const Float4 d = t_of(lane);
+    const Float4 t = d > 0.f ? d : Float4{};
+    const Float4 w = weight * (t * t * t);
+    Float4 o;
+    std::memcpy(&o, out + lane, sizeof o);
+    if constexpr (kMax) o = w > o ? w : o;
+    else o += w;
+    std::memcpy(out + lane, &o, sizeof o);
+    if constexpr (kWithVelocity) {
+      for (int c = 0; c < 3; ++c) {
+        float* plane = vel + c * kLeafVoxels;
+        Float4 u;
+        std::memcpy(&u, plane + lane, sizeof u);
+        u += w * v[c];
+        std::memcpy(plane + lane, &u, sizeof u);
+      }
+    }
+  }
+}
+
+/// The voxel range [first, last] of the leaf at `lo` within `extent` of q per axis; false when
+/// the box misses the leaf.
+inline bool leaf_range(const float* q, const float* extent, const int* lo, int* first, int* last) {
+  for (int a = 0; a < 3; ++a) {
+    first[a] = std::max(lo[a], ceil_to_int(q[a] - extent[a]));
+    last[a] = std::min(lo[a] + kLeafDim - 1, floor_to_int(q[a] + extent[a]));
+    if (first[a] > last[a]) return false;
+  }
+  return true;
+}
+
 /// Adds one particle's (1 - r^2/h^2)^3 to the voxels of the leaf at `origin` inside its support.
-/// Buffer offsets follow OpenVDB's leaf layout (z fastest), so the inner loop runs over a
-/// contiguous row, branch-free (weights clamp at 0 outside the support), and vectorises.
-/// With velocity, also adds w * v into vel (3 floats per voxel).
+/// Buffer offsets follow OpenVDB's leaf layout (z fastest), so a row along z is contiguous.
+/// With velocity, also adds w * v into vel (three planes of one leaf each: x, y, z).
 template <bool kWithVelocity, bool kMax = false>
 void splat_particle(const float* q, const float* v, float weight, const Coord& origin, const VoxelKernel& k, float* acc,
                     float* vel) {
   const int lo[3] = {origin.x(), origin.y(), origin.z()};
+  const float extent[3] = {k.radius, k.radius, k.radius};
   int first[3], last[3];
-  for (int a = 0; a < 3; ++a) {
-    first[a] = std::max(lo[a], ceil_to_int(q[a] - k.radius));
-    last[a] = std::min(lo[a] + kLeafDim - 1, floor_to_int(q[a] + k.radius));
-    if (first[a] > last[a]) return;
-  }
-  // r^2/h^2 split per axis: the inner loop is then a subtraction, a clamp and a cube.
-  float ez[kLeafDim];
-  const int nz = last[2] - first[2] + 1;
-  for (int i = 0; i < nz; ++i) {
-    const float dz = first[2] + i - q[2];
+  if (!leaf_range(q, extent, lo, first, last)) return;
+  // r^2/h^2 split per axis: a row is then a subtraction, a clamp and a cube per voxel.
+  alignas(16) float ez[kLeafDim];
+  for (int i = 0; i < kLeafDim; ++i) {
+    const float dz = lo[2] + i - q[2];
     ez[i] = dz * dz * k.inv_radius2;
   }
   for (int x = first[0]; x <= last[0]; ++x) {
@@ -195,43 +238,29 @@ void splat_particle(const float* q, const float* v, float weight, const Coord& o
       const float dy = y - q[1];
       const float exy = 1.f - (dx * dx + dy * dy) * k.inv_radius2;
       if (exy <= 0) continue;
-      const int row = ((x - lo[0]) << (2 * kLeafLog2)) | ((y - lo[1]) << kLeafLog2) | (first[2] - lo[2]);
-      float* out = acc + row;
-      for (int i = 0; i < nz; ++i) {
-        const float t = std::max(0.f, exy - ez[i]);
-        const float w = weight * (t * t * t);
-        if constexpr (kMax) {
-          out[i] = std::max(out[i], w);
-        } else {
-          out[i] += w;
-        }
-        if constexpr (kWithVelocity) {
-          float* o = vel + 3 * (row + i);
-          o[0] += w * v[0];
-          o[1] += w * v[1];
-          o[2] += w * v[2];
-        }
-      }
+      const int row = ((x - lo[0]) << (2 * kLeafLog2)) | ((y - lo[1]) << kLeafLog2);
+      splat_row<kWithVelocity, kMax>(weight, v, acc + row, kWithVelocity ? vel + row : nullptr, [&](int lane) {
+        Float4 e;
+        std::memcpy(&e, ez + lane, sizeof e);
+        return exy - e;
+      });
     }
   }
 }
 
 /// Adds one ellipsoid, weight (1 - d^T M d)^3 for d = x - q, to the voxels of the leaf at
 /// `origin` inside its bounding box `extent` (per axis half-size, voxels). Same layout and
-/// inner loop shape as splat_particle: along z, d^T M d is a quadratic in dz.
+/// rows as splat_particle: along z, d^T M d is a quadratic in dz.
 template <bool kWithVelocity>
 void splat_ellipsoid(const float* q, const float* v, float weight, const float* m, const float* extent,
                      const Coord& origin, float* acc, float* vel) {
   const int lo[3] = {origin.x(), origin.y(), origin.z()};
   int first[3], last[3];
-  for (int a = 0; a < 3; ++a) {
-    first[a] = std::max(lo[a], ceil_to_int(q[a] - extent[a]));
-    last[a] = std::min(lo[a] + kLeafDim - 1, floor_to_int(q[a] + extent[a]));
-    if (first[a] > last[a]) return;
-  }
+  if (!leaf_range(q, extent, lo, first, last)) return;
   const float mxx = m[0], mxy = m[1], mxz = m[2], myy = m[3], myz = m[4], mzz = m[5];
   const float inv_mzz = 1.f / mzz;
-  const int nz = last[2] - first[2] + 1;
+  alignas(16) float dz[kLeafDim];
+  for (int i = 0; i < kLeafDim; ++i) dz[i] = lo[2] + i - q[2];
   for (int x = first[0]; x <= last[0]; ++x) {
     const float dx = x - q[0];
     for (int y = first[1]; y <= last[1]; ++y) {
@@ -239,20 +268,12 @@ void splat_ellipsoid(const float* q, const float* v, float weight, const float* 
       const float base = mxx * dx * dx + 2 * mxy * dx * dy + myy * dy * dy;
       const float lin = 2 * (mxz * dx + myz * dy);
       if (base - 0.25f * lin * lin * inv_mzz >= 1.f) continue;  // the row misses the ellipsoid
-      const int row = ((x - lo[0]) << (2 * kLeafLog2)) | ((y - lo[1]) << kLeafLog2) | (first[2] - lo[2]);
-      float* out = acc + row;
-      for (int i = 0; i < nz; ++i) {
-        const float dz = first[2] + i - q[2];
-        const float t = std::max(0.f, 1.f - (base + dz * (lin + mzz * dz)));
-        const float w = weight * (t * t * t);
-        out[i] += w;
-        if constexpr (kWithVelocity) {
-          float* o = vel + 3 * (row + i);
-          o[0] += w * v[0];
-          o[1] += w * v[1];
-          o[2] += w * v[2];
-        }
-      }
+      const int row = ((x - lo[0]) << (2 * kLeafLog2)) | ((y - lo[1]) << kLeafLog2);
+      splat_row<kWithVelocity, false>(weight, v, acc + row, kWithVelocity ? vel + row : nullptr, [&](int lane) {
+        Float4 d;
+        std::memcpy(&d, dz + lane, sizeof d);
+        return 1.f - (base + d * (lin + mzz * d));
+      });
     }
   }
 }
@@ -281,6 +302,9 @@ void gather_leaf(const Bins& bins, const std::vector<float>& extents, bool max_c
         const auto it = std::lower_bound(bins.keys.begin(), bins.keys.end(), key);
         if (it == bins.keys.end() || *it != key) continue;
         const std::size_t b = static_cast<std::size_t>(it - bins.keys.begin());
+        // Particles of a bin |d| leaves away are more than 8 (|d| - 1) voxels from this leaf.
+        const float gap = static_cast<float>(kLeafDim * (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) - 1));
+        if (gap >= bins.reach[b]) continue;
         for (std::uint32_t p = bins.starts[b]; p < bins.starts[b + 1]; ++p) {
           const float* v = kWithVelocity ? &bins.velocities[3 * p] : nullptr;
           const float weight = bins.weights.empty() ? 1.f : bins.weights[p];
@@ -318,7 +342,7 @@ LeafPair fill_leaf(const Bins& bins, const std::vector<float>& extents, bool max
     out.density->setValueOn(n, acc[n] * norm);
     if (kWithVelocity) {
       const float inv = 1.f / acc[n];
-      out.velocity->setValueOn(n, openvdb::Vec3s(vel[3 * n] * inv, vel[3 * n + 1] * inv, vel[3 * n + 2] * inv));
+      out.velocity->setValueOn(n, openvdb::Vec3s(vel[n] * inv, vel[kLeafVoxels + n] * inv, vel[2 * kLeafVoxels + n] * inv));
     }
   }
   return out;
@@ -347,7 +371,7 @@ DensityField rasterize(const ParticleFrame& frame, const SplatInput& input, doub
   }
   if (input.centres.size() < 3) return field;
 
-  const Bins bins = bin_particles(frame, input, vs, with_velocity);
+  Bins bins = bin_particles(frame, input, vs, with_velocity);
   double radius = radius_m / vs;
   std::vector<float> extents;
   if (!bins.metrics.empty()) {
@@ -362,6 +386,13 @@ DensityField rasterize(const ParticleFrame& frame, const SplatInput& input, doub
     radius = 0;
     for (float e : extents) radius = std::max(radius, static_cast<double>(e));
   }
+  bins.reach.assign(bins.keys.size(), static_cast<float>(radius));
+  if (!extents.empty())
+    for (std::size_t b = 0; b < bins.keys.size(); ++b) {
+      float largest = 0;
+      for (std::size_t e = 3 * bins.starts[b]; e < 3 * bins.starts[b + 1]; ++e) largest = std::max(largest, extents[e]);
+      bins.reach[b] = largest;
+    }
   const VoxelKernel kernel{static_cast<float>(radius), static_cast<float>(radius * radius),
                            static_cast<float>(1.0 / (radius * radius))};
   const int reach = static_cast<int>(std::ceil((radius + 1.0) / kLeafDim));
