@@ -82,14 +82,19 @@ class NeighbourGrid {
       }
     }
     starts_.push_back(static_cast<std::uint32_t>(n));
+    sorted_.resize(3 * n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t k = r.begin(); k != r.end(); ++k)
+        for (int a = 0; a < 3; ++a) sorted_[3 * k + a] = positions_[3 * order_[k] + a];
+    });
   }
 
   std::size_t cells() const { return keys_.size(); }
 
   /// Calls near(i, for_each_neighbour) for every particle i of cell `cell`, where
-  /// for_each_neighbour(visit) calls visit(j) for every particle j in the 27 cells around it
-  /// (i itself included) in a fixed order; the caller tests the distance. The 27 cells are
-  /// looked up once per cell, not once per particle.
+  /// for_each_neighbour(visit) calls visit(position of j) for every particle j in the 27 cells
+  /// around it (i itself included) in a fixed order; the caller tests the distance. The 27
+  /// cells are looked up once per cell, and the positions read in cell order (contiguous).
   template <class Near>
   void for_each_in_cell(std::size_t cell, Near&& near) const {
     const std::uint64_t key = keys_[cell];
@@ -112,7 +117,7 @@ class NeighbourGrid {
     for (std::uint32_t k = starts_[cell]; k < starts_[cell + 1]; ++k)
       near(static_cast<std::size_t>(order_[k]), [&](auto&& visit) {
         for (int r = 0; r < ranges; ++r)
-          for (std::uint32_t m = range[r][0]; m < range[r][1]; ++m) visit(order_[m]);
+          for (std::uint32_t m = range[r][0]; m < range[r][1]; ++m) visit(&sorted_[3 * std::size_t(m)]);
       });
   }
 
@@ -122,6 +127,7 @@ class NeighbourGrid {
   std::vector<std::uint64_t> keys_;
   std::vector<std::uint32_t> starts_;
   std::vector<std::uint32_t> order_;
+  std::vector<float> sorted_;  ///< positions in cell order
 };
 
 /// Yu & Turk's PCA weight 1 - (r/h)^3 summed over a full rest neighbourhood: the variance per
@@ -172,21 +178,25 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
   const std::vector<float>& x = frame.positions;
   k.metrics.resize(6 * n);
   std::vector<float> longest(n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cells(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t cell = r.begin(); cell != r.end(); ++cell) grid.for_each_in_cell(cell, [&](std::size_t i, auto&& for_each_neighbour) {
+  const auto kernel_of = [&](std::size_t i, auto&& for_each_neighbour) {
       const openvdb::Vec3d xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
       double w_sum = 0, count = 0;
       openvdb::Vec3d w_x(0.0);
-      openvdb::Mat3d w_xx = openvdb::Mat3d::zero();
-      for_each_neighbour([&](std::uint32_t j) {
+      double w_xx[6] = {0, 0, 0, 0, 0, 0};  // the symmetric sum of w d d^T: xx xy xz yy yz zz
+      for_each_neighbour([&](const float* xj) {
         // Offsets in units of h: no cancellation, and the Jacobi tolerances see numbers near 1.
-        const openvdb::Vec3d d = (openvdb::Vec3d(x[3 * j], x[3 * j + 1], x[3 * j + 2]) - xi) * inv_h;
+        const openvdb::Vec3d d = (openvdb::Vec3d(xj[0], xj[1], xj[2]) - xi) * inv_h;
         const double r2 = d.lengthSqr();
         if (r2 >= 1) return;
         const double w = 1 - r2 * std::sqrt(r2);
         w_sum += w;
         w_x += w * d;
-        w_xx += w * openvdb::math::outerProduct(d, d);
+        w_xx[0] += w * (d[0] * d[0]);
+        w_xx[1] += w * (d[0] * d[1]);
+        w_xx[2] += w * (d[0] * d[2]);
+        w_xx[3] += w * (d[1] * d[1]);
+        w_xx[4] += w * (d[1] * d[2]);
+        w_xx[5] += w * (d[2] * d[2]);
         count += 1;
       });
       const openvdb::Vec3d mean = w_x * (1.0 / w_sum);
@@ -201,7 +211,8 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
       openvdb::Vec3d axes(kIsolatedScale * h);
       openvdb::Mat3d rotation = openvdb::Mat3d::identity();
       if (count >= few) {
-        const openvdb::Mat3d cov = w_xx * (1.0 / w_sum) - openvdb::math::outerProduct(mean, mean);
+        const openvdb::Mat3d sum(w_xx[0], w_xx[1], w_xx[2], w_xx[1], w_xx[3], w_xx[4], w_xx[2], w_xx[4], w_xx[5]);
+        const openvdb::Mat3d cov = sum * (1.0 / w_sum) - openvdb::math::outerProduct(mean, mean);
         openvdb::Vec3d sigma;
         openvdb::math::diagonalizeSymmetricMatrix(cov, rotation, sigma);
         const double s1 = std::max({sigma[0], sigma[1], sigma[2]});
@@ -221,7 +232,9 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
       for (int a = 0; a < 3; ++a) k.centres[3 * i + a] = static_cast<float>(centre[a]);
       k.weights[i] = static_cast<float>(weight);
       longest[i] = static_cast<float>(std::max({axes[0], axes[1], axes[2]}));
-    });
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cells(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t cell = r.begin(); cell != r.end(); ++cell) grid.for_each_in_cell(cell, kernel_of);
   });
   k.radius = *std::max_element(longest.begin(), longest.end());
   return k;
