@@ -83,6 +83,7 @@ class Reader {
  private:
   void take(void* p, std::size_t n) {
     if (bytes_.size() - offset_ < n) throw CheckpointError(path_ + ": checkpoint is truncated");
+    if (n == 0) return;  // an empty array's data() may be null, which memcpy must not get
     std::memcpy(p, bytes_.data() + offset_, n);
     offset_ += n;
   }
