@@ -160,6 +160,7 @@ struct Sample {
   double area = 0;    ///< m^2
   double pieces = 0;
   double triangles = 0;
+  double euler = 0;   ///< V - E + F of the mesh (mesh rows)
 };
 
 /// The methods. Each returns its timing; the grid is dropped at the end of the call.
@@ -193,6 +194,8 @@ Sample run_pbf_mesh(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p) {
   const pbf::SurfaceMesh mesh = pbf::level_set_to_mesh(*grids.surface, grids.velocity.get(), 0);
   s.total = seconds_since(t0);
   s.triangles = static_cast<double>(mesh.triangles.size());
+  // A closed mesh has E = 3F/2: Euler characteristic V - E + F = V - F/2 = 2 (pieces - handles).
+  s.euler = static_cast<double>(mesh.points.size()) - 0.5 * s.triangles;
   return s;
 }
 
@@ -356,8 +359,10 @@ int main(int argc, char** argv) {
     char notes[400] = "";
     if (row.name != "p2ls" && row.name != "rebuild" && m.pieces > 0)
       std::snprintf(notes, sizeof notes,
-                    "write %.3f s more; volume %.3f N s^3, area %.2f m^2, %.0f pieces; mesh %.3f s, %.0f MB, %.0f tris",
-                    m.part[2], m.volume, m.area, m.pieces, mesh.median.total, mesh.peak_mb, mesh.median.triangles);
+                    "write %.3f s more; volume %.3f N s^3, area %.2f m^2, %.0f pieces, %.0f handles; mesh %.3f s, %.0f MB, "
+                    "%.0f tris",
+                    m.part[2], m.volume, m.area, m.pieces, m.pieces - 0.5 * mesh.median.euler, mesh.median.total,
+                    mesh.peak_mb, mesh.median.triangles);
     else if (row.name != "p2ls" && row.name != "rebuild")
       std::snprintf(notes, sizeof notes, "write %.3f s more", m.part[2]);
     else if (row.name == "rebuild")
