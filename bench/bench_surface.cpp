@@ -14,7 +14,7 @@
 /// The particles are a frame read from a VTU (--frame, e.g. a dam-break splash written by
 /// `pbf run`) or synthetic but dam-break-like: a tall column and a shallow pool on the rest
 /// lattice, plus 10% splash particles at random (fixed seed) positions above the pool.
-/// The method rows also measure their level set: volume over N s^3, area, pieces.
+/// The method rows also measure their level set (volume over N s^3, area) and mesh (pieces, handles).
 /// Nothing here starts TBB before forking (children would inherit a dead thread pool).
 #include <openvdb/tools/LevelSetMeasure.h>
 #include <openvdb/tools/LevelSetRebuild.h>
@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <numeric>
 #include <random>
 #include <string>
 #include <utility>
@@ -165,7 +166,7 @@ struct Sample {
 
 /// The methods. Each returns its timing; the grid is dropped at the end of the call.
 /// part 0: build_surface as `pbf surface` writes a VDB (no velocity); 2: writing the VDB.
-/// With `measure`, also the level set's volume, area and pieces.
+/// With `measure`, also the level set's volume and area.
 Sample run_pbf(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p, const std::string& vdb_path, bool measure) {
   Sample s;
   auto t0 = Clock::now();
@@ -179,9 +180,6 @@ Sample run_pbf(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p, const s
   if (measure && s.active_voxels > 0) {
     s.volume = openvdb::tools::levelSetVolume(*grids.surface) / (f.size() * std::pow(p.particle_spacing, 3));
     s.area = openvdb::tools::levelSetArea(*grids.surface);
-    std::vector<openvdb::FloatGrid::Ptr> pieces;
-    openvdb::tools::segmentSDF(*grids.surface, pieces);
-    s.pieces = static_cast<double>(pieces.size());
   }
   return s;
 }
@@ -194,7 +192,21 @@ Sample run_pbf_mesh(const pbf::ParticleFrame& f, const pbf::SurfaceParams& p) {
   const pbf::SurfaceMesh mesh = pbf::level_set_to_mesh(*grids.surface, grids.velocity.get(), 0);
   s.total = seconds_since(t0);
   s.triangles = static_cast<double>(mesh.triangles.size());
-  // A closed mesh has E = 3F/2: Euler characteristic V - E + F = V - F/2 = 2 (pieces - handles).
+  // Pieces: connected sets of triangles (union-find on shared vertices). A closed mesh has
+  // E = 3F/2, so its Euler characteristic V - E + F = V - F/2 = 2 (pieces - handles).
+  std::vector<std::uint32_t> parent(mesh.points.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  const auto root = [&](std::uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const auto& t : mesh.triangles) {
+    parent[root(t[1])] = root(t[0]);
+    parent[root(t[2])] = root(t[0]);
+  }
+  double pieces = 0;
+  for (std::uint32_t v = 0; v < parent.size(); ++v) pieces += root(v) == v;
+  s.pieces = pieces;
   s.euler = static_cast<double>(mesh.points.size()) - 0.5 * s.triangles;
   return s;
 }
@@ -341,13 +353,12 @@ int main(int argc, char** argv) {
   for (Row& row : rows) {
     if (!wanted(o, row.name)) continue;
     row.report = in_child(o, row.body);
-    if (row.measure) {  // volume, area, pieces: in a child of their own, outside the timing and peak memory
+    if (row.measure) {  // volume and area: in a child of their own, outside the timing and peak memory
       Options once = o;
       once.repeat = 1;
       const Report measured = in_child(once, row.measure);
       row.report.median.volume = measured.median.volume;
       row.report.median.area = measured.median.area;
-      row.report.median.pieces = measured.median.pieces;
     }
     Report mesh;
     if (row.mesh) mesh = in_child(o, row.mesh);
@@ -357,12 +368,12 @@ int main(int argc, char** argv) {
       continue;
     }
     char notes[400] = "";
-    if (row.name != "p2ls" && row.name != "rebuild" && m.pieces > 0)
+    if (row.name != "p2ls" && row.name != "rebuild" && m.volume > 0)
       std::snprintf(notes, sizeof notes,
-                    "write %.3f s more; volume %.3f N s^3, area %.2f m^2, %.0f pieces, %.0f handles; mesh %.3f s, %.0f MB, "
-                    "%.0f tris",
-                    m.part[2], m.volume, m.area, m.pieces, m.pieces - 0.5 * mesh.median.euler, mesh.median.total,
-                    mesh.peak_mb, mesh.median.triangles);
+                    "write %.3f s more; volume %.3f N s^3, area %.2f m^2; mesh %.3f s, %.0f MB, %.0f tris, %.0f pieces, "
+                    "%.0f handles",
+                    m.part[2], m.volume, m.area, mesh.median.total, mesh.peak_mb, mesh.median.triangles,
+                    mesh.median.pieces, mesh.median.pieces - 0.5 * mesh.median.euler);
     else if (row.name != "p2ls" && row.name != "rebuild")
       std::snprintf(notes, sizeof notes, "write %.3f s more", m.part[2]);
     else if (row.name == "rebuild")

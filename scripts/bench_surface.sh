@@ -34,14 +34,12 @@ echo "# $(date -u +%Y-%m-%dT%H:%MZ) on $(nproc) cores, load average $(cut -d' ' 
 if [[ ${#frames[@]} -eq 4 ]]; then
   for i in 0 2; do
     repeat=3
-    [[ $i -eq 2 ]] && repeat=1
     echo
     nice "$bench" --frame "${frames[$i]}" --spacing "${frames[$((i + 1))]}" --repeat "$repeat" "$@"
   done
 elif [[ ${#frames[@]} -eq 0 ]]; then
   for n in 100000 1000000; do
     repeat=3
-    [[ $n -ge 1000000 ]] && repeat=1
     echo
     nice "$bench" --particles "$n" --repeat "$repeat" "$@"
   done

@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -170,16 +171,25 @@ std::vector<Coord> band_leaves(const std::vector<LeafSamples>& samples) {
   return origins;
 }
 
+/// Four floats that GCC and Clang operate on lane by lane (SSE, NEON or plain scalar code).
+typedef float Float4 __attribute__((vector_size(16)));
+
 /// Lowers d2 (squared voxel distances, 8^3, leaf layout) to the squared distance to point,
-/// for the voxels of the leaf at origin within `reach` voxels of it.
+/// for the voxels of the leaf at origin within `reach` voxels of it. Whole 8-voxel rows along
+/// z, 4 lanes at a time: a lane past the reach has d2 >= reach^2, which is where d2 starts (the
+/// band's limit), so it changes nothing.
 void min_distance2(const Vec3s& point, const Coord& origin, float reach, float* d2) {
   const Vec3s local = point - Vec3s(float(origin.x()), float(origin.y()), float(origin.z()));
-  int first[3], last[3];
-  for (int a = 0; a < 3; ++a) {
+  int first[2], last[2];
+  for (int a = 0; a < 3; ++a)
+    if (local[a] < -reach || local[a] > kDim - 1 + reach) return;  // too far from this leaf
+  for (int a = 0; a < 2; ++a) {
     first[a] = std::max(0, static_cast<int>(std::ceil(local[a] - reach)));
     last[a] = std::min(kDim - 1, static_cast<int>(std::floor(local[a] + reach)));
     if (first[a] > last[a]) return;
   }
+  alignas(16) float dz2[kDim];
+  for (int z = 0; z < kDim; ++z) dz2[z] = (z - local[2]) * (z - local[2]);
   const float reach2 = reach * reach;
   for (int x = first[0]; x <= last[0]; ++x) {
     const float dx = x - local[0];
@@ -188,9 +198,13 @@ void min_distance2(const Vec3s& point, const Coord& origin, float reach, float* 
       const float dxy2 = dx * dx + dy * dy;
       if (dxy2 >= reach2) continue;
       float* row = d2 + ((x << 6) | (y << 3));
-      for (int z = first[2]; z <= last[2]; ++z) {
-        const float dz = z - local[2];
-        row[z] = std::min(row[z], dxy2 + dz * dz);
+      for (int lane = 0; lane < kDim; lane += 4) {
+        Float4 current, dz;
+        std::memcpy(&current, row + lane, sizeof current);
+        std::memcpy(&dz, dz2 + lane, sizeof dz);
+        const Float4 candidate = dxy2 + dz;
+        current = candidate < current ? candidate : current;
+        std::memcpy(row + lane, &current, sizeof current);
       }
     }
   }
