@@ -178,60 +178,61 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
   const std::vector<float>& x = frame.positions;
   k.metrics.resize(6 * n);
   std::vector<float> longest(n);
+  // One particle's kernel, from its neighbours (for_each_neighbour visits their positions).
   const auto kernel_of = [&](std::size_t i, auto&& for_each_neighbour) {
-      const openvdb::Vec3d xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
-      double w_sum = 0, count = 0;
-      openvdb::Vec3d w_x(0.0);
-      double w_xx[6] = {0, 0, 0, 0, 0, 0};  // the symmetric sum of w d d^T: xx xy xz yy yz zz
-      for_each_neighbour([&](const float* xj) {
-        // Offsets in units of h: no cancellation, and the Jacobi tolerances see numbers near 1.
-        const openvdb::Vec3d d = (openvdb::Vec3d(xj[0], xj[1], xj[2]) - xi) * inv_h;
-        const double r2 = d.lengthSqr();
-        if (r2 >= 1) return;
-        const double w = 1 - r2 * std::sqrt(r2);
-        w_sum += w;
-        w_x += w * d;
-        w_xx[0] += w * (d[0] * d[0]);
-        w_xx[1] += w * (d[0] * d[1]);
-        w_xx[2] += w * (d[0] * d[2]);
-        w_xx[3] += w * (d[1] * d[1]);
-        w_xx[4] += w * (d[1] * d[2]);
-        w_xx[5] += w * (d[2] * d[2]);
-        count += 1;
-      });
-      const openvdb::Vec3d mean = w_x * (1.0 / w_sum);
-      // Yu & Turk move the centre lambda of the way to the weighted mean, which pulls every
-      // surface particle inward, a flat surface's by lambda x surface_pull (a third of a
-      // spacing): the water loses that layer's volume. The shift is shortened by a flat
-      // surface's: a flat surface stays where the particles put it, a bump still moves in by
-      // what it stands out, and inside the water (mean ~ 0) nothing moves.
-      const double pull = mean.length();
-      const openvdb::Vec3d shift = pull > rest.surface_pull ? mean * ((pull - rest.surface_pull) / pull) : openvdb::Vec3d(0.0);
-      const openvdb::Vec3d centre = xi + (kSmoothing * h) * shift;
-      openvdb::Vec3d axes(kIsolatedScale * h);
-      openvdb::Mat3d rotation = openvdb::Mat3d::identity();
-      if (count >= few) {
-        const openvdb::Mat3d sum(w_xx[0], w_xx[1], w_xx[2], w_xx[1], w_xx[3], w_xx[4], w_xx[2], w_xx[4], w_xx[5]);
-        const openvdb::Mat3d cov = sum * (1.0 / w_sum) - openvdb::math::outerProduct(mean, mean);
-        openvdb::Vec3d sigma;
-        openvdb::math::diagonalizeSymmetricMatrix(cov, rotation, sigma);
-        const double s1 = std::max({sigma[0], sigma[1], sigma[2]});
-        for (int a = 0; a < 3; ++a)
-          axes[a] = h * std::min(kLongestAxis, std::max(sigma[a], s1 / kMaxStretch) / rest_variance);
-      }
-      // h^3 / (a1 a2 a3) / L: the ellipsoid keeps the integral of the sphere of radius h.
-      const double weight = h * h * h / (axes[0] * axes[1] * axes[2] * lattice);
-      // M = R diag(1 / a^2) R^T, R's columns the eigenvectors.
-      openvdb::Mat3d m = openvdb::Mat3d::zero();
-      for (int a = 0; a < 3; ++a) {
-        const openvdb::Vec3d col(rotation(0, a), rotation(1, a), rotation(2, a));
-        m += openvdb::math::outerProduct(col, col) * (1.0 / (axes[a] * axes[a]));
-      }
-      const double packed[6] = {m(0, 0), m(0, 1), m(0, 2), m(1, 1), m(1, 2), m(2, 2)};
-      for (int c = 0; c < 6; ++c) k.metrics[6 * i + c] = static_cast<float>(packed[c]);
-      for (int a = 0; a < 3; ++a) k.centres[3 * i + a] = static_cast<float>(centre[a]);
-      k.weights[i] = static_cast<float>(weight);
-      longest[i] = static_cast<float>(std::max({axes[0], axes[1], axes[2]}));
+    const openvdb::Vec3d xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+    double w_sum = 0, count = 0;
+    openvdb::Vec3d w_x(0.0);
+    double w_xx[6] = {0, 0, 0, 0, 0, 0};  // the symmetric sum of w d d^T: xx xy xz yy yz zz
+    for_each_neighbour([&](const float* xj) {
+      // Offsets in units of h: no cancellation, and the Jacobi tolerances see numbers near 1.
+      const openvdb::Vec3d d = (openvdb::Vec3d(xj[0], xj[1], xj[2]) - xi) * inv_h;
+      const double r2 = d.lengthSqr();
+      if (r2 >= 1) return;
+      const double w = 1 - r2 * std::sqrt(r2);
+      w_sum += w;
+      w_x += w * d;
+      w_xx[0] += w * (d[0] * d[0]);
+      w_xx[1] += w * (d[0] * d[1]);
+      w_xx[2] += w * (d[0] * d[2]);
+      w_xx[3] += w * (d[1] * d[1]);
+      w_xx[4] += w * (d[1] * d[2]);
+      w_xx[5] += w * (d[2] * d[2]);
+      count += 1;
+    });
+    const openvdb::Vec3d mean = w_x * (1.0 / w_sum);
+    // Yu & Turk move the centre lambda of the way to the weighted mean, which pulls every
+    // surface particle inward, a flat surface's by lambda x surface_pull (a third of a
+    // spacing): the water loses that layer's volume. The shift is shortened by a flat
+    // surface's: a flat surface stays where the particles put it, a bump still moves in by
+    // what it stands out, and inside the water (mean ~ 0) nothing moves.
+    const double pull = mean.length();
+    const openvdb::Vec3d shift = pull > rest.surface_pull ? mean * ((pull - rest.surface_pull) / pull) : openvdb::Vec3d(0.0);
+    const openvdb::Vec3d centre = xi + (kSmoothing * h) * shift;
+    openvdb::Vec3d axes(kIsolatedScale * h);
+    openvdb::Mat3d rotation = openvdb::Mat3d::identity();
+    if (count >= few) {
+      const openvdb::Mat3d sum(w_xx[0], w_xx[1], w_xx[2], w_xx[1], w_xx[3], w_xx[4], w_xx[2], w_xx[4], w_xx[5]);
+      const openvdb::Mat3d cov = sum * (1.0 / w_sum) - openvdb::math::outerProduct(mean, mean);
+      openvdb::Vec3d sigma;
+      openvdb::math::diagonalizeSymmetricMatrix(cov, rotation, sigma);
+      const double s1 = std::max({sigma[0], sigma[1], sigma[2]});
+      for (int a = 0; a < 3; ++a)
+        axes[a] = h * std::min(kLongestAxis, std::max(sigma[a], s1 / kMaxStretch) / rest_variance);
+    }
+    // h^3 / (a1 a2 a3) / L: the ellipsoid keeps the integral of the sphere of radius h.
+    const double weight = h * h * h / (axes[0] * axes[1] * axes[2] * lattice);
+    // M = R diag(1 / a^2) R^T, R's columns the eigenvectors.
+    openvdb::Mat3d m = openvdb::Mat3d::zero();
+    for (int a = 0; a < 3; ++a) {
+      const openvdb::Vec3d col(rotation(0, a), rotation(1, a), rotation(2, a));
+      m += openvdb::math::outerProduct(col, col) * (1.0 / (axes[a] * axes[a]));
+    }
+    const double packed[6] = {m(0, 0), m(0, 1), m(0, 2), m(1, 1), m(1, 2), m(2, 2)};
+    for (int c = 0; c < 6; ++c) k.metrics[6 * i + c] = static_cast<float>(packed[c]);
+    for (int a = 0; a < 3; ++a) k.centres[3 * i + a] = static_cast<float>(centre[a]);
+    k.weights[i] = static_cast<float>(weight);
+    longest[i] = static_cast<float>(std::max({axes[0], axes[1], axes[2]}));
   };
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cells(), 64), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t cell = r.begin(); cell != r.end(); ++cell) grid.for_each_in_cell(cell, kernel_of);
