@@ -8,8 +8,8 @@
 /// thread count, so the kernels, and the files, are bitwise reproducible.
 ///
 /// Anisotropic kernels (Yu & Turk 2013, section 5), with w_ij = 1 - (r_ij / h)^3 the weighted
-/// mean xbar_i and covariance C_i of the neighbours: centre (1 - lambda) x_i + lambda xbar_i
-/// (lambda = 0.9); C_i = R diag(s1 >= s2 >= s3) R^T with s2, s3 raised to s1 / kr (kr = 4); the
+/// mean xbar_i and covariance C_i of the neighbours: centre x_i moved lambda = 0.9 of the way to
+/// xbar_i, the shift shortened by a flat surface's (so flat water keeps its height); C_i = R diag(s1 >= s2 >= s3) R^T with s2, s3 raised to s1 / kr (kr = 4); the
 /// ellipsoid's semi-axes are h s_k / s_rest, where s_rest is the variance of a full rest
 /// neighbourhood, so a particle inside the fluid keeps the sphere of radius h (Yu & Turk's ks
 /// with the scale taken out: their ks = 1400 is 1 / s_rest for their spacing). Particles with
