@@ -26,14 +26,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <utility>
 #include <vector>
 
+#include "grid_util.hpp"
 #include "pbf/surface.hpp"
 
 namespace pbf {
 namespace {
+
+using surface_detail::Float4;
+using surface_detail::load4;
+using surface_detail::store4;
 
 using openvdb::Coord;
 using openvdb::Vec3s;
@@ -171,9 +175,6 @@ std::vector<Coord> band_leaves(const std::vector<LeafSamples>& samples) {
   return origins;
 }
 
-/// Four floats that GCC and Clang operate on lane by lane (SSE, NEON or plain scalar code).
-typedef float Float4 __attribute__((vector_size(16)));
-
 /// Lowers d2 (squared voxel distances, 8^3, leaf layout) to the squared distance to point,
 /// for the voxels of the leaf at origin within `reach` voxels of it. Whole 8-voxel rows along
 /// z, 4 lanes at a time: a lane past the reach has d2 >= reach^2, which is where d2 starts (the
@@ -199,12 +200,8 @@ void min_distance2(const Vec3s& point, const Coord& origin, float reach, float* 
       if (dxy2 >= reach2) continue;
       float* row = d2 + ((x << 6) | (y << 3));
       for (int lane = 0; lane < kDim; lane += 4) {
-        Float4 current, dz;
-        std::memcpy(&current, row + lane, sizeof current);
-        std::memcpy(&dz, dz2 + lane, sizeof dz);
-        const Float4 candidate = dxy2 + dz;
-        current = candidate < current ? candidate : current;
-        std::memcpy(row + lane, &current, sizeof current);
+        const Float4 current = load4(row + lane), candidate = dxy2 + load4(dz2 + lane);
+        store4(row + lane, candidate < current ? candidate : current);
       }
     }
   }

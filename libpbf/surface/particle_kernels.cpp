@@ -22,30 +22,26 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "pbf/surface.hpp"
+#include "grid_util.hpp"
 #include "poly6.hpp"
 
 namespace pbf {
 namespace {
+
+using namespace surface_detail;
 
 constexpr double kSmoothing = 0.9;       ///< Yu & Turk's lambda: centre moved 90% to the weighted mean
 constexpr double kMaxStretch = 4.0;      ///< kr: largest over smallest semi-axis
 constexpr double kFewNeighbours = 0.2;   ///< Neps as a fraction of a full rest neighbourhood
 constexpr double kLongestAxis = 2.0;     ///< semi-axes capped at 2 h (a lone filament)
 constexpr double kIsolatedScale = 0.5;   ///< kn: sphere of kn h for particles with few neighbours
-
-constexpr int kKeyBits = 21;
-constexpr std::int64_t kKeyBias = std::int64_t(1) << (kKeyBits - 1);
-
-std::uint64_t pack(std::int64_t x, std::int64_t y, std::int64_t z) {
-  return (static_cast<std::uint64_t>(x + kKeyBias) << (2 * kKeyBits)) |
-         (static_cast<std::uint64_t>(y + kKeyBias) << kKeyBits) | static_cast<std::uint64_t>(z + kKeyBias);
-}
 
 /// Particles sorted into cells of size h.
 class NeighbourGrid {
@@ -69,7 +65,7 @@ class NeighbourGrid {
                              " has a position that is not finite or too far from the origin for the kernel radius");
           c[a] = static_cast<std::int64_t>(std::floor(q));
         }
-        tagged[i] = {pack(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
+        tagged[i] = {pack_cell(c[0], c[1], c[2]), static_cast<std::uint32_t>(i)};
       }
     });
     tbb::parallel_sort(tagged.begin(), tagged.end());
@@ -97,18 +93,15 @@ class NeighbourGrid {
   /// cells are looked up once per cell, and the positions read in cell order (contiguous).
   template <class Near>
   void for_each_in_cell(std::size_t cell, Near&& near) const {
-    const std::uint64_t key = keys_[cell];
-    const std::uint64_t mask = (std::uint64_t(1) << kKeyBits) - 1;
-    const std::int64_t c[3] = {static_cast<std::int64_t>((key >> (2 * kKeyBits)) & mask) - kKeyBias,
-                               static_cast<std::int64_t>((key >> kKeyBits) & mask) - kKeyBias,
-                               static_cast<std::int64_t>(key & mask) - kKeyBias};
+    const std::array<std::int64_t, 3> c = unpack_cell(keys_[cell]);
     std::uint32_t range[27][2];
     int ranges = 0;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = std::lower_bound(keys_.begin(), keys_.end(), pack(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it == keys_.end() || *it != pack(c[0] + dx, c[1] + dy, c[2] + dz)) continue;
+          const std::uint64_t key = pack_cell(c[0] + dx, c[1] + dy, c[2] + dz);
+          const auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+          if (it == keys_.end() || *it != key) continue;
           const std::size_t b = static_cast<std::size_t>(it - keys_.begin());
           range[ranges][0] = starts_[b];
           range[ranges][1] = starts_[b + 1];

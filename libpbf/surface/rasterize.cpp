@@ -20,15 +20,17 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include "pbf/surface.hpp"
+#include "grid_util.hpp"
 #include "poly6.hpp"
 
 namespace pbf {
 namespace {
+
+using namespace surface_detail;
 
 using openvdb::Coord;
 using FloatLeaf = openvdb::FloatTree::LeafNodeType;
@@ -38,25 +40,17 @@ constexpr int kLeafLog2 = FloatLeaf::LOG2DIM;  // 3: leaf nodes are 8^3 voxels
 constexpr int kLeafDim = FloatLeaf::DIM;
 constexpr int kLeafVoxels = FloatLeaf::SIZE;
 
-// Leaf coordinates are packed into 21 bits per axis for sorting: +-2^20 leaves. Particles are
-// accepted within half of that (about 4 million voxels either side of the origin on each axis),
+// Leaf coordinates are packed into one key for sorting (grid_util.hpp). Particles are accepted
+// within half of its range (about 4 million voxels either side of the origin on each axis),
 // which leaves room for the kernel's reach.
-constexpr int kKeyBits = 21;
-constexpr std::int64_t kKeyBias = std::int64_t(1) << (kKeyBits - 1);
-
 using LeafKey = std::uint64_t;
 
-LeafKey pack_key(std::int64_t lx, std::int64_t ly, std::int64_t lz) {
-  return (static_cast<LeafKey>(lx + kKeyBias) << (2 * kKeyBits)) |
-         (static_cast<LeafKey>(ly + kKeyBias) << kKeyBits) | static_cast<LeafKey>(lz + kKeyBias);
-}
+LeafKey pack_key(std::int64_t lx, std::int64_t ly, std::int64_t lz) { return pack_cell(lx, ly, lz); }
 
 Coord leaf_origin(LeafKey key) {
-  const LeafKey mask = (LeafKey(1) << kKeyBits) - 1;
-  auto axis = [&](int shift) {
-    return static_cast<openvdb::Int32>((static_cast<std::int64_t>((key >> shift) & mask) - kKeyBias) * kLeafDim);
-  };
-  return Coord(axis(2 * kKeyBits), axis(kKeyBits), axis(0));
+  const std::array<std::int64_t, 3> l = unpack_cell(key);
+  return Coord(static_cast<openvdb::Int32>(l[0] * kLeafDim), static_cast<openvdb::Int32>(l[1] * kLeafDim),
+               static_cast<openvdb::Int32>(l[2] * kLeafDim));
 }
 
 /// The particles sorted into bins, one per leaf node they lie in, positions in index space.
@@ -163,8 +157,6 @@ struct VoxelKernel {
   float inv_radius2;
 };
 
-/// Four floats that GCC and Clang operate on lane by lane (SSE, NEON or plain scalar code).
-typedef float Float4 __attribute__((vector_size(16)));
 static_assert(kLeafDim % 4 == 0, "rows split into 4-lane vectors");
 
 /// floor and ceil to int without a libm call (the splat does several per particle and leaf).
@@ -188,20 +180,14 @@ inline void splat_row(float weight, const float* v, float* out, float* vel, T&& 
     const Float4 d = t_of(lane);
     const Float4 t = d > 0.f ? d : Float4{};
     const Float4 w = weight * (t * t * t);
-    Float4 o;
-    std::memcpy(&o, out + lane, sizeof o);
-    if constexpr (kMax) o = w > o ? w : o;
-    else o += w;
-    std::memcpy(out + lane, &o, sizeof o);
-    if constexpr (kWithVelocity) {
+    const Float4 o = load4(out + lane);
+    if constexpr (kMax) store4(out + lane, w > o ? w : o);
+    else store4(out + lane, o + w);
+    if constexpr (kWithVelocity)
       for (int c = 0; c < 3; ++c) {
-        float* plane = vel + c * kLeafVoxels;
-        Float4 u;
-        std::memcpy(&u, plane + lane, sizeof u);
-        u += w * v[c];
-        std::memcpy(plane + lane, &u, sizeof u);
+        float* plane = vel + c * kLeafVoxels + lane;
+        store4(plane, load4(plane) + w * v[c]);
       }
-    }
   }
 }
 
@@ -239,11 +225,8 @@ void splat_particle(const float* q, const float* v, float weight, const Coord& o
       const float exy = 1.f - (dx * dx + dy * dy) * k.inv_radius2;
       if (exy <= 0) continue;
       const int row = ((x - lo[0]) << (2 * kLeafLog2)) | ((y - lo[1]) << kLeafLog2);
-      splat_row<kWithVelocity, kMax>(weight, v, acc + row, kWithVelocity ? vel + row : nullptr, [&](int lane) {
-        Float4 e;
-        std::memcpy(&e, ez + lane, sizeof e);
-        return exy - e;
-      });
+      splat_row<kWithVelocity, kMax>(weight, v, acc + row, kWithVelocity ? vel + row : nullptr,
+                                     [&](int lane) { return exy - load4(ez + lane); });
     }
   }
 }
@@ -270,8 +253,7 @@ void splat_ellipsoid(const float* q, const float* v, float weight, const float* 
       if (base - 0.25f * lin * lin * inv_mzz >= 1.f) continue;  // the row misses the ellipsoid
       const int row = ((x - lo[0]) << (2 * kLeafLog2)) | ((y - lo[1]) << kLeafLog2);
       splat_row<kWithVelocity, false>(weight, v, acc + row, kWithVelocity ? vel + row : nullptr, [&](int lane) {
-        Float4 d;
-        std::memcpy(&d, dz + lane, sizeof d);
+        const Float4 d = load4(dz + lane);
         return 1.f - (base + d * (lin + mzz * d));
       });
     }
@@ -383,16 +365,16 @@ DensityField rasterize(const ParticleFrame& frame, const SplatInput& input, doub
         for (int a = 0; a < 3; ++a) extents[3 * p + a] = e[a];
       }
     });
-    radius = 0;
-    for (float e : extents) radius = std::max(radius, static_cast<double>(e));
   }
   bins.reach.assign(bins.keys.size(), static_cast<float>(radius));
-  if (!extents.empty())
+  if (!extents.empty()) {  // each bin's own largest ellipsoid; the gather reaches the largest of all
+    radius = 0;
     for (std::size_t b = 0; b < bins.keys.size(); ++b) {
-      float largest = 0;
-      for (std::size_t e = 3 * bins.starts[b]; e < 3 * bins.starts[b + 1]; ++e) largest = std::max(largest, extents[e]);
-      bins.reach[b] = largest;
+      const auto first = extents.begin() + 3 * bins.starts[b], last = extents.begin() + 3 * bins.starts[b + 1];
+      bins.reach[b] = *std::max_element(first, last);
+      radius = std::max(radius, static_cast<double>(bins.reach[b]));
     }
+  }
   const VoxelKernel kernel{static_cast<float>(radius), static_cast<float>(radius * radius),
                            static_cast<float>(1.0 / (radius * radius))};
   const int reach = static_cast<int>(std::ceil((radius + 1.0) / kLeafDim));
