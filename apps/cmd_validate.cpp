@@ -37,8 +37,7 @@ int validate(const std::string& path, const std::string& device_id) {
   const std::vector<EmitterPlan> plans = plan_emitters(scene);
   try {
     particles = fill_lattice_for_device(scene, device).positions.size();
-    capacity = static_cast<std::size_t>(particle_capacity(scene, plans, particles));
-    if (capacity > particles) check_fits_device(scene, capacity, device);  // buffers hold the capacity
+    capacity = static_cast<std::size_t>(device_capacity(scene, plans, particles, device));  // as the solver sizes it
   } catch (const SceneError& e) {
     throw with_location(scene, e);  // the memory estimate names the key; the file says where it is
   }

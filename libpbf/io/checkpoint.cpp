@@ -172,13 +172,17 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
 
 }  // namespace
 
-std::uint64_t scene_hash(const Scene& scene) {
+Scene physics_of(const Scene& scene) {
   Scene physics = scene;
   physics.source.clear();
   physics.output = OutputSettings{};
   physics.output.fps = scene.output.fps;
   physics.solver.max_particles = 0;  // the capacity changes no result: a chunk may raise it
-  const std::string text = to_yaml(physics);
+  return physics;
+}
+
+std::uint64_t scene_hash(const Scene& scene) {
+  const std::string text = to_yaml(physics_of(scene));
   return fnv1a(text.data(), text.size());
 }
 

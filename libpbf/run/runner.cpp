@@ -200,8 +200,6 @@ std::optional<Checkpoint> newest_valid_checkpoint(const Scene& scene, const Outp
   return std::nullopt;
 }
 
-// Keeps the newest `keep` checkpoints at or before `frame`; later ones belong to other chunks.
-// Only checkpoints pbf wrote are removed.
 /// Where each moving collider is at every frame, for importers (Blender keys its objects from it):
 /// the world position of its pivot (its centre at rest) and its rotation in degrees, about x,
 /// then y, then z. Empty when nothing moves.
@@ -222,6 +220,8 @@ std::string collider_motion_table(const Scene& scene) {
   return table.empty() ? table : "frame,time,collider,x,y,z,rotate_x,rotate_y,rotate_z\n" + table;
 }
 
+// Keeps the newest `keep` checkpoints at or before `frame`; later ones belong to other chunks.
+// Only checkpoints pbf wrote are removed.
 void prune_checkpoints(const Scene& scene, const OutputPaths& paths, int frame, Manifest& manifest) {
   std::vector<int> older;
   for (int f : list_frames(paths.checkpoints, scene.name, "pbfck"))
@@ -263,15 +263,6 @@ void remove_stale_temporaries_of(const OutputPaths& paths, const Note& note) {
   removed += remove_stale_temporaries(paths.dir / "surface", false, with_extension({".vdb"}));
   removed += remove_stale_temporaries(paths.dir / "preview", false, with_extension({".png"}));
   if (removed) say(note, "removed " + std::to_string(removed) + " temporary files left by killed jobs in " + paths.dir.string());
-}
-
-Scene physics_of(const Scene& scene) {
-  Scene physics = scene;
-  physics.source.clear();
-  physics.output = OutputSettings{};
-  physics.output.fps = scene.output.fps;
-  physics.solver.max_particles = 0;  // as scene_hash: not physics
-  return physics;
 }
 
 void differing_keys(const YAML::Node& a, const YAML::Node& b, const std::string& path, std::vector<std::string>& keys) {

@@ -37,17 +37,9 @@ std::vector<Vec3> volume_points(const Scene& scene, const Emitter& e) {
   return fill_lattice(one).positions;
 }
 
-// A disc: one square-lattice layer in its plane, centred on it (u, w span the plane; u is
-// perpendicular to the axis least aligned with the normal, so it is the same every run).
+// A disc: one square-lattice layer in its plane (disc_axes), centred on it.
 std::vector<Vec3> disc_points(const Emitter& e, double s) {
-  const Vec3 n = e.normal;
-  int least = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::abs(n[a]) < std::abs(n[least])) least = a;
-  Vec3 axis{0, 0, 0};
-  axis[least] = 1;
-  const Vec3 u = normalized(cross(n, axis));
-  const Vec3 w = cross(n, u);
+  const auto [u, w] = disc_axes(e.normal);
   const double r = e.sphere.radius / s;
   const long reach = static_cast<long>(std::floor(r + 1e-9));
   std::vector<Vec3> points;
@@ -65,6 +57,16 @@ std::vector<Vec3> disc_points(const Emitter& e, double s) {
 constexpr double kManyBatches = 4503599627370496.0;  // 2^52
 
 }  // namespace
+
+std::array<Vec3, 2> disc_axes(const Vec3& normal) {
+  int least = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(normal[a]) < std::abs(normal[least])) least = a;
+  Vec3 axis{0, 0, 0};
+  axis[least] = 1;
+  const Vec3 u = normalized(cross(normal, axis));
+  return {u, cross(normal, u)};
+}
 
 std::uint64_t EmitterPlan::batches_until(double t) const {
   if (points.empty() || t < start) return 0;

@@ -324,6 +324,13 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
                          "particle_spacing or a smaller kernel_radius");
 }
 
+std::uint64_t device_capacity(const Scene& scene, const std::vector<EmitterPlan>& plans, std::uint64_t initial,
+                              const DeviceInfo& device) {
+  const std::uint64_t capacity = particle_capacity(scene, plans, initial);
+  if (capacity > initial) check_fits_device(scene, static_cast<std::size_t>(capacity), device);
+  return capacity;
+}
+
 LatticeFill fill_lattice_for_device(const Scene& scene, const DeviceInfo& device) {
   // Before the fill: what clearly cannot fit the device, or this machine's memory for the fill.
   const double bound = particle_count_upper_bound(scene);

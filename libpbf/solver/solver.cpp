@@ -465,8 +465,7 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   s.n = s.n_bound = static_cast<std::uint32_t>(fill.positions.size());
   s.plans = plan_emitters(scene);
   s.emitted.assign(s.plans.size(), 0);
-  const std::uint64_t capacity = particle_capacity(scene, s.plans, s.n);
-  if (capacity > s.n) check_fits_device(scene, static_cast<std::size_t>(capacity), cl.info());
+  const std::uint64_t capacity = device_capacity(scene, s.plans, s.n, cl.info());
   s.capacity = static_cast<std::uint32_t>(capacity);
   s.constants = derive_constants(scene);
   s.params = make_params(scene, s.constants, s.n);

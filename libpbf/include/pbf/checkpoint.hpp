@@ -48,9 +48,13 @@ class CheckpointError : public IoError {
   using IoError::IoError;
 };
 
-/// Hash of everything in the scene that shapes the simulation (solver, domain, fluid, colliders,
-/// fps, name, emitters, sinks); output settings such as frames or surfaces, and
-/// solver.max_particles, may change between chunks.
+/// The scene's physics: everything that changes a result, with the outputs (but fps), the
+/// source path and the particle capacity cleared.
+Scene physics_of(const Scene& scene);
+
+/// Hash of the scene's physics (physics_of: solver, domain, fluid, colliders, fps, name,
+/// emitters, sinks); output settings such as frames or surfaces, and solver.max_particles, may
+/// change between chunks.
 std::uint64_t scene_hash(const Scene& scene);
 
 /// Versioned, checksummed, written atomically.

@@ -8,6 +8,7 @@
 /// `interval` is the time the previous batch takes to move clear of the volume at the emitter's
 /// velocity: spacing / (v . n) for a disc, (extent along v + spacing) / |v| for a box or sphere.
 /// Batches never overlap each other and the injected volume is rate x time within one batch.
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,11 @@ struct EmitterPlan {
   /// Requested volume rate, m^3/s: the batch's lattice volume / interval.
   double volume_rate(double spacing) const;
 };
+
+/// Two unit vectors spanning a disc's plane (u, w; u x w = normal for a unit normal). u is
+/// perpendicular to the axis least aligned with the normal, so it is the same every run, and
+/// the disc's injected layer and its outline in previews share it.
+std::array<Vec3, 2> disc_axes(const Vec3& normal);
 
 /// The scene's emitters, in scene order.
 std::vector<EmitterPlan> plan_emitters(const Scene& scene);

@@ -8,6 +8,7 @@
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
+#include "pbf/emission.hpp"
 #include "pbf/frame.hpp"
 #include "pbf/lattice.hpp"
 #include "pbf/scene.hpp"
@@ -57,6 +58,11 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
 /// The scene's initial particles, refused before the fill when an upper bound of their count is
 /// clearly too big for the device, and after it when the real count does not fit.
 LatticeFill fill_lattice_for_device(const Scene& scene, const DeviceInfo& device);
+
+/// The particles the device buffers hold: the `initial` fill plus what the emitters inject
+/// (particle_capacity), refused (InputError) when more than the fill does not fit the device.
+std::uint64_t device_capacity(const Scene& scene, const std::vector<EmitterPlan>& plans, std::uint64_t initial,
+                              const DeviceInfo& device);
 
 /// The scene with solver-chosen values (relaxation) filled in, as the run writes it.
 Scene resolve_solver_defaults(Scene scene);
