@@ -536,8 +536,11 @@ void Solver::advance_frame() {
       s.next_id = next_id_at_start;
       s.emitted = emitted_at_start;
     }
-    // The once-per-frame read of the live count (after the overflow counter's, the queue is idle).
-    s.n = s.n_bound = s.params.num_particles = s.read_live_count();
+    // The live count. Only a sink removes particles, on the device: then it is read back, once
+    // per frame (after the overflow counter's read the queue is idle). Without sinks it is the
+    // host's own count of what was there and what the emitters added.
+    const std::uint32_t live = s.num_sinks > 0 ? s.read_live_count() : s.n_bound;
+    s.n = s.n_bound = s.params.num_particles = live;
     ++s.frame;
     ++s.totals.frames;
     s.totals.steps += s.frame_stats.substeps;
