@@ -40,7 +40,7 @@ void measure(const Scene& scene, int frames, const char* label) {
     double total = 0, added = 0;
     for (const auto& [name, t] : solver.profile().seconds()) {
       total += t;
-      if (name == "emit_particles" || name == "set_live_count" || name == "copy_count" || name == "mark_sunk_particles") {
+      if (name == "emit_particles" || name == "set_live_count" || name == "copy_count") {
         added += t;
         std::printf("    %-24s %8.4f ms/step\n", name.c_str(), 1e3 * t / steps);
       }

@@ -24,24 +24,3 @@ __kernel void set_live_count(Params p, uint added, __global uint* live) {
   if (get_global_id(0) == 0) live[0] = p->num_particles + added;
 }
 
-static inline bool inside_sink(__global const PbfSink* s, float3 x) {
-  if (s->type == PBF_COLLIDER_SPHERE) {
-    const float3 d = x - (float3)(s->a[0], s->a[1], s->a[2]);
-    return dot(d, d) < s->b[0] * s->b[0];
-  }
-  return x.x > s->a[0] && x.y > s->a[1] && x.z > s->a[2] && x.x < s->b[0] && x.y < s->b[1] && x.z < s->b[2];
-}
-
-/* Flags (predicted.w = 1) each particle whose predicted position is inside a sink: the grid
- * build's count sorts flagged particles past the last cell, and the reorder leaves them out. */
-__kernel void mark_sunk_particles(Params p, __global float4* predicted, __global const PbfSink* sinks,
-                                  uint num_sinks) {
-  const uint i = get_global_id(0);
-  if (i >= p->num_particles) return;
-  const float3 x = predicted[i].xyz;
-  for (uint k = 0; k < num_sinks; ++k)
-    if (inside_sink(&sinks[k], x)) {
-      predicted[i].w = 1.0f;
-      return;
-    }
-}

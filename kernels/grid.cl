@@ -14,15 +14,26 @@ static inline uint cell_index(Params p, int3 c) {
   return (uint)c.x + (uint)p->grid_dims[0] * ((uint)c.y + (uint)p->grid_dims[1] * (uint)c.z);
 }
 
+static inline bool inside_sink(__global const PbfSink* s, float3 x) {
+  if (s->type == PBF_COLLIDER_SPHERE) {
+    const float3 d = x - (float3)(s->a[0], s->a[1], s->a[2]);
+    return dot(d, d) < s->b[0] * s->b[0];
+  }
+  return x.x > s->a[0] && x.y > s->a[1] && x.z > s->a[2] && x.x < s->b[0] && x.y < s->b[1] && x.z < s->b[2];
+}
+
 /* cell_start[] holds counts on exit (zeroed before); the prefix sum turns them into starts.
- * A particle a sink took (predicted.w != 0, emit.cl) goes to the extra cell num_cells, past
- * every real one: cell_start[num_cells] is then the count of particles that stay. */
-__kernel void count_particles_per_cell(Params p, __global const float4* predicted,
-                                       __global uint* particle_cell, __global uint* cell_start) {
+ * A particle whose predicted position is inside a sink goes to the extra cell num_cells, past
+ * every real one: cell_start[num_cells] is then the count of particles that stay, and the
+ * reorder leaves the others out. */
+__kernel void count_particles_per_cell(Params p, __global const float4* predicted, __global const PbfSink* sinks,
+                                       uint num_sinks, __global uint* particle_cell, __global uint* cell_start) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
-  const float4 x = predicted[i];
-  const uint c = x.w != 0.0f ? p->num_cells : cell_index(p, cell_of_position(p, x.xyz));
+  const float3 x = predicted[i].xyz;
+  bool sunk = false;
+  for (uint k = 0; k < num_sinks && !sunk; ++k) sunk = inside_sink(&sinks[k], x);
+  const uint c = sunk ? p->num_cells : cell_index(p, cell_of_position(p, x));
   particle_cell[i] = c;
   atomic_inc(&cell_start[c]);
 }

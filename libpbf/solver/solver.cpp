@@ -70,7 +70,7 @@ struct Solver::Impl {
   cl::Kernel predict_positions, count_particles_per_cell, scatter_particles_to_cells, sort_cells_by_id,
       reorder_particles, find_neighbors, compute_lambda, compute_delta_p, apply_delta_p, update_velocity,
       compute_vorticity, apply_vorticity_and_viscosity, reduce_solver_error, apply_delta_p_accelerated,
-      emit_particles, set_live_count, mark_sunk_particles;
+      emit_particles, set_live_count;
 
   Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
 
@@ -185,7 +185,6 @@ void Solver::Impl::allocate() {
   apply_delta_p_accelerated = kernel("apply_delta_p_accelerated");
   emit_particles = kernel("emit_particles");
   set_live_count = kernel("set_live_count");
-  mark_sunk_particles = kernel("mark_sunk_particles");
 }
 
 // Every emitter's batch (as float4, one buffer) and the sinks, uploaded once.
@@ -343,8 +342,8 @@ void Solver::Impl::build_neighbor_grid() {
   const std::size_t cells = params.num_cells + 2;
   fill_zero(cell_start, sizeof(std::uint32_t) * cells);
   fill_zero(cell_fill, sizeof(std::uint32_t) * cells);
-  if (num_sinks > 0) launch(mark_sunk_particles, n_bound, params_buffer, predicted, sinks, static_cast<cl_uint>(num_sinks));
-  launch(count_particles_per_cell, n_bound, params_buffer, predicted, particle_cell, cell_start);
+  launch(count_particles_per_cell, n_bound, params_buffer, predicted, sinks, static_cast<cl_uint>(num_sinks),
+         particle_cell, cell_start);
   prefix_sum->enqueue(cell_start, cl.profiling() ? &profile : nullptr);
   launch(scatter_particles_to_cells, n_bound, params_buffer, particle_cell, cell_start, cell_fill, sorted_index);
   if (num_sinks > 0) copy_count(cell_start, sizeof(std::uint32_t) * params.num_cells);

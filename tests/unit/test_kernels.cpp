@@ -168,7 +168,8 @@ TEST_CASE("neighbor grid: counting sort, canonical order and neighbor lists matc
              counts = upload(std::vector<std::uint32_t>(n)),
              lists = upload(std::vector<std::uint32_t>(n * f.params.max_neighbors)),
              counters = upload(std::vector<std::uint32_t>(4, 0));
-  run_kernel("count_particles_per_cell", n, params, predicted, particle_cell, cell_start);
+  cl::Buffer no_sinks = upload(std::vector<std::uint32_t>(1, 0));
+  run_kernel("count_particles_per_cell", n, params, predicted, no_sinks, cl_uint(0), particle_cell, cell_start);
   std::vector<std::uint32_t> ref_counts(cells + 1, 0);
   for (const V3& p : f.x) ref_counts[reference::cell_index(f.params, p)]++;
   REQUIRE(download<std::uint32_t>(cell_start, cells + 1) == ref_counts);
