@@ -497,7 +497,13 @@ struct ShapeContext {
   std::vector<std::string>* warnings = nullptr;
 };
 
-double largest_extent(const Box& b);
+double smallest_extent(const Box& b) {
+  return std::min({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+}
+
+double largest_extent(const Box& b) {
+  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+}
 
 /// The largest signed-distance grid of one shape (4 bytes a voxel, on the host and the device).
 constexpr std::size_t kMaxShapeVoxels = std::size_t{1} << 26;
@@ -555,10 +561,8 @@ ShapeFile read_shape_file(const Field& f, bool level_set, const ShapeContext& ct
   return sf;
 }
 
-/// One of box, sphere and (with a context) mesh or vdb.
-Shape read_shape(const MapReader& m, const ShapeContext* files = nullptr) {
-  const std::vector<std::string> kinds = files ? std::vector<std::string>{"box", "sphere", "mesh", "vdb"}
-                                               : std::vector<std::string>{"box", "sphere"};
+/// The one of `kinds` the map holds; refuses none or more than one (naming the later of two keys).
+std::string require_one_of(const MapReader& m, const std::vector<std::string>& kinds) {
   std::vector<std::string> given;
   for (const auto& k : kinds)
     if (m.get(k)) given.push_back(k);
@@ -568,6 +572,13 @@ Shape read_shape(const MapReader& m, const ShapeContext* files = nullptr) {
     const Field a = m.key_of(given[0]), b = m.key_of(given[1]);
     (a.mark.pos > b.mark.pos ? a : b).fail(one_of + given[0] + " and " + given[1]);
   }
+  return given[0];
+}
+
+/// One of box, sphere and (with a context) mesh or vdb.
+Shape read_shape(const MapReader& m, const ShapeContext* files = nullptr) {
+  const std::string kind = require_one_of(m, files ? std::vector<std::string>{"box", "sphere", "mesh", "vdb"}
+                                                  : std::vector<std::string>{"box", "sphere"});
   Shape s;
   const auto box = m.get("box");
   const auto sphere = m.get("sphere");
@@ -578,8 +589,8 @@ Shape read_shape(const MapReader& m, const ShapeContext* files = nullptr) {
     return s;
   }
   if (!sphere) {
-    s.level_set = given[0] == "vdb";
-    s.field = *m.get(given[0]);
+    s.level_set = kind == "vdb";
+    s.field = *m.get(kind);
     s.file = read_shape_file(s.field, s.level_set, *files);
     s.bounds = s.file->shape->bounds;
     return s;
@@ -749,16 +760,7 @@ Emitter read_emitter(const Field& f, const Box& domain) {
   Emitter e;
   Box bounds;
   Field shape_field = m.self();
-  // Exactly one shape, reported as read_shape does (the later of two keys).
-  std::vector<std::string> given;
-  for (const char* k : {"box", "sphere", "disc"})
-    if (m.get(k)) given.push_back(k);
-  const std::string one_of = "expected exactly one of box, sphere, disc, got ";
-  if (given.empty()) m.self().fail(one_of + "none");
-  if (given.size() > 1) {
-    const Field a = m.key_of(given[0]), b = m.key_of(given[1]);
-    (a.mark.pos > b.mark.pos ? a : b).fail(one_of + given[0] + " and " + given[1]);
-  }
+  require_one_of(m, {"box", "sphere", "disc"});
   const auto disc = m.get("disc");
   if (disc) {
     shape_field = *disc;
@@ -864,14 +866,6 @@ Domain read_domain(const Field& f) {
   d.box = read_min_max(m);
   if (auto a = m.get("animation")) d.animation = read_animation(*a, d.box);
   return d;
-}
-
-double smallest_extent(const Box& b) {
-  return std::min({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
-}
-
-double largest_extent(const Box& b) {
-  return std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
 }
 
 double largest_coordinate(const Box& b) {
