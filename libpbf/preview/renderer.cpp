@@ -174,8 +174,9 @@ void PreviewRenderer::Impl::draw_particles(const Scene& scene, const FrameGeomet
 void PreviewRenderer::Impl::draw_colliders(const Scene& scene, double t, const CameraMatrices& m) const {
   const std::vector<float> vertices = preview::collider_triangles(scene, t);
   if (vertices.empty()) return;
-  // Translucent so fluid behind or inside a collider stays visible; each collider is convex,
-  // so culling back faces leaves one layer per collider and no sorting is needed.
+  // Translucent so fluid behind or inside a collider stays visible. Culling back faces leaves
+  // one layer per box or ball (convex) and no sorting is needed; a concave mesh may show two
+  // layers where it folds, blended in drawing order.
   glEnable(GL_DEPTH_TEST);
   glDepthMask(GL_FALSE);
   glEnable(GL_BLEND);
