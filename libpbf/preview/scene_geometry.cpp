@@ -25,8 +25,7 @@ void append_circle_edges(const Vec3& c, const Vec3& u, const Vec3& w, double r, 
   const double pi = 3.14159265358979323846;
   auto at = [&](int k) {
     const double a = 2 * pi * k / kSphereSlices;
-    return Vec3{c[0] + r * (std::cos(a) * u[0] + std::sin(a) * w[0]), c[1] + r * (std::cos(a) * u[1] + std::sin(a) * w[1]),
-                c[2] + r * (std::cos(a) * u[2] + std::sin(a) * w[2])};
+    return c + r * (std::cos(a) * u + std::sin(a) * w);
   };
   for (int k = 0; k < kSphereSlices; ++k) {
     push(lines, at(k));
@@ -128,10 +127,8 @@ void append_mesh_faces(const SolidShape& shape, std::vector<float>& triangles) {
     Vec3 p[3];
     for (int k = 0; k < 3; ++k)
       for (int a = 0; a < 3; ++a) p[k][a] = shape.vertices[t[k]][a];
-    const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
-    Vec3 n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    if (len > 0) n = (1 / len) * n;
+    Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
+    if (length(n) > 0) n = normalize(n);
     for (int k = 0; k < 3; ++k) {
       push(triangles, p[k]);
       push(triangles, n);
