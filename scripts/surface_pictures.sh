@@ -3,7 +3,7 @@
 # (`pbf mesh --method M`), the .vtp meshes rendered with ParaView's pvbatch (off-screen, under
 # xvfb-run) from one camera, to docs/images/<method>.png.
 #
-#   scripts/surface_pictures.sh RUN_DIR FRAME [BUILD_DIR]
+#   scripts/surface_pictures.sh RUN_DIR FRAME [BUILD_DIR] [OUT_DIR (default docs/images)]
 #
 # docs/surface.md uses the 100K dam break's splash (see scripts/bench_surface.sh for the run):
 #   scripts/surface_pictures.sh /tmp/db100k 20
@@ -12,6 +12,8 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 run=${1:?RUN_DIR}
 frame=${2:?FRAME}
 build=${3:-$here/build}
+out=${4:-$here/docs/images}
+mkdir -p "$out"
 name=$(sed -n 's/^name: *//p' "$run/scene.yaml" | head -1)
 file=$(printf '%s.%04d.vtp' "$name" "$frame")
 work=$(mktemp -d)
@@ -21,7 +23,7 @@ for method in density spray anisotropic; do
   cp "$run/mesh/$file" "$work/$method.vtp"
 done
 PYTHONPATH=${PARAVIEW_PYTHON:-/opt/pbf/paraview-python/usr/lib/python3/dist-packages} \
-  xvfb-run -a pvbatch - "$work" "$here/docs/images" <<'PY'
+  xvfb-run -a pvbatch - "$work" "$out" <<'PY'
 import sys
 from paraview.simple import *
 work, out = sys.argv[1], sys.argv[2]
@@ -45,4 +47,4 @@ for method in ("density", "spray", "anisotropic"):
     SaveScreenshot(f"{out}/{method}.png", view, ImageResolution=[800, 450])
     Hide(mesh, view)
 PY
-echo "wrote $here/docs/images/{density,spray,anisotropic}.png"
+echo "wrote $out/{density,spray,anisotropic}.png"
