@@ -76,7 +76,8 @@ typedef struct PbfParams {
   pbf_float mass;             /* per particle: rest density / lattice kernel sum */
   pbf_float rest_density;
   pbf_float inv_rest_density;
-  pbf_float poly6;            /* 315 / (64 pi h^9) */
+  pbf_float poly6;            /* 315 / (64 pi h^9): smoothing weights (XSPH, s_corr) */
+  pbf_float spiky;            /* 15 / (pi h^6): the density kernel, consistent with spiky_grad */
   pbf_float spiky_grad;       /* -45 / (pi h^6) */
   /* A solid is fluid at rest continuing the particle lattice beyond its surface: at distance d
    * it adds wall_density_table(d) and a gradient of magnitude wall_gradient_table(d) (spiky,
@@ -88,6 +89,7 @@ typedef struct PbfParams {
   pbf_float wall_pair_density_table[(PBF_WALL_PAIR_SAMPLES + 1) * (PBF_WALL_PAIR_SAMPLES + 1)];
   pbf_float wall_pair_gradient_table[(PBF_WALL_PAIR_SAMPLES + 1) * (PBF_WALL_PAIR_SAMPLES + 1)];
   pbf_float relaxation;       /* epsilon of the lambda denominator, 1/m^2 */
+  pbf_float jacobi_weight;    /* damping of the Jacobi step (parameters.cpp: fastest_jacobi_mode) */
   pbf_float scorr_k;          /* artificial pressure strength, already scaled by the constraint scale */
   pbf_int scorr_n;            /* integer exponent: pown is far cheaper than pow */
   pbf_float scorr_w_rest;     /* W(s): pairs at or beyond the rest spacing get no s_corr */
@@ -121,8 +123,8 @@ typedef struct PbfCounters {
 /* X-macro list of PbfParams fields checked by the layout test. */
 #define PBF_PARAMS_FIELDS(X) \
   X(num_particles) X(max_neighbors) X(neighbor_stride_i) X(neighbor_stride_k) X(num_cells) X(num_colliders) X(grid_dims) X(grid_origin) \
-  X(cell_size) X(h) X(h2) X(mass) X(rest_density) X(inv_rest_density) X(poly6) X(spiky_grad) \
-  X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
+  X(cell_size) X(h) X(h2) X(mass) X(rest_density) X(inv_rest_density) X(poly6) X(spiky) X(spiky_grad) \
+  X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(jacobi_weight) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
   X(viscosity) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(gravity) X(colliders)
 
 #endif /* PBF_SHARED_H */

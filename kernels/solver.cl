@@ -28,8 +28,14 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
   predicted[i] = (float4)(collide(p, &solids, position[i].xyz + p->dt * v), 0.0f);
 }
 
-/* Lines 9-11: density (poly6) and the constraint's Lagrange multiplier
- * lambda_i = -C_i / (sum_k |grad_k C_i|^2 + epsilon), C_i = max(rho_i / rho_0 - 1, 0).
+/* Lines 9-11: density and the constraint's Lagrange multiplier
+ * lambda_i = -w C_i / (sum_k |grad_k C_i|^2 + epsilon), C_i = max(rho_i / rho_0 - 1, 0).
+ * The density uses the spiky kernel whose gradient the constraint uses: with poly6 density and a
+ * spiky gradient, corrections are not along the density's gradient, and a converged solve still
+ * moves particles sideways every step (a resting pool's upper layers kept drifting at 0.05-0.1 m/s).
+ * w (jacobi_weight, about 0.7) damps the Jacobi step: undamped, the step's operator has eigenvalues
+ * up to 2.8 on the rest lattice, so those waves of error change by 1 - 2.8 = -1.8 per iteration and
+ * grow (with the Chebyshev acceleration, a resting pool 40 layers deep blew up).
  * Only compression is resolved (unilateral), so the free surface does not pull particles into
  * clumps; artificial pressure handles what is left of tensile instability.
  * Positions do not move between this kernel and compute_delta_p, so the per-pair terms that
@@ -45,18 +51,18 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   const Solids solids = {box_min, box_max, poses, sdf};
   const float3 xi = predicted[i].xyz;
   const float grad_scale = p->mass * p->inv_rest_density;
-  float rho = p->mass * poly6(p, 0.0f);
+  float rho = p->mass * p->spiky * p->h * p->h * p->h;
   float3 grad_i = (float3)(0.0f);
   float sum_grad2 = 0.0f;
   const uint count = neighbor_count[i];
   for (uint k = 0; k < count; ++k) {
     const float3 r = xi - predicted[NEIGHBOR(k)].xyz;
     const float r2 = dot(r, r);
-    const float w = poly6(p, r2);  /* 0 beyond h */
+    float3 gradient;
+    rho += p->mass * spiky_and_gradient(p, r, r2, &gradient);  /* 0 beyond h */
     /* Two particles on one point have no direction between them: the ids give one. */
-    const float3 gradient = r2 > p->coincident_r2 ? spiky_gradient(p, r, r2)
-                                                  : coincident_gradient(p, ids[i], ids[NEIGHBOR(k)]);
-    rho += p->mass * w;
+    if (r2 <= p->coincident_r2) gradient = coincident_gradient(p, ids[i], ids[NEIGHBOR(k)]);
+    const float w = poly6(p, r2);
     const float3 grad_j = grad_scale * gradient;
     grad_i += grad_j;
     sum_grad2 += dot(grad_j, grad_j);
@@ -71,7 +77,7 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   grad_i += p->inv_rest_density * wall_gradient;
   density[i] = rho;
   const float c = fmax(rho * p->inv_rest_density - 1.0f, 0.0f);
-  lambda[i] = -c / (sum_grad2 + dot(grad_i, grad_i) + p->relaxation);
+  lambda[i] = -p->jacobi_weight * c / (sum_grad2 + dot(grad_i, grad_i) + p->relaxation);
 }
 
 /* Lines 12-13: position correction with the artificial-pressure term,

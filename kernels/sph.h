@@ -1,5 +1,6 @@
 /* SPH kernels and solid boundaries shared by the solver's kernels (device only).
- * Kernels from Mueller et al. 2003: poly6 for density, spiky gradient for constraint gradients. */
+ * Kernels from Mueller et al. 2003: spiky for the density and its gradient for the constraint's
+ * (one kernel for both, so the constraint gradient is the density's own), poly6 for smoothing. */
 #ifndef PBF_SPH_H
 #define PBF_SPH_H
 
@@ -19,6 +20,23 @@ static inline float3 spiky_gradient(Params p, float3 r, float r2) {
   const float inv_len = rsqrt(r2);
   const float d = p->h - r2 * inv_len;
   return (p->spiky_grad * d * d * inv_len) * r;
+}
+
+/* The spiky kernel W(r) and, in *gradient, its gradient with respect to x_i, r = x_i - x_j,
+ * from one rsqrt; 0 at and beyond h. */
+static inline float spiky_and_gradient(Params p, float3 r, float r2, float3* gradient) {
+  if (r2 >= p->h2) {
+    *gradient = (float3)(0.0f);
+    return 0.0f;
+  }
+  if (r2 <= 1e-24f) {
+    *gradient = (float3)(0.0f);
+    return p->spiky * p->h * p->h * p->h;
+  }
+  const float inv_len = rsqrt(r2);
+  const float d = p->h - r2 * inv_len;
+  *gradient = (p->spiky_grad * d * d * inv_len) * r;
+  return p->spiky * d * d * d;
 }
 
 /* Two particles (almost) on one point have no direction between them, and the spiky gradient

@@ -32,7 +32,7 @@ SolverChoice solver_choice(const std::map<std::string, std::string>& o) {
 int main(int argc, char** argv) {
   if (argc < 2 || (std::string(argv[1]) != "pool" && std::string(argv[1]) != "dam")) {
     std::fprintf(stderr,
-                 "usage: pbf-physics pool [layers=20 spacing=0.015 width=8 seconds=3]\n"
+                 "usage: pbf-physics pool [layers=20 spacing=0.015 width=8 seconds=3 first_step=N]\n"
                  "       pbf-physics dam  [a=0.1 spacing=0.01 depth=0.05 seconds=0 quantile=0.95]\n"
                  "  both: substeps= iterations= error= cfl= fps=   (absent: the scene defaults)\n");
     return 2;
@@ -50,6 +50,13 @@ int main(int argc, char** argv) {
     c.width = num(o, "width", c.width);
     c.seconds = num(o, "seconds", c.seconds);
     c.solver = solver_choice(o);
+    if (num(o, "first_step", 0) > 0) {
+      std::printf("pool %d layers, first step of 1/60 s, peak compression after 0, 1, ... corrections:", c.layers);
+      for (double peak : first_step_peak_compression(c, static_cast<int>(num(o, "first_step", 0))))
+        std::printf(" %.2f%%", 100 * peak);
+      std::printf("\n");
+      return 0;
+    }
     const PoolResult r = run_pool(c);
     std::printf("pool %d layers, %zu particles, spacing %g, after %g s: lower-60%% density error %.2f%%, max speed %.4f m/s, "
                 "surface %+.2f spacings, highest particle %+.2f spacings, peak kinetic energy %.3g J (potential %.3g J), "

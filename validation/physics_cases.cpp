@@ -112,7 +112,7 @@ PoolResult run_pool(const PoolCase& c) {
                                   Box{{0, 0, 0}, {width, depth, width}}, s, c.solver);
   ClContext cl("", false);
   Solver solver(scene, cl);
-  const double rho0 = scene.solver.rest_density, mass = solver.constants().mass;
+  const double rho0 = scene.solver.rest_density, mass = solver.constants().particle_mass;
   const int frames = static_cast<int>(std::lround(c.seconds * scene.output.fps));
   ParticleFrame f = solver.read_frame(0);
   PoolResult r;
@@ -148,13 +148,34 @@ PoolResult run_pool(const PoolCase& c) {
   return r;
 }
 
+std::vector<double> first_step_peak_compression(const PoolCase& c, int corrections) {
+  const double s = c.spacing, depth = c.layers * s, width = c.width * s;
+  std::vector<double> peaks;
+  for (int k = 0; k <= corrections; ++k) {
+    SolverChoice fixed = c.solver;
+    fixed.iterations = k + 1;
+    fixed.substeps = 1;
+    fixed.fps = 60;
+    const Scene scene = block_scene("pool", Box{{0, 0, 0}, {width, 1.5 * depth + 4 * s, width}},
+                                    Box{{0, 0, 0}, {width, depth, width}}, s, fixed);
+    ClContext cl("", false);
+    Solver solver(scene, cl);
+    solver.advance_frame();
+    const ParticleFrame f = solver.read_frame(1);
+    double peak = 0;
+    for (float d : f.densities) peak = std::max(peak, d / scene.solver.rest_density - 1.0);
+    peaks.push_back(peak);
+  }
+  return peaks;
+}
+
 DamResult run_dam(const DamCase& c) {
   const double a = c.width, s = c.spacing;
   const Scene scene = block_scene("dam", Box{{0, 0, 0}, {5.5 * a, 2.2 * a, c.depth}}, Box{{0, 0, 0}, {a, 2 * a, c.depth}},
                                   s, c.solver);
   ClContext cl("", false);
   Solver solver(scene, cl);
-  const double rho0 = scene.solver.rest_density, mass = solver.constants().mass;
+  const double rho0 = scene.solver.rest_density, mass = solver.constants().particle_mass;
   const double end = c.seconds > 0 ? c.seconds : 3.4 / std::sqrt(2 * kG / a);
   const int frames = static_cast<int>(std::ceil(end * scene.output.fps));
   ParticleFrame f = solver.read_frame(0);

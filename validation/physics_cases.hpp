@@ -41,6 +41,11 @@ struct PoolResult {
 
 PoolResult run_pool(const PoolCase& c);
 
+/// The pool's first step of 1 / 60 s, solved with a fixed 1, 2, ... `corrections` + 1 iterations:
+/// the largest compression max(rho / rho_0 - 1) after 0, 1, ... `corrections` Jacobi corrections
+/// (a fixed count's reported density is the last iteration's, before its correction).
+std::vector<double> first_step_peak_compression(const PoolCase& c, int corrections);
+
 /// A column `width` wide and 2 x `width` high (Martin & Moyce's n^2 = 2) at x = 0 of a long tank.
 struct DamCase {
   double width = 0.1;   ///< a, m

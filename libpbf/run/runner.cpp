@@ -600,7 +600,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
           frame_files.push_back(std::string(folder) + "/" + frame_file_name(scene.name, f, ext));
       manifest.record_run_files(frame_files, hash);
       write_frame_outputs(scene, frame, paths.dir);
-      FrameStats row = compute_stats(frame, scene.solver.rest_density, solver.constants().mass, scene.solver.gravity,
+      FrameStats row = compute_stats(frame, scene.solver.rest_density, solver.constants().particle_mass, scene.solver.gravity,
                                      scene.domain.box.min);
       row.substeps = solve.substeps;
       row.iterations_mean = solve.mean_iterations();

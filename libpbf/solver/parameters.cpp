@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "pbf/geometry.hpp"
 #include "pbf/memory.hpp"
@@ -20,6 +21,13 @@ double poly6(double r, double h) {
   if (r >= h) return 0;
   const double d = h * h - r * r;
   return 315.0 / (64.0 * kPi * std::pow(h, 9)) * d * d * d;
+}
+
+// The solver's density kernel (Mueller et al. 2003's spiky): its gradient is the one the
+// constraint uses, so a converged solve is a true projection onto the density constraint.
+double spiky(double r, double h) {
+  if (r >= h) return 0;
+  return 15.0 / (kPi * std::pow(h, 6)) * (h - r) * (h - r) * (h - r);
 }
 
 double spiky_gradient_length(double r, double h) {
@@ -53,7 +61,7 @@ WallSample wall_lattice_sum(double s, double h, double mass, double d) {
       for (int i = -reach; i <= reach; ++i) {
         const double r = std::sqrt(s * s * (i * i + j * j) + dy * dy);
         if (r >= h) continue;
-        w.density += mass * poly6(r, h);
+        w.density += mass * spiky(r, h);
         w.gradient += mass * spiky_gradient_length(r, h) * dy / r;  // its component along the normal
       }
   }
@@ -69,7 +77,7 @@ WallSample wall_pair_lattice_sum(double s, double h, double mass, double d1, dou
       for (int k = -reach; k <= reach; ++k) {
         const double r = std::sqrt(a * a + b * b + s * s * k * k);
         if (r >= h) continue;
-        w.density += mass * poly6(r, h);
+        w.density += mass * spiky(r, h);
         w.gradient += mass * spiky_gradient_length(r, h) * a / r;
       }
     }
@@ -77,6 +85,49 @@ WallSample wall_pair_lattice_sum(double s, double h, double mass, double d1, dou
 }
 
 namespace {
+
+// Jacobi weight x the fastest mode: that mode's error then changes by 1 - 1.95 = -0.95 per
+// iteration, inside the interval [-0.95, 0.95] the default Chebyshev acceleration is tuned for.
+constexpr double kFastestModeFactor = 1.95;
+
+// The largest eigenvalue of the undamped Jacobi step's operator D^-1 J J^T on the rest lattice,
+// over every wave vector k: for a constraint-multiplier wave lambda_j = exp(i k.x_j) the step gives
+// J J^T lambda = |V(k)|^2 lambda, V(k) = sum_j sin(k.r_j) grad_j, with D = sum_j |grad_j|^2 + relaxation.
+// At h = 2 s it is about 2.8 (2.45 for a wave of 4 spacings along an axis): above 2, so undamped
+// Jacobi makes those waves' error grow instead of shrink.
+double fastest_jacobi_mode(double s, double h, double grad_scale, double relaxation) {
+  struct Neighbor {
+    double offset[3], gradient[3];
+  };
+  std::vector<Neighbor> lattice;
+  double diagonal = relaxation;
+  const int reach = static_cast<int>(std::ceil(h / s));
+  for (int k = -reach; k <= reach; ++k)
+    for (int j = -reach; j <= reach; ++j)
+      for (int i = -reach; i <= reach; ++i) {
+        const double d[3] = {i * s, j * s, k * s};
+        const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (r <= 0 || r >= h) continue;
+        const double g = grad_scale * spiky_gradient_length(r, h) / r;
+        lattice.push_back({{d[0], d[1], d[2]}, {g * d[0], g * d[1], g * d[2]}});
+        diagonal += g * g * r * r;
+      }
+  // Wave vectors over the Brillouin zone [0, pi / s]^3 (the operator is even in each component).
+  constexpr int samples = 24;
+  double largest = 0;
+  for (int a = 0; a <= samples; ++a)
+    for (int b = 0; b <= a; ++b)
+      for (int c = 0; c <= b; ++c) {
+        const double wave[3] = {kPi * a / (samples * s), kPi * b / (samples * s), kPi * c / (samples * s)};
+        double v[3] = {0, 0, 0};
+        for (const Neighbor& n : lattice) {
+          const double phase = std::sin(wave[0] * n.offset[0] + wave[1] * n.offset[1] + wave[2] * n.offset[2]);
+          for (int q = 0; q < 3; ++q) v[q] += phase * n.gradient[q];
+        }
+        largest = std::max(largest, (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / diagonal);
+      }
+  return largest;
+}
 
 // Saturates instead of overflowing int: check_fits_device refuses grids past 2^31 cells anyway.
 int cells_along(double extent, double h) {
@@ -102,6 +153,7 @@ void check_float_constants(const Scene& scene, const PbfParams& p) {
   const Constant constants[] = {
       {p.h2, "solver.kernel_radius", "the squared kernel radius"},
       {p.poly6, "solver.kernel_radius", "the poly6 coefficient"},
+      {p.spiky, "solver.kernel_radius", "the spiky coefficient"},
       {p.spiky_grad, "solver.kernel_radius", "the spiky gradient coefficient"},
       {p.mass, "solver.rest_density", "the particle mass"},
       {p.inv_rest_density, "solver.rest_density", "the inverse rest density"},
@@ -132,18 +184,22 @@ SolverConstants derive_constants(const Scene& scene) {
   const double rho0 = scene.solver.rest_density;
   SolverConstants c;
   int lattice_neighbors = 0;
-  c.lattice_kernel_sum = poly6(0, h);
+  c.lattice_kernel_sum = spiky(0, h);
   for_lattice_neighbors(s, h, [&](double r) {
-    c.lattice_kernel_sum += poly6(r, h);
+    c.lattice_kernel_sum += spiky(r, h);
     ++lattice_neighbors;
   });
   c.mass = rho0 / c.lattice_kernel_sum;
+  // The kernel's lattice sum at h = 2 s is 1.23 / s^3, not 1 / s^3 (spiky peaks at r = 0): the
+  // kernels' mass is then 0.81 of what the water a particle stands for weighs.
+  c.particle_mass = rho0 * s * s * s;
   const double grad_scale = c.mass / rho0;
   for_lattice_neighbors(s, h, [&](double r) {
     const double g = grad_scale * spiky_gradient_length(r, h);
     c.constraint_scale += g * g;
   });
   c.relaxation = scene.solver.relaxation > 0 ? scene.solver.relaxation : 0.01 * c.constraint_scale;
+  c.jacobi_weight = kFastestModeFactor / fastest_jacobi_mode(s, h, grad_scale, c.relaxation);
   // Room for twice the resting neighborhood (splashes compress locally); overflow is reported.
   c.max_neighbors = static_cast<std::uint32_t>(std::clamp((2 * lattice_neighbors + 7) / 8 * 8, 32, 512));
   for (int a = 0; a < 3; ++a)
@@ -174,6 +230,7 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   p.rest_density = static_cast<float>(rho0);
   p.inv_rest_density = static_cast<float>(1.0 / rho0);
   p.poly6 = static_cast<float>(315.0 / (64.0 * kPi * std::pow(h, 9)));
+  p.spiky = static_cast<float>(15.0 / (kPi * std::pow(h, 6)));
   p.spiky_grad = static_cast<float>(-45.0 / (kPi * std::pow(h, 6)));
   // A half-space of fluid at rest holds mass / s^3 per unit volume (one particle per lattice cell).
   for (int k = 0; k <= PBF_WALL_SAMPLES; ++k) {
@@ -190,6 +247,7 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
     }
   p.contact_margin = static_cast<float>(0.5 * s);
   p.relaxation = static_cast<float>(c.relaxation);
+  p.jacobi_weight = static_cast<float>(c.jacobi_weight);
   // s_corr is added to lambdas, which scale as 1 / constraint_scale: scaling k the same way makes
   // the scene's k mean the same at every particle spacing.
   const ArtificialPressure& ap = scene.solver.artificial_pressure;

@@ -20,9 +20,9 @@ TEST_CASE("resting pools 10, 20 and 40 layers deep rest at the defaults", "[phys
   INFO(c.layers << " layers: lower density error " << 100 * r.lower_density_error << "%, max speed " << r.max_speed
                 << " m/s, surface " << r.surface_offset << " spacings, highest " << r.highest_offset << ", "
                 << r.iterations_per_step << " iterations/step");
-  CHECK(r.lower_density_error < 0.02);
-  CHECK(r.max_speed < 0.15);
-  CHECK(std::abs(r.surface_offset) < 1.5);
+  CHECK(r.lower_density_error < 0.01);
+  CHECK(r.max_speed < 0.05);
+  CHECK(std::abs(r.surface_offset) < 1.0);
   CHECK(r.highest_offset < 0.5);  // nothing thrown above the surface
 }
 
@@ -57,7 +57,9 @@ TEST_CASE("a dam break of 10,000 particles gains no energy, stacks no particles 
                    << 100 * r.peak_compression << "%, coincident " << r.peak_coincident);
   REQUIRE(r.particles > 9000);
   CHECK(r.worst_energy_gain < 0.02);
-  CHECK(r.peak_speed < 1.1 * fall);
+  // At t = 0.5 s the front hits the far wall and a thin jet runs up it: 5 particles at up to 1.1 x
+  // the front's speed there. A flow gaining energy went 2-3 x faster.
+  CHECK(r.peak_speed < 1.2 * fall);
   CHECK(r.peak_coincident == 0);
   CHECK(r.peak_compression < 0.0105);  // the solve's target, 1% mean compression
 }
@@ -103,7 +105,7 @@ TEST_CASE("the rest lattice at zero gravity stays still, in a closed box and wit
     if (y > 0.18) top_layer = std::max(top_layer, double(f.densities[i]));
     if (y > 0.08 && y < 0.12) interior = std::max(interior, std::abs(f.densities[i] / s.solver.rest_density - 1));
   }
-  if (open_top) CHECK(top_layer < 0.9 * s.solver.rest_density);
+  if (open_top) CHECK(top_layer < 0.95 * s.solver.rest_density);  // half a neighborhood: 0.914 rho_0
   CHECK(interior < 1e-3);
   for (int frame = 1; frame <= 3; ++frame) {
     solver.advance_frame();

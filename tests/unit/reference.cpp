@@ -1,6 +1,7 @@
 #include "reference.hpp"
 
 #include <algorithm>
+#include <complex>
 #include <cmath>
 
 namespace pbf::reference {
@@ -130,6 +131,11 @@ double poly6(double h, double r) {
   return 315.0 / (64.0 * M_PI * std::pow(h, 9)) * std::pow(h * h - r * r, 3);
 }
 
+double spiky(double h, double r) {
+  if (r >= h) return 0;
+  return 15.0 / (M_PI * std::pow(h, 6)) * std::pow(h - r, 3);
+}
+
 V3 spiky_gradient(double h, const V3& r) {
   const double l = len(r);
   if (l <= 0 || l >= h) return {0, 0, 0};
@@ -140,14 +146,36 @@ Constants make_constants(double spacing, double h, double rest_density, double s
                          double relaxation, double viscosity, double vorticity, double dt) {
   Constants c;
   c.spacing = spacing, c.h = h, c.rest_density = rest_density;
-  double kernel_sum = poly6(h, 0);
-  for_each_lattice_neighbor(spacing, h, [&](const V3& r) { kernel_sum += poly6(h, len(r)); });
+  double kernel_sum = spiky(h, 0);
+  for_each_lattice_neighbor(spacing, h, [&](const V3& r) { kernel_sum += spiky(h, len(r)); });
   c.mass = rest_density / kernel_sum;
   for_each_lattice_neighbor(spacing, h, [&](const V3& r) {
     const V3 g = mul(c.mass / rest_density, spiky_gradient(h, r));
     c.constraint_scale += dot(g, g);
   });
   c.relaxation = relaxation > 0 ? relaxation : 0.01 * c.constraint_scale;
+  // The undamped Jacobi operator's largest eigenvalue on the rest lattice: for multipliers
+  // lambda_j = exp(i k.x_j) it multiplies them by |sum_j exp(i k.r_j) grad_j|^2 / (sum_j |grad_j|^2 + eps).
+  double diagonal = c.relaxation, fastest = 0;
+  for_each_lattice_neighbor(spacing, h, [&](const V3& r) {
+    const V3 g = mul(c.mass / rest_density, spiky_gradient(h, r));
+    diagonal += dot(g, g);
+  });
+  constexpr int samples = 32;
+  for (int a = -samples; a <= samples; a += 2)
+    for (int b = -samples; b <= samples; b += 2)
+      for (int q = -samples; q <= samples; q += 2) {
+        const V3 k{M_PI * a / (samples * spacing), M_PI * b / (samples * spacing), M_PI * q / (samples * spacing)};
+        std::complex<double> v[3];
+        for_each_lattice_neighbor(spacing, h, [&](const V3& r) {
+          const V3 g = mul(c.mass / rest_density, spiky_gradient(h, r));
+          const std::complex<double> phase = std::polar(1.0, dot(k, r));
+          for (int d = 0; d < 3; ++d) v[d] += phase * g[d];
+        });
+        fastest = std::max(fastest, (std::norm(v[0]) + std::norm(v[1]) + std::norm(v[2])) / diagonal);
+      }
+  c.fastest_jacobi_mode = fastest;
+  c.jacobi_weight = 1.95 / fastest;
   c.scorr_k = scorr_k / c.constraint_scale;
   c.scorr_n = scorr_n;
   c.scorr_dq = scorr_dq;
@@ -165,7 +193,7 @@ double wall_density(const Constants& c, double d, double* normal_gradient) {
     for (int j = -reach; j <= reach; ++j)
       for (int i = -reach; i <= reach; ++i) {
         const V3 r{i * s, d + (k + 0.5) * s, j * s};  // from the wall particle to x, along +y
-        rho += c.mass * poly6(c.h, len(r));
+        rho += c.mass * spiky(c.h, len(r));
         g -= c.mass * spiky_gradient(c.h, r)[1];
       }
   if (normal_gradient) *normal_gradient = g;
@@ -181,7 +209,7 @@ double wall_pair_density(const Constants& c, double d1, double d2, double* gradi
     for (int j = 0; j <= 2 * reach; ++j)
       for (int k = -reach; k <= reach; ++k) {
         const V3 r{d1 + (i + 0.5) * s, d2 + (j + 0.5) * s, k * s};
-        rho += c.mass * poly6(c.h, len(r));
+        rho += c.mass * spiky(c.h, len(r));
         g -= c.mass * spiky_gradient(c.h, r)[0];
       }
   if (gradient_1) *gradient_1 = g;
@@ -251,12 +279,12 @@ void density_and_lambda(const PbfParams& p, const Constants& c, const std::vecto
   density.assign(x.size(), 0);
   lambda.assign(x.size(), 0);
   for (std::size_t i = 0; i < x.size(); ++i) {
-    double rho = m * poly6(h, 0);
+    double rho = m * spiky(h, 0);
     V3 grad_i{0, 0, 0};
     double sum_grad2 = 0;
     for (std::uint32_t j : nb[i]) {
       const V3 r = sub(x[i], x[j]);
-      rho += m * poly6(h, len(r));
+      rho += m * spiky(h, len(r));
       const V3 g = mul(m / rho0, spiky_gradient(h, r));  // grad_{x_j} C_i = -g, same square
       grad_i = add(grad_i, g);
       sum_grad2 += dot(g, g);
@@ -266,7 +294,7 @@ void density_and_lambda(const PbfParams& p, const Constants& c, const std::vecto
     grad_i = add(grad_i, mul(1 / rho0, wall_gradient));
     const double constraint = std::max(rho / rho0 - 1, 0.0);
     density[i] = rho;
-    lambda[i] = -constraint / (sum_grad2 + dot(grad_i, grad_i) + c.relaxation);
+    lambda[i] = -double(p.jacobi_weight) * constraint / (sum_grad2 + dot(grad_i, grad_i) + c.relaxation);
   }
 }
 

@@ -25,6 +25,8 @@ struct Constants {
   double mass = 0;              ///< makes the rest lattice exactly rest density
   double constraint_scale = 0;  ///< sum of |grad C|^2 over a rest particle's lattice neighbors
   double relaxation = 0;
+  double fastest_jacobi_mode = 0;  ///< largest eigenvalue of the undamped Jacobi operator on the rest lattice
+  double jacobi_weight = 0;        ///< 1.95 / fastest_jacobi_mode (the kernels' own weight is checked against it)
   double scorr_k = 0, scorr_dq = 0;
   int scorr_n = 0;
   double viscosity = 0, vorticity = 0, dt = 0;
@@ -38,6 +40,7 @@ std::uint32_t cell_index(const PbfParams& p, const V3& x);
 Neighbors brute_force_neighbors(const PbfParams& p, const std::vector<V3>& x);
 
 double poly6(double h, double r);
+double spiky(double h, double r);
 V3 spiky_gradient(double h, const V3& r);
 
 /// Density a plane solid adds to a particle at distance d: the explicit sum over the lattice of

@@ -240,6 +240,39 @@ TEST_CASE("density and lambda match the reference, walls and colliders included"
   REQUIRE(compressed > f.x.size() / 10);  // some particles are compressed, so lambda is exercised
 }
 
+TEST_CASE("the Jacobi step is damped so its fastest mode on the rest lattice shrinks", "[lambda][jacobi]") {
+  // Undamped, the constraint's Jacobi operator has eigenvalues up to about 2.8 at h = 2 s: those
+  // waves' error changes by 1 - 2.8 = -1.8 per iteration, so they grow.
+  const Fixture f(1);
+  INFO("host weight " << f.constants.jacobi_weight << ", reference " << f.ref.jacobi_weight << ", fastest mode "
+                      << f.ref.fastest_jacobi_mode);
+  CHECK(f.ref.fastest_jacobi_mode > 2.6);
+  CHECK(f.ref.fastest_jacobi_mode < 3.0);
+  CHECK(std::abs(f.constants.jacobi_weight / f.ref.jacobi_weight - 1) < 0.01);
+  CHECK(f.params.jacobi_weight == static_cast<float>(f.constants.jacobi_weight));
+  // Every mode's error factor 1 - w mu lies in (-1, 1): the damped step converges.
+  CHECK(f.ref.jacobi_weight * f.ref.fastest_jacobi_mode < 2);
+  // The axis wave of 4 spacings, summed by hand over the resting neighborhood: 2.45, already
+  // above 2, and below the fastest mode.
+  const double s = f.ref.spacing, h = f.ref.h;
+  double upward = 0, squares = f.ref.relaxation;
+  for (int k = -2; k <= 2; ++k)
+    for (int j = -2; j <= 2; ++j)
+      for (int i = -2; i <= 2; ++i) {
+        const reference::V3 r{i * s, j * s, k * s};
+        const double l = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+        if (l <= 0 || l >= h) continue;
+        const reference::V3 g = reference::spiky_gradient(h, r);
+        const double scale = f.ref.mass / f.ref.rest_density;
+        squares += scale * scale * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        upward += std::sin(M_PI / 2 * k) * scale * g[2];
+      }
+  const double axis_wave = upward * upward / squares;
+  INFO("axis wave " << axis_wave);
+  CHECK(axis_wave > 2.3);
+  CHECK(axis_wave < f.ref.fastest_jacobi_mode);
+}
+
 TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]") {
   Fixture f(900);
   if (GENERATE(false, true)) {  // the GPU layout of neighbor lists too

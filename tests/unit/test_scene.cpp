@@ -322,10 +322,10 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.solver.cfl == 0.4);
   CHECK(s.solver.max_substeps == 32);
   CHECK(s.solver.iterations == 0);  // auto: until solver.max_density_error
-  CHECK(s.solver.max_density_error == 0.01);
+  CHECK(s.solver.max_density_error == 0.007);
   CHECK(s.solver.min_iterations == 2);
   CHECK(s.solver.max_iterations == 100);
-  CHECK(s.solver.chebyshev == 0.8);
+  CHECK(s.solver.chebyshev == 0.95);
   check_vec(s.solver.gravity, {0, -9.81, 0});
   CHECK(s.solver.particle_spacing == 0.02);
   CHECK(s.solver.kernel_radius == 0.04);  // 2 x particle_spacing

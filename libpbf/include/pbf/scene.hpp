@@ -214,10 +214,10 @@ struct SolverSettings {
   int iterations = 0;    ///< 0 (auto): iterate until max_density_error
   double cfl = 0.4;      ///< max speed x dt / particle_spacing
   int max_substeps = 32;
-  double max_density_error = 0.01;  ///< mean compression the adaptive solve drives below
+  double max_density_error = 0.007;  ///< mean compression the adaptive solve drives below
   int min_iterations = 2;
   int max_iterations = 100;
-  double chebyshev = 0.8;  ///< spectral-radius estimate of the auto solve's Chebyshev acceleration; 0: off
+  double chebyshev = 0.95;  ///< spectral-radius estimate of the auto solve's Chebyshev acceleration; 0: off
   Vec3 gravity{0, -9.81, 0};
   double particle_spacing = 0.02;
   double kernel_radius = 0;  ///< resolved: 2 x particle_spacing when not given

@@ -19,16 +19,18 @@ namespace pbf {
 /// Derived solver constants for a scene: what the kernels see in PbfParams, in double precision.
 struct SolverConstants {
   double mass = 0;              ///< rest density / (lattice kernel sum): the lattice is at rest density
-  double lattice_kernel_sum = 0;  ///< sum of poly6 over the lattice neighborhood, self included
+  double particle_mass = 0;     ///< what a particle of water weighs, rest density x spacing^3 (energies in stats.csv)
+  double lattice_kernel_sum = 0;  ///< sum of the density kernel (spiky) over the lattice neighborhood, self included
   double constraint_scale = 0;  ///< sum of |grad C|^2 over a resting interior particle's neighbors (1/m^2)
   double relaxation = 0;        ///< the scene's, or the solver's choice: 1% of constraint_scale
+  double jacobi_weight = 0;     ///< damping of each Jacobi step: 1.95 / its fastest mode on the rest lattice
   std::uint32_t max_neighbors = 0;
   int grid_dims[3] = {0, 0, 0};
 };
 
 SolverConstants derive_constants(const Scene& scene);
 
-/// Density (kg/m^3) and the normal component of its spiky gradient that a solid adds at distance
+/// Density (kg/m^3, spiky kernel) and the normal component of its gradient that a solid adds at distance
 /// d from its surface: the solid as fluid at rest, continuing the particle lattice (spacing s).
 struct WallSample {
   double density = 0, gradient = 0;
