@@ -164,7 +164,7 @@ void add_bench_command(CLI::App& app, Commands& commands) {
               "at 30 fps, no output; timings exclude start-up, kernel shares come from OpenCL profiling events in a\n"
               "second, profiled pass.\n"
               "--accuracy: one simulated second (--seconds) of a 0.8 x 1.0 x 1.0 m block in a 2 x 1.5 x 1 m tank at\n"
-              "the defaults (CFL substeps, iterations until 1% mean compression): speed at equal accuracy.");
+              "the defaults (CFL substeps, iterations until 0.7% mean compression): speed at equal accuracy.");
   sub->add_option("--sizes", *sizes, "Particle counts, comma separated (k and m suffixes)")->capture_default_str();
   sub->add_option("--frames", args->frames, "Frames to time per size (default: about 2 million particle-frames)")
       ->check(CLI::Range(1, 100000));

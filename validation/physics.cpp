@@ -24,6 +24,7 @@ SolverChoice solver_choice(const std::map<std::string, std::string>& o) {
   c.max_density_error = num(o, "error", 0);
   c.cfl = num(o, "cfl", 0);
   c.fps = num(o, "fps", 0);
+  c.chebyshev = num(o, "chebyshev", -1);
   return c;
 }
 
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: pbf-physics pool [layers=20 spacing=0.015 width=8 seconds=3 first_step=N]\n"
                  "       pbf-physics dam  [a=0.1 spacing=0.01 depth=0.05 seconds=0 quantile=0.95]\n"
-                 "  both: substeps= iterations= error= cfl= fps=   (absent: the scene defaults)\n");
+                 "  both: substeps= iterations= error= cfl= fps= chebyshev=   (absent: the scene defaults)\n");
     return 2;
   }
   std::map<std::string, std::string> o;

@@ -92,6 +92,7 @@ Scene block_scene(const char* name, const Box& domain, const Box& water, double 
   if (c.max_density_error > 0) s.solver.max_density_error = c.max_density_error;
   if (c.cfl > 0) s.solver.cfl = c.cfl;
   if (c.fps > 0) s.output.fps = c.fps;
+  if (c.chebyshev >= 0) s.solver.chebyshev = c.chebyshev;
   return resolve_solver_defaults(s);
 }
 

@@ -16,6 +16,7 @@ namespace pbf::validation {
 struct SolverChoice {
   int substeps = 0, iterations = 0;
   double max_density_error = 0, cfl = 0, fps = 0;
+  double chebyshev = -1;  ///< negative keeps the default; 0 turns the acceleration off
 };
 
 struct PoolCase {
