@@ -42,26 +42,34 @@ TEST_CASE("a pool 80 layers deep starts at the defaults without bouncing: nothin
   CHECK(r.peak_kinetic_energy < 0.01 * r.potential_energy);
 }
 
-TEST_CASE("a dam break of 10,000 particles gains no energy, stacks no particles and stays physical", "[physics][dam]") {
-  DamCase c;  // a = 0.25 m column, 0.5 m high, spacing 0.0125: 10,400 particles
-  c.width = 0.25;
+TEST_CASE("dam breaks of 10,000 and 100,000 particles gain no energy, stack no particles and stay physical",
+          "[physics][dam]") {
+  DamCase c;
   c.spacing = 0.0125;
-  c.depth = 0.16;
-  c.seconds = 0.5;
+  if (GENERATE(false, true)) {  // a = 0.4 m column, 0.8 m high, 0.6 m deep: 98,304 particles
+    c.width = 0.4;
+    c.depth = 0.6;
+    c.seconds = 0.6;
+  } else {  // a = 0.25 m column, 0.5 m high: 9,600 particles
+    c.width = 0.25;
+    c.depth = 0.16;
+    c.seconds = 0.5;
+  }
   const DamResult r = run_dam(c);
   // The fastest water of an inviscid dam break is the front tip, at 2 sqrt(g H) (Ritter's
   // shallow-water solution); free fall from H gives only sqrt(2 g H).
-  const double fall = 2 * std::sqrt(9.81 * 2 * c.width);
+  const double front = 2 * std::sqrt(9.81 * 2 * c.width);
   INFO(r.particles << " particles: energy gain " << r.worst_energy_gain << " of the released energy, top speed "
-                   << r.peak_speed << " m/s (Ritter front " << fall << "), mean compression at most "
-                   << 100 * r.peak_compression << "%, coincident " << r.peak_coincident);
+                   << r.peak_speed << " m/s (Ritter front " << front << "), mean compression at most "
+                   << 100 * r.peak_compression << "%, coincident " << r.peak_coincident << ", lists grown "
+                   << r.lists_grown);
   REQUIRE(r.particles > 9000);
   CHECK(r.worst_energy_gain < 0.02);
-  // At t = 0.5 s the front hits the far wall and a thin jet runs up it: 5 particles at up to 1.1 x
-  // the front's speed there. A flow gaining energy went 2-3 x faster.
-  CHECK(r.peak_speed < 1.2 * fall);
+  // At the end the front hits the far wall and a thin jet runs up it, faster than the front: a few
+  // particles at 1.1 x (10K) and 1.33 x (100K) its speed. A flow gaining energy went 2-3 x.
+  CHECK(r.peak_speed < 1.5 * front);
   CHECK(r.peak_coincident == 0);
-  CHECK(r.peak_compression < 0.0105);  // the solve's target, 1% mean compression
+  CHECK(r.peak_compression < 0.0075);  // the solve's target, 0.7% mean compression
 }
 
 TEST_CASE("the dam-break surge front follows Martin & Moyce (1952) within 10% at two resolutions", "[physics][dam]") {
