@@ -112,7 +112,8 @@ double fastest_jacobi_mode(double s, double h, double grad_scale, double relaxat
         lattice.push_back({{d[0], d[1], d[2]}, {g * d[0], g * d[1], g * d[2]}});
         diagonal += g * g * r * r;
       }
-  // Wave vectors over the Brillouin zone [0, pi / s]^3 (the operator is even in each component).
+  // Wave vectors over the Brillouin zone: |V|^2 is even in each component of k and symmetric under
+  // their permutation (the lattice is cubic), so pi / s >= k_x >= k_y >= k_z >= 0 covers it.
   constexpr int samples = 24;
   double largest = 0;
   for (int a = 0; a <= samples; ++a)
