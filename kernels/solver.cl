@@ -51,7 +51,7 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   const Solids solids = {box_min, box_max, poses, sdf};
   const float3 xi = predicted[i].xyz;
   const float grad_scale = p->mass * p->inv_rest_density;
-  float rho = p->mass * p->spiky * p->h * p->h * p->h;
+  float rho = p->mass * p->spiky * p->h * p->h * p->h;  /* the particle itself: W(0) = spiky h^3 */
   float3 grad_i = (float3)(0.0f);
   float sum_grad2 = 0.0f;
   const uint count = neighbor_count[i];

@@ -13,17 +13,9 @@ static inline float poly6(Params p, float r2) {
   return d > 0.0f ? p->poly6 * d * d * d : 0.0f;
 }
 
-/* Gradient with respect to x_i of W(x_i - x_j), r = x_i - x_j, r2 = |r|^2 < h^2.
- * One rsqrt gives both |r| and 1/|r|: cheaper than a sqrt and a division. */
-static inline float3 spiky_gradient(Params p, float3 r, float r2) {
-  if (r2 <= 1e-24f || r2 >= p->h2) return (float3)(0.0f);
-  const float inv_len = rsqrt(r2);
-  const float d = p->h - r2 * inv_len;
-  return (p->spiky_grad * d * d * inv_len) * r;
-}
-
 /* The spiky kernel W(r) and, in *gradient, its gradient with respect to x_i, r = x_i - x_j,
- * from one rsqrt; 0 at and beyond h. */
+ * r2 = |r|^2; 0 at and beyond h. One rsqrt gives both |r| and 1/|r|: cheaper than a sqrt and a
+ * division. */
 static inline float spiky_and_gradient(Params p, float3 r, float r2, float3* gradient) {
   if (r2 >= p->h2) {
     *gradient = (float3)(0.0f);
@@ -37,6 +29,13 @@ static inline float spiky_and_gradient(Params p, float3 r, float r2, float3* gra
   const float d = p->h - r2 * inv_len;
   *gradient = (p->spiky_grad * d * d * inv_len) * r;
   return p->spiky * d * d * d;
+}
+
+/* The gradient alone (the compiler drops the unused value). */
+static inline float3 spiky_gradient(Params p, float3 r, float r2) {
+  float3 gradient;
+  spiky_and_gradient(p, r, r2, &gradient);
+  return gradient;
 }
 
 /* Two particles (almost) on one point have no direction between them, and the spiky gradient

@@ -1,6 +1,7 @@
 // Solver constants derived from a scene: particle mass, kernel coefficients, the constraint's
 // natural scale (for scale-free defaults), grid size and the device-memory estimate.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -35,7 +36,7 @@ double spiky_gradient_length(double r, double h) {
   return 45.0 / (kPi * std::pow(h, 6)) * (h - r) * (h - r);
 }
 
-// Calls f(r) for every lattice point (spacing s) within h of a lattice point, self excluded.
+// Calls f(r, offset) for every lattice point (spacing s) within h of a lattice point, self excluded.
 template <class F>
 void for_lattice_neighbors(double s, double h, F&& f) {
   const int reach = static_cast<int>(std::ceil(h / s));
@@ -44,7 +45,7 @@ void for_lattice_neighbors(double s, double h, F&& f) {
       for (int i = -reach; i <= reach; ++i) {
         if (i == 0 && j == 0 && k == 0) continue;
         const double r = s * std::sqrt(double(i * i + j * j + k * k));
-        if (r < h) f(r);
+        if (r < h) f(r, std::array<double, 3>{i * s, j * s, k * s});
       }
 }
 
@@ -101,17 +102,11 @@ double fastest_jacobi_mode(double s, double h, double grad_scale, double relaxat
   };
   std::vector<Neighbor> lattice;
   double diagonal = relaxation;
-  const int reach = static_cast<int>(std::ceil(h / s));
-  for (int k = -reach; k <= reach; ++k)
-    for (int j = -reach; j <= reach; ++j)
-      for (int i = -reach; i <= reach; ++i) {
-        const double d[3] = {i * s, j * s, k * s};
-        const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        if (r <= 0 || r >= h) continue;
-        const double g = grad_scale * spiky_gradient_length(r, h) / r;
-        lattice.push_back({{d[0], d[1], d[2]}, {g * d[0], g * d[1], g * d[2]}});
-        diagonal += g * g * r * r;
-      }
+  for_lattice_neighbors(s, h, [&](double r, const std::array<double, 3>& d) {
+    const double g = grad_scale * spiky_gradient_length(r, h) / r;
+    lattice.push_back({{d[0], d[1], d[2]}, {g * d[0], g * d[1], g * d[2]}});
+    diagonal += g * g * r * r;
+  });
   // Wave vectors over the Brillouin zone: |V|^2 is even in each component of k and symmetric under
   // their permutation (the lattice is cubic), so pi / s >= k_x >= k_y >= k_z >= 0 covers it.
   constexpr int samples = 24;
@@ -186,7 +181,7 @@ SolverConstants derive_constants(const Scene& scene) {
   SolverConstants c;
   int lattice_neighbors = 0;
   c.lattice_kernel_sum = spiky(0, h);
-  for_lattice_neighbors(s, h, [&](double r) {
+  for_lattice_neighbors(s, h, [&](double r, const auto&) {
     c.lattice_kernel_sum += spiky(r, h);
     ++lattice_neighbors;
   });
@@ -195,7 +190,7 @@ SolverConstants derive_constants(const Scene& scene) {
   // kernels' mass is then 0.81 of what the water a particle stands for weighs.
   c.particle_mass = rho0 * s * s * s;
   const double grad_scale = c.mass / rho0;
-  for_lattice_neighbors(s, h, [&](double r) {
+  for_lattice_neighbors(s, h, [&](double r, const auto&) {
     const double g = grad_scale * spiky_gradient_length(r, h);
     c.constraint_scale += g * g;
   });
