@@ -90,6 +90,7 @@ typedef struct PbfParams {
   pbf_float wall_pair_gradient_table[(PBF_WALL_PAIR_SAMPLES + 1) * (PBF_WALL_PAIR_SAMPLES + 1)];
   pbf_float relaxation;       /* epsilon of the lambda denominator, 1/m^2 */
   pbf_float jacobi_weight;    /* damping of the Jacobi step (parameters.cpp: fastest_jacobi_mode) */
+  pbf_float compression_damping; /* d: lambda gets 1 / (1 + d C) more damping (fixed counts: 1, auto: 0) */
   pbf_float scorr_k;          /* artificial pressure strength, already scaled by the constraint scale */
   pbf_int scorr_n;            /* integer exponent: pown is far cheaper than pow */
   pbf_float scorr_w_rest;     /* W(s): pairs at or beyond the rest spacing get no s_corr */
@@ -124,7 +125,7 @@ typedef struct PbfCounters {
 #define PBF_PARAMS_FIELDS(X) \
   X(num_particles) X(max_neighbors) X(neighbor_stride_i) X(neighbor_stride_k) X(num_cells) X(num_colliders) X(grid_dims) X(grid_origin) \
   X(cell_size) X(h) X(h2) X(mass) X(rest_density) X(inv_rest_density) X(poly6) X(spiky) X(spiky_grad) \
-  X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(jacobi_weight) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
+  X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(jacobi_weight) X(compression_damping) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
   X(viscosity) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(gravity) X(colliders)
 
 #endif /* PBF_SHARED_H */

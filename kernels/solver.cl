@@ -36,6 +36,10 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  * w (jacobi_weight, about 0.7) damps the Jacobi step: undamped, the step's operator has eigenvalues
  * up to 2.8 on the rest lattice, so those waves of error change by 1 - 2.8 = -1.8 per iteration and
  * grow (with the Chebyshev acceleration, a resting pool 40 layers deep blew up).
+ * Compressed fluid has faster modes still (neighbors closer and more of them), so a fixed count,
+ * which leaves a deep pool 5-10% compressed, damps by 1 / (1 + C) more (compression_damping);
+ * without it a 40-layer pool at dt = 1/60 s with 32 iterations erupted. The auto solve keeps C
+ * under 1%, where it would change nothing, and leaves it out (d = 0).
  * Only compression is resolved (unilateral), so the free surface does not pull particles into
  * clumps; artificial pressure handles what is left of tensile instability.
  * Positions do not move between this kernel and compute_delta_p, so the per-pair terms that
@@ -77,7 +81,7 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   grad_i += p->inv_rest_density * wall_gradient;
   density[i] = rho;
   const float c = fmax(rho * p->inv_rest_density - 1.0f, 0.0f);
-  lambda[i] = -p->jacobi_weight * c / (sum_grad2 + dot(grad_i, grad_i) + p->relaxation);
+  lambda[i] = -p->jacobi_weight * c / ((1.0f + p->compression_damping * c) * (sum_grad2 + dot(grad_i, grad_i) + p->relaxation));
 }
 
 /* Lines 12-13: position correction with the artificial-pressure term,

@@ -244,6 +244,7 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   p.contact_margin = static_cast<float>(0.5 * s);
   p.relaxation = static_cast<float>(c.relaxation);
   p.jacobi_weight = static_cast<float>(c.jacobi_weight);
+  p.compression_damping = scene.solver.iterations > 0 ? 1.0f : 0.0f;
   // s_corr is added to lambdas, which scale as 1 / constraint_scale: scaling k the same way makes
   // the scene's k mean the same at every particle spacing.
   const ArtificialPressure& ap = scene.solver.artificial_pressure;

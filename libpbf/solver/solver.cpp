@@ -18,6 +18,9 @@ constexpr std::size_t kFloat4 = 4 * sizeof(float);
 /// The adaptive solve also stops only when no particle is compressed more than this many times
 /// solver.max_density_error (docs: README, The solver).
 constexpr double kPeakErrorFactor = 5;
+/// A fixed iteration count rebuilds the neighbor lists after every this many iterations (every 8
+/// left a 20-layer pool at dt = 1/60 s and 16 iterations erupting; every 2 or 4 held it).
+constexpr int kIterationsPerNeighborGrid = 4;
 
 cl_float4 to_float4(const Vec3& v) {
   return cl_float4{{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]), 0.0f}};
@@ -407,6 +410,11 @@ void Solver::Impl::step(double step_dt, double t_start, double t_end, int step_i
     ++iterations;
     // A fixed count ends on a correction; its density is the last iteration's (as in the paper).
     if (!adaptive && iterations == max_iterations) break;
+    // A long fixed count at a large time step moves particles into reach of others that the
+    // step's lists, built before the solve, do not hold: nothing keeps those pairs apart, and a
+    // 20-layer pool at dt = 1/60 s with 16 iterations erupted (3.9 m/s). The auto solve's steps
+    // are CFL-limited, so its lists stay good (and its acceleration keeps arrays in their order).
+    if (!adaptive && iterations % kIterationsPerNeighborGrid == 0) build_neighbor_grid();
   }
   launch(update_velocity, n_bound, params_buffer, position, predicted, velocity);
   if (params.vorticity > 0 || params.viscosity > 0 || colliders_grip) {

@@ -42,6 +42,28 @@ TEST_CASE("a pool 80 layers deep starts at the defaults without bouncing: nothin
   CHECK(r.peak_kinetic_energy < 0.01 * r.potential_energy);
 }
 
+TEST_CASE("fixed iteration counts at dt = 1/60 s hold 20- and 40-layer pools compressed but calm", "[physics][pool]") {
+  // Before the fixed count rebuilt its neighbor lists every 4 iterations and damped compressed
+  // particles' lambdas by 1 / (1 + C), both pools erupted: 3.9 and 5.4 m/s after 3 s, particles
+  // thrown to the domain's ceiling. Fewer iterations than about 0.6 x the layers still erupt
+  // (README, The solver).
+  PoolCase c;
+  const int layers = GENERATE(20, 40);
+  c.layers = layers;
+  c.width = 8;
+  c.seconds = 3;
+  c.solver.iterations = layers == 20 ? 16 : 32;
+  c.solver.substeps = 1;
+  c.solver.fps = 60;
+  const PoolResult r = run_pool(c);
+  INFO(c.layers << " layers, " << c.solver.iterations << " iterations: lower density error " << 100 * r.lower_density_error
+                << "%, max speed " << r.max_speed << " m/s, surface " << r.surface_offset << " spacings, highest "
+                << r.highest_offset);
+  CHECK(r.max_speed < 0.5);
+  CHECK(r.highest_offset < 0);  // none above the initial surface
+  CHECK(r.lower_density_error < 0.1);  // compressed, as a fixed count may leave it
+}
+
 TEST_CASE("dam breaks of 10,000 and 100,000 particles gain no energy, stack no particles and stay physical",
           "[physics][dam]") {
   DamCase c;

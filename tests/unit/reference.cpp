@@ -294,7 +294,8 @@ void density_and_lambda(const PbfParams& p, const Constants& c, const std::vecto
     grad_i = add(grad_i, mul(1 / rho0, wall_gradient));
     const double constraint = std::max(rho / rho0 - 1, 0.0);
     density[i] = rho;
-    lambda[i] = -double(p.jacobi_weight) * constraint / (sum_grad2 + dot(grad_i, grad_i) + c.relaxation);
+    lambda[i] = -double(p.jacobi_weight) * constraint /
+                ((1 + double(p.compression_damping) * constraint) * (sum_grad2 + dot(grad_i, grad_i) + c.relaxation));
   }
 }
 

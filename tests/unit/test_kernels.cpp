@@ -222,6 +222,12 @@ TEST_CASE("density and lambda match the reference, walls and colliders included"
     f.params.neighbor_stride_i = 1;
     f.params.neighbor_stride_k = static_cast<std::uint32_t>(f.x.size());
   }
+  // The auto solve leaves compression undamped; a fixed count damps lambda by 1 / (1 + C).
+  CHECK(f.params.compression_damping == 0.0f);
+  Scene fixed = f.scene;
+  fixed.solver.iterations = 4;
+  CHECK(make_params(fixed, derive_constants(fixed), 1).compression_damping == 1.0f);
+  f.params.compression_damping = GENERATE(0.0f, 1.0f);
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   std::vector<float> density;
   const std::vector<double> lambda = lambdas_on_device(f, nb, &density);
