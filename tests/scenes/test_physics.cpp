@@ -45,7 +45,7 @@ TEST_CASE("a pool 80 layers deep starts at the defaults without bouncing: nothin
 TEST_CASE("fixed iteration counts at dt = 1/60 s hold 20- and 40-layer pools compressed but calm", "[physics][pool]") {
   // Before the fixed count rebuilt its neighbor lists every 4 iterations and damped compressed
   // particles' lambdas by 1 / (1 + C), both pools erupted: 3.9 and 5.4 m/s after 3 s, particles
-  // thrown to the domain's ceiling. Fewer iterations than about 0.6 x the layers still erupt
+  // thrown to the domain's ceiling. Fewer iterations than 0.6-0.8 x the layers still erupt
   // (README, The solver).
   PoolCase c;
   const int layers = GENERATE(20, 40);
