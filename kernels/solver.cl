@@ -39,7 +39,7 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  * Compressed fluid has faster modes still (neighbors closer and more of them), so a fixed count,
  * which leaves a deep pool 5-10% compressed, damps by 1 / (1 + C) more (compression_damping);
  * without it a 40-layer pool at dt = 1/60 s with 32 iterations erupted. The auto solve keeps C
- * under 1%, where it would change nothing, and leaves it out (d = 0).
+ * under 1%, where it only cost iterations (2-6% more on resting pools), and leaves it out (d = 0).
  * Only compression is resolved (unilateral), so the free surface does not pull particles into
  * clumps; artificial pressure handles what is left of tensile instability.
  * Positions do not move between this kernel and compute_delta_p, so the per-pair terms that
