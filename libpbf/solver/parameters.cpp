@@ -219,6 +219,8 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
     p.grid_origin[a] = static_cast<float>(scene.domain.box.min[a]);
     p.gravity[a] = static_cast<float>(scene.solver.gravity[a]);
   }
+  const std::array<double, 3> up = up_direction(scene);
+  for (int a = 0; a < 3; ++a) p.up[a] = static_cast<float>(up[a]);
   p.cell_size = static_cast<float>(h);
   p.h = static_cast<float>(h);
   p.h2 = static_cast<float>(h * h);
@@ -259,6 +261,7 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   p.coincident_r2 = static_cast<float>(1e-8 * h * h);
   p.dt = 0;  // set per step by the solver (the substeps of a frame may change)
   p.inv_dt = 0;
+  p.stack_scale = 0;  // with dt: stack_mass_scale
   std::int64_t sdf_offset = 0;
   for (std::size_t i = 0; i < scene.colliders.size() && i < PBF_MAX_COLLIDERS; ++i) {
     const Collider& col = scene.colliders[i];
@@ -294,6 +297,29 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
     }
   }
   return p;
+}
+
+std::array<double, 3> up_direction(const Scene& scene) {
+  const auto& g = scene.solver.gravity;
+  const double length = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (length == 0) return {0, 0, 0};
+  return {-g[0] / length, -g[1] / length, -g[2] / length};
+}
+
+double stack_load(const Scene& scene, double dt) {
+  const SolverSettings& settings = scene.solver;
+  if (settings.iterations <= 0) return 0;
+  const auto& g = settings.gravity;
+  const std::array<double, 3> up = up_direction(scene);
+  double height = 0;  // the domain's extent along gravity
+  for (int a = 0; a < 3; ++a) height += std::abs(up[a]) * (scene.domain.box.max[a] - scene.domain.box.min[a]);
+  const double s = settings.particle_spacing;
+  return std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * dt * dt * height / (settings.iterations * s * s);
+}
+
+double stack_mass_scale(const Scene& scene, double dt) {
+  const double ramp = std::clamp(stack_load(scene, dt) / kStackLoadHeld - 1, 0.0, 1.0);
+  return ramp * std::log(2.0) / scene.solver.particle_spacing;
 }
 
 std::vector<float> collider_distance_grids(const Scene& scene) {

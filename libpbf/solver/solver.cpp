@@ -332,9 +332,12 @@ void Solver::Impl::set_dt(double step_dt) {
   if (dt == params.dt) return;
   params.dt = dt;
   params.inv_dt = static_cast<float>(1.0 / step_dt);
-  // dt and inv_dt only: the device's live count must not be overwritten mid-frame.
-  static_assert(offsetof(PbfParams, inv_dt) == offsetof(PbfParams, dt) + sizeof(float), "dt, inv_dt adjacent");
-  cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, offsetof(PbfParams, dt), 2 * sizeof(float), &params.dt);
+  params.stack_scale = static_cast<float>(stack_mass_scale(scene, step_dt));
+  // dt, inv_dt and stack_scale only: the device's live count must not be overwritten mid-frame.
+  static_assert(offsetof(PbfParams, inv_dt) == offsetof(PbfParams, dt) + sizeof(float) &&
+                    offsetof(PbfParams, stack_scale) == offsetof(PbfParams, inv_dt) + sizeof(float),
+                "dt, inv_dt, stack_scale adjacent");
+  cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, offsetof(PbfParams, dt), 3 * sizeof(float), &params.dt);
 }
 
 // Line 6 of Algorithm 1, by counting sort: histogram -> prefix sum -> scatter -> canonical
@@ -394,7 +397,7 @@ void Solver::Impl::step(double step_dt, double t_start, double t_end, int step_i
         break;
     }
     if (iterations == max_iterations) break;
-    launch(compute_delta_p, n_bound, params_buffer, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda, delta);
+    launch(compute_delta_p, n_bound, params_buffer, predicted, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda, delta);
     // The adaptive solve is accelerated after its first min_iterations: omega_1 = 1,
     // omega_2 = 2 / (2 - rho^2), omega_k = 4 / (4 - rho^2 omega_{k-1}).
     const int k = iterations - settings.min_iterations;

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "pbf/cl.hpp"
 #include "pbf/solver.hpp"
@@ -43,16 +44,17 @@ TEST_CASE("a pool 80 layers deep starts at the defaults without bouncing: nothin
 }
 
 TEST_CASE("fixed iteration counts at dt = 1/60 s hold 20- and 40-layer pools compressed but calm", "[physics][pool]") {
-  // Before the fixed count rebuilt its neighbor lists every 4 iterations and damped compressed
-  // particles' lambdas by 1 / (1 + C), both pools erupted: 3.9 and 5.4 m/s after 3 s, particles
-  // thrown to the domain's ceiling. Fewer iterations than 0.6-0.8 x the layers still erupt
-  // (README, The solver).
+  // 4 iterations carry a correction about 4 layers a step: unscaled, both pools erupted (4.1 and
+  // 5.0 m/s after 3 s, particles thrown to the ceiling); the solve's mass scaling holds them.
+  // 20 iterations on 20 layers are within what the unscaled solve holds (stack_load 0.31), on the
+  // neighbor lists it rebuilds every 4 iterations and the 1 / (1 + C) damping of compressed
+  // particles: without either it erupted at 16 iterations (3.9 m/s).
   PoolCase c;
-  const int layers = GENERATE(20, 40);
+  const auto [layers, iterations] = GENERATE(std::pair{20, 4}, std::pair{40, 4}, std::pair{20, 20});
   c.layers = layers;
   c.width = 8;
   c.seconds = 3;
-  c.solver.iterations = layers == 20 ? 16 : 32;
+  c.solver.iterations = iterations;
   c.solver.substeps = 1;
   c.solver.fps = 60;
   const PoolResult r = run_pool(c);

@@ -273,6 +273,13 @@ V3 collide(const PbfParams& p, const Constants& c, V3 x, const Walls& w) {
   return x;
 }
 
+double stack_weight(const PbfParams& p, const V3& offset) {
+  // Mass scaling: inverse masses grow as exp(kappa height), so a particle `offset` above another
+  // has exp(kappa up . offset) times its inverse mass; the kernels use exp's (2, 2) Pade form.
+  const double x = double(p.stack_scale) * (double(p.up[0]) * offset[0] + double(p.up[1]) * offset[1] + double(p.up[2]) * offset[2]);
+  return (12 + 6 * x + x * x) / (12 - 6 * x + x * x);
+}
+
 void density_and_lambda(const PbfParams& p, const Constants& c, const std::vector<V3>& x, const Neighbors& nb,
                         const Walls& w, std::vector<double>& density, std::vector<double>& lambda) {
   const double m = c.mass, rho0 = c.rest_density, h = c.h;
@@ -287,7 +294,7 @@ void density_and_lambda(const PbfParams& p, const Constants& c, const std::vecto
       rho += m * spiky(h, len(r));
       const V3 g = mul(m / rho0, spiky_gradient(h, r));  // grad_{x_j} C_i = -g, same square
       grad_i = add(grad_i, g);
-      sum_grad2 += dot(g, g);
+      sum_grad2 += stack_weight(p, sub(x[j], x[i])) * dot(g, g);  // j's inverse mass relative to i's
     }
     V3 wall_gradient;
     rho += boundary_density(p, c, x[i], w, wall_gradient);
@@ -310,7 +317,7 @@ std::vector<V3> delta_p(const PbfParams& p, const Constants& c, const std::vecto
     for (std::uint32_t j : nb[i]) {
       const V3 r = sub(x[i], x[j]);
       const double s_corr = -c.scorr_k * std::pow(std::max(poly6(h, len(r)) - w_rest, 0.0) / (w_dq - w_rest), c.scorr_n);
-      sum = add(sum, mul(lambda[i] + lambda[j] + s_corr, spiky_gradient(h, r)));
+      sum = add(sum, mul(lambda[i] + stack_weight(p, r) * lambda[j] + s_corr, spiky_gradient(h, r)));
     }
     V3 wall_gradient;
     boundary_density(p, c, x[i], w, wall_gradient);

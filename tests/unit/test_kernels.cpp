@@ -228,6 +228,10 @@ TEST_CASE("density and lambda match the reference, walls and colliders included"
   fixed.solver.iterations = 4;
   CHECK(make_params(fixed, derive_constants(fixed), 1).compression_damping == 1.0f);
   f.params.compression_damping = GENERATE(0.0f, 1.0f);
+  // Mass scaling: off (auto solve, fixed counts that hold the fluid) and at its full ln 2 / s.
+  CHECK(f.params.stack_scale == 0.0f);
+  CHECK(f.params.up[1] == 1.0f);
+  f.params.stack_scale = static_cast<float>(GENERATE(0.0, 1.0) * std::log(2.0) / f.ref.spacing);
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   std::vector<float> density;
   const std::vector<double> lambda = lambdas_on_device(f, nb, &density);
@@ -279,12 +283,35 @@ TEST_CASE("the Jacobi step is damped so its fastest mode on the rest lattice shr
   CHECK(axis_wave < f.ref.fastest_jacobi_mode);
 }
 
+TEST_CASE("mass scaling is off for the auto solve and ramps in as a fixed count's load grows", "[lambda][stack]") {
+  Fixture f(1);
+  const double s = f.ref.spacing, full = std::log(2.0) / s;
+  CHECK(stack_mass_scale(f.scene, 1.0 / 60) == 0);  // auto: the solve runs to its error target
+  Scene fixed = f.scene;
+  fixed.solver.iterations = 4;
+  const double height = fixed.domain.box.max[1] - fixed.domain.box.min[1];
+  // load = |g| dt^2 H / (K s^2): solve for the dt that gives a load
+  auto dt_for = [&](double load) { return std::sqrt(load * 4 * s * s / (9.81 * height)); };
+  CHECK(stack_load(fixed, dt_for(0.5)) == Approx(0.5).epsilon(1e-3));
+  CHECK(stack_mass_scale(fixed, dt_for(0.9 * kStackLoadHeld)) == 0);
+  const double mid = stack_mass_scale(fixed, dt_for(1.5 * kStackLoadHeld));
+  CHECK(mid == Approx(0.5 * full).epsilon(1e-3));
+  CHECK(stack_mass_scale(fixed, dt_for(2 * kStackLoadHeld)) == Approx(full).epsilon(1e-6));
+  CHECK(stack_mass_scale(fixed, dt_for(10 * kStackLoadHeld)) == Approx(full).epsilon(1e-6));
+  fixed.solver.iterations = 40;  // ten times the iterations carry ten times the load
+  CHECK(stack_mass_scale(fixed, dt_for(10 * kStackLoadHeld)) == 0);
+  fixed.solver.gravity = {0, 0, 0};
+  CHECK(stack_mass_scale(fixed, 1.0) == 0);
+  CHECK(make_params(fixed, derive_constants(fixed), 1).up[1] == 0.0f);
+}
+
 TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]") {
   Fixture f(900);
   if (GENERATE(false, true)) {  // the GPU layout of neighbor lists too
     f.params.neighbor_stride_i = 1;
     f.params.neighbor_stride_k = static_cast<std::uint32_t>(f.x.size());
   }
+  f.params.stack_scale = static_cast<float>(GENERATE(0.0, 1.0) * std::log(2.0) / f.ref.spacing);
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   std::vector<double> ref_density, ref_lambda;
   reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, ref_density, ref_lambda);
@@ -301,7 +328,7 @@ TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]")
   // lambdas replace the device's, so this test sees delta p alone.
   cl::Buffer scratch = upload(std::vector<float>(n));
   run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, scratch, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
-  run_kernel("compute_delta_p", n, params, cnt, lists, pairs, solids, lambda, delta);
+  run_kernel("compute_delta_p", n, params, pos, cnt, lists, pairs, solids, lambda, delta);
   check_vectors(from_float4(download<float>(delta, 4 * n)), reference::delta_p(f.params, f.ref, f.x, nb, lambda_d, f.walls),
                 1e-3);
 }
@@ -405,7 +432,7 @@ TEST_CASE("particles on one point are pushed apart, opposite ways, the same way 
                pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
                solids = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
     run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
-    run_kernel("compute_delta_p", n, params, cnt, lists, pairs, solids, lambda, delta);
+    run_kernel("compute_delta_p", n, params, pos, cnt, lists, pairs, solids, lambda, delta);
     return from_float4(download<float>(delta, 4 * n));
   };
   const std::vector<V3> dp = run();

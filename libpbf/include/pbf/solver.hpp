@@ -1,6 +1,7 @@
 #pragma once
 /// @file solver.hpp
 /// @brief Position Based Fluids (Macklin & Mueller 2013) on an OpenCL device.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,6 +43,26 @@ WallSample wall_pair_lattice_sum(double spacing, double h, double mass, double d
 
 /// Fills PbfParams for the kernels (colliders, grid, kernel coefficients).
 PbfParams make_params(const Scene& scene, const SolverConstants& constants, std::uint32_t num_particles);
+
+/// Unit vector against gravity (zero without gravity).
+std::array<double, 3> up_direction(const Scene& scene);
+
+/// Jacobi iterations carry a correction about one particle layer each, so a fixed count cannot
+/// carry a deep fluid's weight up from the floor at large time steps: the column sinks into itself
+/// until the compression erupts. The load, |g| dt^2 H / (K s^2) (H the domain's height, K the
+/// iterations, s the spacing: gravity's displacement per step in spacings, per iteration, times
+/// the layers), says how far a fixed count is from holding the fluid; 0 for the auto solve.
+double stack_load(const Scene& scene, double dt);
+/// Up to kStackLoadHeld the fixed count holds the fluid as the paper solves it (measured: 20-layer
+/// pools erupted from a load of 0.6 on, 40-layer from 0.5).
+constexpr double kStackLoadHeld = 0.35;
+/// Beyond it, the solve scales inverse masses by exp(kappa height) (Macklin et al. 2014's stacking
+/// fix), so a correction lifts the particle above rather than pushing down the one below, and the
+/// floor's support reaches the top in a few iterations. kappa ramps from 0 at kStackLoadHeld to
+/// ln 2 / s (each layer half the inverse mass of the one above) at twice that; returns kappa, 1/m.
+/// The price: the flow's dynamics are those of a fluid lighter on top (a dam break's front runs
+/// about 40% behind), where the unscaled solve at that load leaves it compressed by tens of percent.
+double stack_mass_scale(const Scene& scene, double dt);
 
 /// The SDF colliders' distance grids, one after another, as the device holds them (PbfCollider's
 /// dims[3] is each grid's offset); one value when there are none.
