@@ -49,6 +49,13 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  * which leaves a deep pool 5-10% compressed, damps by 1 / (1 + C) more (compression_damping);
  * without it a 40-layer pool at dt = 1/60 s with 32 iterations erupted. The auto solve keeps C
  * under 1%, where it only cost iterations (2-6% more on resting pools), and leaves it out (d = 0).
+ * A fixed count too small to carry a deep fluid's weight up from the floor (stack_load) scales
+ * inverse masses by exp(kappa height) (Macklin et al. 2014, "Unified particle physics", stacking):
+ * the sum weights neighbour j's |grad_j C_i|^2 by its inverse mass relative to i's, and
+ * compute_delta_p gives i the inverse share of j's multiplier. A correction then lifts the
+ * particle above instead of pushing down the one below, and the floor's support climbs the column
+ * in a few iterations: unscaled, a 20-layer pool at dt = 1/60 s with 4 iterations sank into
+ * itself (33% compressed) and erupted.
  * Only compression is resolved (unilateral), so the free surface does not pull particles into
  * clumps; artificial pressure handles what is left of tensile instability.
  * Positions do not move between this kernel and compute_delta_p, so the per-pair terms that
@@ -95,7 +102,8 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
 }
 
 /* Lines 12-13: position correction with the artificial-pressure term,
- * dp_i = (m / rho_0) sum_j (lambda_i + lambda_j + s_corr) grad W_ij, plus the solids' share
+ * dp_i = (m / rho_0) sum_j (lambda_i + a_ij lambda_j + s_corr) grad W_ij (a_ij: i's inverse mass
+ * relative to j's, 1 unless mass scaling is on; see compute_lambda), plus the solids' share
  * (they carry no constraint of their own, so only lambda_i acts through them).
  * A correction is limited to half a kernel radius per iteration: with large time steps a
  * particle squeezed between fluid and a solid can get a lambda whose full step would throw it

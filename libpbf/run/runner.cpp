@@ -167,6 +167,22 @@ DeviceRecord device_record(const ClContext& cl) {
   return r;
 }
 
+// A fixed count at a step too large for it holds the fluid by mass scaling, which changes the
+// flow: the user should hear it once, with what to do for the paper's flow.
+void note_mass_scaling(const Scene& scene, const Note& note) {
+  const SolverSettings& solver = scene.solver;
+  if (solver.iterations <= 0) return;
+  // With CFL substeps the largest step is the frame's (one substep).
+  const double dt = 1.0 / (scene.output.fps * std::max(solver.substeps, 1));
+  if (stack_mass_scale(scene, dt) <= 0) return;
+  char what[160];
+  std::snprintf(what, sizeof what, " iterations at dt = 1/%.0f s cannot carry this domain's depth (load %.2f, above the %.2f they hold)",
+                1 / dt, stack_load(scene, dt), kStackLoadHeld);
+  say(note, "solver.iterations: " + std::to_string(solver.iterations) + what +
+                ": the solve scales masses with height, stable but slower than water; for water, use "
+                "solver.iterations: auto or more substeps");
+}
+
 // The checkpoint of `frame` if it reads back, holds the scene's particles and belongs to this
 // scene (hash); a corrupt or foreign one is reported through `warn` and passed over.
 std::optional<Checkpoint> valid_checkpoint_at(const Scene& scene, const OutputPaths& paths, int frame,
@@ -467,6 +483,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   check_enabled_outputs_fit_memory(scene, static_cast<double>(solver.capacity()));  // surfaces, previews, at the most particles
   const Note note = options.on_note;
   const Note warn = options.on_warning ? options.on_warning : options.on_note;
+  note_mass_scaling(scene, note);
 
   RunSummary summary;
   summary.particles = solver.num_particles();

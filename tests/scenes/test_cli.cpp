@@ -1,5 +1,6 @@
 // The pbf binary as a user meets it: exit codes, one-line errors, nothing written on bad input.
 #include <catch2/catch.hpp>
+#include <fstream>
 #include <numeric>
 #include <regex>
 #include <sstream>
@@ -172,6 +173,35 @@ TEST_CASE("JSON progress prints one object per frame, and bad ranges exit 2", "[
     const CommandResult b = run_pbf("run " + scene + " " + bad);
     INFO(bad << ": " << b.output);
     CHECK(b.status == 2);
+  }
+}
+
+TEST_CASE("a fixed count too small for its step says that it scales masses, and only then", "[cli]") {
+  const fs::path dir = fresh_dir("mass_scaling");
+  // The tiny scene's domain is 0.5 m high at spacing 0.04: 4 iterations at dt = 1/30 s carry a
+  // load of 0.85, at 1/120 s 0.05 (stack_load).
+  const std::string tiny = kTinyScene;
+  const std::string spacing = "solver: { particle_spacing: 0.04 }";
+  const auto with_solver = [&](const std::string& solver) {
+    std::string text = tiny;
+    text.replace(text.find(spacing), spacing.size(), "solver: { particle_spacing: 0.04" + solver + " }");
+    return text;
+  };
+  const auto run_with = [&](const std::string& name, const std::string& solver) {
+    std::ofstream(dir / (name + ".yaml")) << with_solver(solver);
+    return run_pbf("run '" + (dir / (name + ".yaml")).string() + "' -o '" + (dir / name).string() + "'");
+  };
+  const CommandResult large = run_with("large", ", iterations: 4, substeps: 1");
+  INFO(large.output);
+  REQUIRE(large.status == 0);
+  CHECK(large.output.find("solver.iterations: 4 iterations at dt = 1/30 s cannot carry this domain's depth (load 0.85") !=
+        std::string::npos);
+  CHECK(large.output.find("scales masses with height") != std::string::npos);
+  for (const char* quiet : {", iterations: 4, substeps: 4", ""}) {
+    const CommandResult r = run_with(std::string("quiet") + (*quiet ? "_fixed" : "_auto"), quiet);
+    INFO(quiet << ": " << r.output);
+    REQUIRE(r.status == 0);
+    CHECK(r.output.find("scales masses") == std::string::npos);
   }
 }
 
