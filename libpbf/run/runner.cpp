@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -168,19 +169,36 @@ DeviceRecord device_record(const ClContext& cl) {
 }
 
 // A fixed count at a step too large for it holds the fluid by mass scaling, which changes the
-// flow: the user should hear it once, with what to do for the paper's flow.
-void note_mass_scaling(const Scene& scene, const Note& note) {
-  const SolverSettings& solver = scene.solver;
-  if (solver.iterations <= 0) return;
+// flow: the user should hear it once, with what to do for the paper's flow. Deeper than about
+// kLayersPerIteration layers of fluid per iteration it still erupts (measured at dt = 1/60 s:
+// 40 layers with 4 iterations and 80 with 12 rested, 50 with 4, 60 with 6 and 80 with 8 erupted).
+constexpr double kLayersPerIteration = 8;
+
+void note_mass_scaling(const Scene& scene, Solver& solver, const Note& note, const Note& warn) {
+  const SolverSettings& settings = scene.solver;
+  if (settings.iterations <= 0) return;
   // With CFL substeps the largest step is the frame's (one substep).
-  const double dt = 1.0 / (scene.output.fps * std::max(solver.substeps, 1));
+  const double dt = 1.0 / (scene.output.fps * std::max(settings.substeps, 1));
   if (stack_mass_scale(scene, dt) <= 0) return;
-  char what[160];
+  const std::array<double, 3> up = up_direction(scene);
+  const std::vector<float> x = solver.read_frame(0).positions;
+  double low = 0, high = 0;
+  for (std::size_t i = 0; i < x.size(); i += 3) {
+    const double h = up[0] * x[i] + up[1] * x[i + 1] + up[2] * x[i + 2];
+    low = i == 0 ? h : std::min(low, h), high = i == 0 ? h : std::max(high, h);
+  }
+  const int layers = x.empty() ? 0 : static_cast<int>(std::lround((high - low) / settings.particle_spacing)) + 1;
+  char what[200];
   std::snprintf(what, sizeof what, " iterations at dt = 1/%.0f s cannot carry this domain's depth (load %.2f, above the %.2f they hold)",
                 1 / dt, stack_load(scene, dt), kStackLoadHeld);
-  say(note, "solver.iterations: " + std::to_string(solver.iterations) + what +
-                ": the solve scales masses with height, stable but slower than water; for water, use "
-                "solver.iterations: auto or more substeps");
+  const std::string head = "solver.iterations: " + std::to_string(settings.iterations) + what;
+  const std::string instead = "; for water, use solver.iterations: auto or more substeps";
+  if (layers > kLayersPerIteration * settings.iterations)
+    say(warn, head + ", and the fluid is " + std::to_string(layers) + " layers deep, more than the about " +
+                  std::to_string(static_cast<int>(kLayersPerIteration * settings.iterations)) +
+                  " they hold even with masses scaled by height: expect it to erupt" + instead);
+  else
+    say(note, head + ": the solve scales masses with height, stable but slower than water" + instead);
 }
 
 // The checkpoint of `frame` if it reads back, holds the scene's particles and belongs to this
@@ -483,7 +501,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   check_enabled_outputs_fit_memory(scene, static_cast<double>(solver.capacity()));  // surfaces, previews, at the most particles
   const Note note = options.on_note;
   const Note warn = options.on_warning ? options.on_warning : options.on_note;
-  note_mass_scaling(scene, note);
+  note_mass_scaling(scene, solver, note, warn);
 
   RunSummary summary;
   summary.particles = solver.num_particles();

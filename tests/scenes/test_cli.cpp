@@ -176,7 +176,7 @@ TEST_CASE("JSON progress prints one object per frame, and bad ranges exit 2", "[
   }
 }
 
-TEST_CASE("a fixed count too small for its step says that it scales masses, and only then", "[cli]") {
+TEST_CASE("a fixed count too small for its step says it scales masses, and warns where the fluid is deeper than that holds", "[cli]") {
   const fs::path dir = fresh_dir("mass_scaling");
   // The tiny scene's domain is 0.5 m high at spacing 0.04: 4 iterations at dt = 1/30 s carry a
   // load of 0.85, at 1/120 s 0.05 (stack_load).
@@ -197,6 +197,17 @@ TEST_CASE("a fixed count too small for its step says that it scales masses, and 
   CHECK(large.output.find("solver.iterations: 4 iterations at dt = 1/30 s cannot carry this domain's depth (load 0.85") !=
         std::string::npos);
   CHECK(large.output.find("scales masses with height") != std::string::npos);
+  CHECK(large.output.find("warning") == std::string::npos);
+  // 1 iteration holds about 8 layers of fluid even mass-scaled; a 12-layer column is warned about.
+  const std::string box = "max: [0.2, 0.3, 0.4]";
+  std::string deep_text = with_solver(", iterations: 1, substeps: 1");
+  deep_text.replace(deep_text.find(box), box.size(), "max: [0.2, 0.48, 0.4]");
+  std::ofstream(dir / "deep.yaml") << deep_text;
+  const CommandResult deep = run_pbf("run '" + (dir / "deep.yaml").string() + "' -o '" + (dir / "deep").string() + "'");
+  INFO(deep.output);
+  REQUIRE(deep.status == 0);
+  CHECK(deep.output.find("warning: solver.iterations: 1 iterations at dt = 1/30 s") != std::string::npos);
+  CHECK(deep.output.find("the fluid is 12 layers deep, more than the about 8 they hold") != std::string::npos);
   for (const char* quiet : {", iterations: 4, substeps: 4", ""}) {
     const CommandResult r = run_with(std::string("quiet") + (*quiet ? "_fixed" : "_auto"), quiet);
     INFO(quiet << ": " << r.output);
