@@ -16,6 +16,7 @@
 #include "pbf/preview.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
+#include "pbf/solver.hpp"
 #include "pbf/surface.hpp"
 #include "process_util.hpp"
 #include "scene_util.hpp"
@@ -107,6 +108,21 @@ TEST_CASE("a run split into chunks equals the uninterrupted run", "[farm]") {
     require_same_frames(whole, mid, "chunked", 8, 12);
     CHECK_FALSE(fs::exists(mid / "particles/chunked.0007.vtu"));  // simulated, not written
   }
+}
+
+TEST_CASE("a mass-scaled fixed-count run split into chunks equals the uninterrupted run", "[farm]") {
+  // 4 iterations at dt = 1/30 s in this 0.8 m domain at spacing 0.05: load 0.87, fully scaled.
+  std::string text = kScene;
+  const std::string solver = "solver: { particle_spacing: 0.05 }";
+  text.replace(text.find(solver), solver.size(), "solver: { particle_spacing: 0.05, iterations: 4, substeps: 1 }");
+  const Scene scene = load_scene_from_string(text, "chunked.yaml");
+  REQUIRE(stack_mass_scale(scene, 1.0 / 30) > 0);
+  const fs::path whole = fresh_dir("scaled_whole"), chunks = fresh_dir("scaled_chunks");
+  run(scene, whole);
+  run(scene, chunks, FrameSpan{0, 10});
+  CHECK(run(scene, chunks, FrameSpan{10, 20}, true).resumed_from == 10);
+  require_same_frames(whole, chunks, "chunked", 0, 20);
+  CHECK(stats_without_seconds(whole) == stats_without_seconds(chunks));
 }
 
 TEST_CASE("a corrupt or foreign checkpoint is refused and an older valid one used", "[farm]") {
