@@ -86,7 +86,8 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
     const float w = poly6(p, r2);
     const float3 grad_j = grad_scale * gradient;
     grad_i += grad_j;
-    sum_grad2 += stack_weight(p->stack_scale * dot(up, -r)) * dot(grad_j, grad_j);
+    const float share = p->stack_scale != 0.0f ? stack_weight(p->stack_scale * dot(up, -r)) : 1.0f;
+    sum_grad2 += share * dot(grad_j, grad_j);
     /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
      * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
      * it pushes the free surface of a pool at rest upward every iteration). */
@@ -118,10 +119,12 @@ __kernel void compute_delta_p(Params p, __global const float4* predicted, __glob
   const uint count = neighbor_count[i];
   const float3 up = (float3)(p->up[0], p->up[1], p->up[2]);
   const float3 xi = predicted[i].xyz;
+  const bool scaled = p->stack_scale != 0.0f;  /* the same for every work-item; unscaled reads no positions */
   for (uint k = 0; k < count; ++k) {
     const float4 term = PAIR_TERM(k);
     const uint j = NEIGHBOR(k);
-    dp += (lambda_i + stack_weight(p->stack_scale * dot(up, xi - predicted[j].xyz)) * lambda[j] + term.w) * term.xyz;
+    const float share = scaled ? stack_weight(p->stack_scale * dot(up, xi - predicted[j].xyz)) : 1.0f;
+    dp += (lambda_i + share * lambda[j] + term.w) * term.xyz;
   }
   dp = p->mass * p->inv_rest_density * dp + lambda_i * p->inv_rest_density * boundary_gradient[i].xyz;
   const float limit = 0.5f * p->h, len = length(dp);

@@ -182,12 +182,10 @@ void note_mass_scaling(const Scene& scene, Solver& solver, const Note& note, con
   if (stack_mass_scale(scene, dt) <= 0) return;
   const std::array<double, 3> up = up_direction(scene);
   const std::vector<float> x = solver.read_frame(0).positions;
-  double low = 0, high = 0;
-  for (std::size_t i = 0; i < x.size(); i += 3) {
-    const double h = up[0] * x[i] + up[1] * x[i + 1] + up[2] * x[i + 2];
-    low = i == 0 ? h : std::min(low, h), high = i == 0 ? h : std::max(high, h);
-  }
-  const int layers = x.empty() ? 0 : static_cast<int>(std::lround((high - low) / settings.particle_spacing)) + 1;
+  std::vector<double> heights;
+  for (std::size_t i = 0; i < x.size(); i += 3) heights.push_back(up[0] * x[i] + up[1] * x[i + 1] + up[2] * x[i + 2]);
+  const auto [low, high] = std::minmax_element(heights.begin(), heights.end());
+  const int layers = heights.empty() ? 0 : static_cast<int>(std::lround((*high - *low) / settings.particle_spacing)) + 1;
   char what[200];
   std::snprintf(what, sizeof what, " iterations at dt = 1/%.0f s cannot carry this domain's depth (load %.2f, above the %.2f they hold)",
                 1 / dt, stack_load(scene, dt), kStackLoadHeld);

@@ -301,7 +301,7 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
 
 std::array<double, 3> up_direction(const Scene& scene) {
   const auto& g = scene.solver.gravity;
-  const double length = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  const double length = std::hypot(g[0], g[1], g[2]);
   if (length == 0) return {0, 0, 0};
   return {-g[0] / length, -g[1] / length, -g[2] / length};
 }
@@ -314,7 +314,7 @@ double stack_load(const Scene& scene, double dt) {
   double height = 0;  // the domain's extent along gravity
   for (int a = 0; a < 3; ++a) height += std::abs(up[a]) * (scene.domain.box.max[a] - scene.domain.box.min[a]);
   const double s = settings.particle_spacing;
-  return std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) * dt * dt * height / (settings.iterations * s * s);
+  return std::hypot(g[0], g[1], g[2]) * dt * dt * height / (settings.iterations * s * s);
 }
 
 double stack_mass_scale(const Scene& scene, double dt) {
