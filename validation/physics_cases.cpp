@@ -107,10 +107,20 @@ const double kMartinMoyce[14][2] = {{0.84, 1.22}, {1.19, 1.44}, {1.43, 1.67}, {1
                                     {1.98, 2.33}, {2.20, 2.56}, {2.32, 2.78}, {2.51, 3.00}, {2.65, 3.22},
                                     {2.83, 3.44}, {2.98, 3.67}, {3.11, 3.89}, {3.33, 4.11}};
 
-PoolResult run_pool(const PoolCase& c) {
+namespace {
+
+// The pool: c.layers of water in a tank half as high again (and 4 spacings), with solver choice `solver`.
+Scene pool_scene(const PoolCase& c, const SolverChoice& solver) {
   const double s = c.spacing, depth = c.layers * s, width = c.width * s;
-  const Scene scene = block_scene("pool", Box{{0, 0, 0}, {width, 1.5 * depth + 4 * s, width}},
-                                  Box{{0, 0, 0}, {width, depth, width}}, s, c.solver);
+  return block_scene("pool", Box{{0, 0, 0}, {width, 1.5 * depth + 4 * s, width}}, Box{{0, 0, 0}, {width, depth, width}},
+                     s, solver);
+}
+
+}  // namespace
+
+PoolResult run_pool(const PoolCase& c) {
+  const double s = c.spacing, depth = c.layers * s;
+  const Scene scene = pool_scene(c, c.solver);
   ClContext cl("", false);
   Solver solver(scene, cl);
   const double rho0 = scene.solver.rest_density, mass = solver.constants().particle_mass;
@@ -150,15 +160,13 @@ PoolResult run_pool(const PoolCase& c) {
 }
 
 std::vector<double> first_step_peak_compression(const PoolCase& c, int corrections) {
-  const double s = c.spacing, depth = c.layers * s, width = c.width * s;
   std::vector<double> peaks;
   for (int k = 0; k <= corrections; ++k) {
     SolverChoice fixed = c.solver;
     fixed.iterations = k + 1;
     fixed.substeps = 1;
     fixed.fps = 60;
-    const Scene scene = block_scene("pool", Box{{0, 0, 0}, {width, 1.5 * depth + 4 * s, width}},
-                                    Box{{0, 0, 0}, {width, depth, width}}, s, fixed);
+    const Scene scene = pool_scene(c, fixed);
     ClContext cl("", false);
     Solver solver(scene, cl);
     solver.advance_frame();
