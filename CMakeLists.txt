@@ -14,8 +14,11 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(PBF_BUILD_TESTS "Build the Catch2 unit and scene tests" ON)
 option(PBF_WITH_OSMESA "Build off-screen preview rendering (OSMesa + libpng)" ON)
 option(PBF_WITH_OPENVDB "Build OpenVDB surface output" ON)
+option(PBF_BUILD_BENCH "Build the benchmark programs in bench/ (scripts/dev/bench_*.sh)" ON)
+option(PBF_BUILD_VALIDATION "Build the physics validation (pbf-physics; the physics tests need it)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 
 find_package(OpenCL REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -51,12 +54,24 @@ include(EmbedKernels)
 add_subdirectory(kernels)
 add_subdirectory(libpbf)
 add_subdirectory(apps)
-add_subdirectory(validation)
-add_subdirectory(bench)
+if(PBF_BUILD_VALIDATION)
+  add_subdirectory(validation)
+endif()
+if(PBF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(PBF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
 
-message(STATUS "pbf ${PROJECT_VERSION}: surface=${PBF_WITH_OPENVDB} preview=${PBF_WITH_OSMESA} tests=${PBF_BUILD_TESTS}")
+# What a user installs (cmake --install build --prefix ~/.local): the binary, and under
+# share/pbf/ the Blender importer, the ParaView script, the Slurm recipe and the example scenes.
+install(PROGRAMS scripts/blender/pbf_import.py DESTINATION ${CMAKE_INSTALL_DATADIR}/pbf/blender)
+install(PROGRAMS scripts/paraview/pbf_paraview.py DESTINATION ${CMAKE_INSTALL_DATADIR}/pbf/paraview)
+install(PROGRAMS scripts/farm/slurm_submit.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/pbf/farm)
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pbf/scenes)
+
+message(STATUS "pbf ${PROJECT_VERSION}: surface=${PBF_WITH_OPENVDB} preview=${PBF_WITH_OSMESA} tests=${PBF_BUILD_TESTS} "
+               "bench=${PBF_BUILD_BENCH} validation=${PBF_BUILD_VALIDATION}")

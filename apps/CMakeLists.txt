@@ -12,4 +12,4 @@ add_executable(pbf
 )
 target_link_libraries(pbf PRIVATE pbf_run CLI11::CLI11)
 target_compile_definitions(pbf PRIVATE PBF_VERSION="${PROJECT_VERSION}" PBF_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
-install(TARGETS pbf RUNTIME DESTINATION bin)
+install(TARGETS pbf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

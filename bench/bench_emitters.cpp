@@ -1,7 +1,7 @@
 // pbf-bench-emitters SCENE [FRAMES]: steps per second of a scene with its emitters and sinks, and
 // of the same scene without them, in the fixed mode (4 iterations, 2 substeps per frame), and the
 // device time per step of what emitters and sinks add (OpenCL profiling events, a second pass).
-// scripts/bench_emitters.sh runs it on scenes/fountain.yaml.
+// scripts/dev/bench_emitters.sh runs it on scenes/fountain.yaml.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>

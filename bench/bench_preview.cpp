@@ -1,6 +1,6 @@
 /// @file bench_preview.cpp
 /// @brief pbf-bench-preview: seconds per preview frame (render, PNG write) for synthetic
-/// dam-break-like frames of a given particle count. Run through scripts/bench_preview.sh.
+/// dam-break-like frames of a given particle count. Run through scripts/dev/bench_preview.sh.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -1,5 +1,5 @@
 # A bunny of water (a closed mesh filled on the lattice) drops onto a mesh ramp and splashes down
-# it (about 3,500 particles). Both meshes are in scenes/meshes (scripts/make_example_meshes.py).
+# it (about 3,500 particles). Both meshes are in scenes/meshes (scripts/dev/make_example_meshes.py).
 name: bunny_ramp
 
 output:

@@ -1,4 +1,4 @@
-// pbf-physics: the physics figures of the solver at any size, printed (scripts/validate_physics.sh
+// pbf-physics: the physics figures of the solver at any size, printed (scripts/dev/validate_physics.sh
 // runs the big cases). key=value arguments override the case's defaults.
 #include <cmath>
 #include <cstdio>

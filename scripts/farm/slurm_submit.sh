@@ -5,7 +5,8 @@
 #   scripts/farm/slurm_submit.sh SCENE.yaml OUTDIR [options]
 #     --chunk N         frames per simulation job (default 100)
 #     --post-chunk M    frames per surface / preview array task (default 10)
-#     --pbf PATH        the pbf binary the jobs run (default: pbf on PATH, else build/apps/pbf)
+#     --pbf PATH        the pbf binary the jobs run (default: pbf on PATH, else the installed
+#                       PREFIX/bin/pbf beside this recipe, else build/apps/pbf)
 #     --no-surface      do not submit the surface array
 #     --no-preview      do not submit the preview array
 #     --sbatch-args "…" extra arguments for every sbatch call (partition, account, time limit…)
@@ -15,12 +16,16 @@
 # same command: finished chunks see their range is done and exit at once, the rest resume.
 set -euo pipefail
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,/^set /{/^#/p}' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 2 ] || usage
 scene=$(realpath "$1"); out=$(realpath -m "$2"); shift 2
 chunk=100 post_chunk=10 surface=1 preview=1 dry=0 extra=""
+# pbf on PATH, else the installed one beside this recipe (PREFIX/share/pbf/farm -> PREFIX/bin),
+# else the source tree's build.
+here=$(dirname "$(realpath "$0")")
 pbf=$(command -v pbf || true)
-[ -n "$pbf" ] || pbf=$(realpath -m "$(dirname "$0")/../../build/apps/pbf")
+[ -n "$pbf" ] || { [ -x "$here/../../../bin/pbf" ] && pbf=$(realpath "$here/../../../bin/pbf"); }
+[ -n "$pbf" ] || pbf=$(realpath -m "$here/../../build/apps/pbf")
 while [ $# -gt 0 ]; do
   case "$1" in
     --chunk) chunk=$2; shift 2 ;;

@@ -5,7 +5,7 @@
 #  2. `pbf bench` at 10K, 100K and 1M particles: steps/s, particle-steps/s, kernel shares, memory.
 # Timings on a shared machine are noisy: compare ratios within one run.
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${BUILD_DIR:-$root/build}
 pbf="$build/apps/pbf"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -5,7 +5,7 @@
 # stats.csv rewritten whole each frame the last ones cost several times the first; appended
 # rows and geometric rewrites keep them equal. PBF=path/to/pbf compares another build.
 set -euo pipefail
-root=$(cd "$(dirname "$0")/.." && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
 pbf=${PBF:-${BUILD_DIR:-$root/build}/apps/pbf}
 frames=${1:-5000}
 work=$(mktemp -d)

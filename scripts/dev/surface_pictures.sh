@@ -3,12 +3,12 @@
 # (`pbf mesh --method M`), the .vtp meshes rendered with ParaView's pvbatch (off-screen, under
 # xvfb-run) from one camera, to docs/images/<method>.png.
 #
-#   scripts/surface_pictures.sh RUN_DIR FRAME [BUILD_DIR] [OUT_DIR (default docs/images)]
+#   scripts/dev/surface_pictures.sh RUN_DIR FRAME [BUILD_DIR] [OUT_DIR (default docs/images)]
 #
-# docs/surface.md uses the 100K dam break's splash (see scripts/bench_surface.sh for the run):
-#   scripts/surface_pictures.sh /tmp/db100k 20
+# docs/surface.md uses the 100K dam break's splash (see scripts/dev/bench_surface.sh for the run):
+#   scripts/dev/surface_pictures.sh /tmp/db100k 20
 set -euo pipefail
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 run=${1:?RUN_DIR}
 frame=${2:?FRAME}
 build=${3:-$here/build}

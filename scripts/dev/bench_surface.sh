@@ -4,7 +4,7 @@
 # (voxel = spacing / 2), side by side in the same run, next to OpenVDB's own tools on the same
 # frame (tools::ParticlesToLevelSet spheres; a density splat + tools::levelSetRebuild).
 #
-#   scripts/bench_surface.sh [BUILD_DIR] [FRAME_100K.vtu SPACING FRAME_1M.vtu SPACING] [-- options]
+#   scripts/dev/bench_surface.sh [BUILD_DIR] [FRAME_100K.vtu SPACING FRAME_1M.vtu SPACING] [-- options]
 #
 # Without frames it uses synthetic dam-break-like frames. Splash frames of the dam break, as
 # docs/surface.md measures them (about 90 s and 8 min on 2 cores):
@@ -12,13 +12,13 @@
 #   nice pbf run /tmp/db100k.yaml -o /tmp/db100k --frames 20:20     # t = 0.67 s, 100K particles
 #   sed 's/particle_spacing: 0.025/particle_spacing: 0.0053/' scenes/dam_break.yaml > /tmp/db1m.yaml
 #   nice pbf run /tmp/db1m.yaml -o /tmp/db1m --frames 6:6           # t = 0.2 s, 1M particles
-#   scripts/bench_surface.sh build /tmp/db100k/particles/dam_break.0020.vtu 0.0114 \
+#   scripts/dev/bench_surface.sh build /tmp/db100k/particles/dam_break.0020.vtu 0.0114 \
 #                                  /tmp/db1m/particles/dam_break.0006.vtu 0.0053
 # BUILD_DIR defaults to ./build; the benchmark is built there if it is missing. Options after
 # `--` go to pbf-bench-surface (e.g. -- --threads 2 --methods density,spray).
 set -euo pipefail
 
-here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="$here/build"
 if [[ $# -gt 0 && "$1" != "--" && "$1" != *.vtu ]]; then build="$1"; shift; fi
 frames=()

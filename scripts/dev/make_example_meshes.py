@@ -1,5 +1,5 @@
 # Builds the example scenes' meshes (scenes/meshes/*.obj) with Blender, headless:
-#   blender -b --factory-startup --python scripts/make_example_meshes.py
+#   blender -b --factory-startup --python scripts/dev/make_example_meshes.py
 # The files are committed: running the scenes needs no Blender. Every shape is made from
 # primitives and a fixed displacement, so rerunning this gives the same meshes.
 import math
@@ -7,7 +7,7 @@ import os
 import bpy
 import bmesh
 
-out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes", "meshes")
+out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scenes", "meshes")
 os.makedirs(out, exist_ok=True)
 
 
@@ -62,7 +62,7 @@ export("bunny.obj")
 verts = [(0, 0, 0), (0.8, 0, 0), (0.8, 0, 0.4), (0, 0, 0.4), (0, 0.3, 0), (0, 0.3, 0.4)]
 faces = [(1, 2, 3, 4), (1, 4, 6, 5), (2, 5, 6, 3), (1, 5, 2), (4, 3, 6)]  # 1-based, counter-clockwise seen from outside
 with open(os.path.join(out, "ramp.obj"), "w") as f:
-    f.write("# pbf example ramp (scripts/make_example_meshes.py)\n")
+    f.write("# pbf example ramp (scripts/dev/make_example_meshes.py)\n")
     for v in verts:
         f.write("v %g %g %g\n" % v)
     for face in faces:
