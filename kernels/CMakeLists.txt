@@ -2,6 +2,7 @@
 pbf_embed_kernels(TARGET pbf_kernels SOURCES
   pbf_shared.h
   sph.h
+  solid_boundary.h
   grid.cl
   prefix_sum.cl
   solver.cl

@@ -3,7 +3,7 @@
  * copies a new count into the params buffer (clEnqueueCopyBuffer, on the device) after an
  * injection (set_live_count) and after a grid build that removed particles (cell_start[num_cells]).
  * Kernels are launched over the host's upper bound of the count and return past the live one. */
-#include "sph.h"
+#include "pbf_shared.h"
 
 /* Writes `count` particles of an emitter's batch into the slots after the live ones (and after
  * the `offset` slots this step's earlier batches took): positions points[first_point + k] + shift,

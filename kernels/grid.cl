@@ -2,7 +2,7 @@
  * count particles per cell, exclusive prefix sum (prefix_sum.cl) -> cell start table,
  * scatter, canonical order inside each cell, reorder every particle array by cell,
  * then one neighbor list per particle (Algorithm 1, line 6). */
-#include "sph.h"
+#include "pbf_shared.h"
 
 static inline int3 cell_of_position(Params p, float3 x) {
   const float3 rel = (x - (float3)(p->grid_origin[0], p->grid_origin[1], p->grid_origin[2])) / p->cell_size;
@@ -107,7 +107,7 @@ __kernel void find_neighbors(Params p, __global const uint* cell_start, __global
         const float3 r = xi - predicted[j].xyz;
         if (dot(r, r) >= p->h2) continue;
         if (count < p->max_neighbors) {
-          neighbors[i * p->neighbor_stride_i + count * p->neighbor_stride_k] = j;
+          neighbors[neighbor_slot(p, i, count)] = j;
           ++count;
         } else {
           overflow = true;

@@ -40,7 +40,7 @@ typedef struct PbfCollider {
   pbf_float b[4];
   pbf_int dims[4];
   pbf_int type;
-  pbf_float friction;  /* share of the tangential velocity (relative to the solid) lost per 1/60 s of contact */
+  pbf_float friction;  /* fraction of the tangential velocity (relative to the solid) lost per 1/60 s of contact */
   pbf_int no_slip;     /* 1: XSPH drags the fluid along with the solid; 0: only across its surface */
   pbf_int pad;
 } PbfCollider;
@@ -92,7 +92,7 @@ typedef struct PbfParams {
   pbf_float jacobi_weight;    /* damping of the Jacobi step (parameters.cpp: fastest_jacobi_mode) */
   pbf_float compression_damping; /* d: lambda gets 1 / (1 + d C) more damping (fixed counts: 1, auto: 0) */
   pbf_float scorr_k;          /* artificial pressure strength, already scaled by the constraint scale */
-  pbf_int scorr_n;            /* integer exponent: pown is far cheaper than pow */
+  pbf_int scorr_n;            /* integer exponent, so s_corr raises to it by multiplication (solver.cl: power) */
   pbf_float scorr_w_rest;     /* W(s): pairs at or beyond the rest spacing get no s_corr */
   pbf_float scorr_inv_w_dq;   /* 1 / (W(dq h) - W(s)) */
   pbf_float vorticity;        /* confinement epsilon */
@@ -132,5 +132,16 @@ typedef struct PbfCounters {
   X(cell_size) X(h) X(h2) X(mass) X(rest_density) X(inv_rest_density) X(poly6) X(spiky) X(spiky_grad) \
   X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(jacobi_weight) X(compression_damping) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
   X(viscosity) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(stack_scale) X(gravity) X(up) X(colliders)
+
+#ifdef __OPENCL_VERSION__
+/* The kernels' view of the run's PbfParams (a __constant buffer), their first argument. */
+typedef __constant const PbfParams* Params;
+
+/* Slot k of particle i's neighbor list, as the strides in PbfParams lay it out. 32-bit: the host
+ * keeps particles x max_neighbors below 2^32 (parameters.cpp). */
+static inline uint neighbor_slot(Params p, uint i, uint k) {
+  return i * p->neighbor_stride_i + k * p->neighbor_stride_k;
+}
+#endif
 
 #endif /* PBF_SHARED_H */

@@ -2,6 +2,7 @@
  * Arrays are in cell order (grid.cl); neighbor lists are laid out as PbfParams' strides say.
  * box_min / box_max are the domain walls at the end of this step (one may be animated). */
 #include "sph.h"
+#include "solid_boundary.h"
 
 #define NEIGHBOR_SLOT(k) (i * p->neighbor_stride_i + (k) * p->neighbor_stride_k)
 #define NEIGHBOR(k) neighbors[NEIGHBOR_SLOT(k)]
