@@ -1,12 +1,12 @@
-/* The PBF step, one kernel per loop of Algorithm 1 in Macklin & Mueller 2013.
- * Arrays are in cell order (grid.cl); neighbor lists are laid out as PbfParams' strides say.
- * box_min / box_max are the domain walls at the end of this step (one may be animated). */
+/* The PBF step's kernels (Macklin & Mueller 2013, Algorithm 1), one per loop, in the order the step
+ * launches them: predict positions; [the neighbor grid: grid.cl]; density and lambda; delta p with
+ * s_corr; apply delta p with collisions, plain or Chebyshev-accelerated; velocity update and commit;
+ * vorticity confinement; XSPH viscosity. Last, the reduction the host reads to end the solve.
+ * Arrays are in cell order (grid.cl); neighbor lists are laid out as PbfParams' strides say
+ * (neighbor_slot). box_min / box_max are the domain walls at the end of this step (one may be
+ * animated); the solids' terms are in solid_boundary.h, the SPH kernels in sph.h. */
 #include "sph.h"
 #include "solid_boundary.h"
-
-#define NEIGHBOR_SLOT(k) (i * p->neighbor_stride_i + (k) * p->neighbor_stride_k)
-#define NEIGHBOR(k) neighbors[NEIGHBOR_SLOT(k)]
-#define PAIR_TERM(k) pair_terms[NEIGHBOR_SLOT(k)]
 
 /* x^n for a small integer n by multiplication: pow and pown are library calls that keep the
  * neighbor loop from vectorising on CPUs. */
@@ -16,16 +16,16 @@ static inline float power(float x, int n) {
   return result;
 }
 
-/* A neighbour's share of a correction, relative to the particle's own, when it stands x / kappa
- * higher (stack_scale): exp(x) as its (2, 2) Pade approximant, within 0.1% of it for |x| < 1.4
- * (neighbours within h = 2 s at kappa = ln 2 / s), far cheaper, and exactly 1 / stack_weight(-x),
- * so the pair's two shares stay each other's inverse. 1 where kappa = 0. */
+/* The inverse mass of a neighbour standing x / kappa higher than the particle (stack_scale),
+ * relative to the particle's own: exp(x) as its (2, 2) Pade approximant, within 0.1% of it for
+ * |x| < 1.4 (neighbours within h = 2 s at kappa = ln 2 / s), far cheaper, and exactly
+ * 1 / stack_weight(-x), so the pair's two ratios stay each other's inverse. 1 where kappa = 0. */
 static inline float stack_weight(float x) {
   const float x2 = x * x;
   return (12.0f + 6.0f * x + x2) / (12.0f - 6.0f * x + x2);
 }
 
-/* Lines 1-4: apply forces, predict positions. */
+/* Lines 1-4: apply forces, predict positions, and keep the prediction out of the solids. */
 __kernel void predict_positions(Params p, __global const float4* position, __global float4* velocity,
                                 __global float4* predicted, float4 box_min, float4 box_max,
                                 __global const PbfPose* poses, __global const float* sdf) {
@@ -39,29 +39,25 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
 }
 
 /* Lines 9-11: density and the constraint's Lagrange multiplier
- * lambda_i = -w C_i / (sum_k |grad_k C_i|^2 + epsilon), C_i = max(rho_i / rho_0 - 1, 0).
- * The density uses the spiky kernel whose gradient the constraint uses: with poly6 density and a
- * spiky gradient, corrections are not along the density's gradient, and a converged solve still
- * moves particles sideways every step (a resting pool's upper layers kept drifting at 0.05-0.1 m/s).
- * w (jacobi_weight, about 0.7) damps the Jacobi step: undamped, the step's operator has eigenvalues
- * up to 2.8 on the rest lattice, so those waves of error change by 1 - 2.8 = -1.8 per iteration and
- * grow (with the Chebyshev acceleration, a resting pool 40 layers deep blew up).
- * Compressed fluid has faster modes still (neighbors closer and more of them), so a fixed count,
- * which leaves a deep pool 5-10% compressed, damps by 1 / (1 + C) more (compression_damping);
- * without it a 40-layer pool at dt = 1/60 s with 32 iterations erupted. The auto solve keeps C
- * under 1%, where it only cost iterations (2-6% more on resting pools), and leaves it out (d = 0).
- * A fixed count too small to carry a deep fluid's weight up from the floor (stack_load) scales
- * inverse masses by exp(kappa height) (Macklin et al. 2014, "Unified particle physics", stacking):
- * the sum weights neighbour j's |grad_j C_i|^2 by its inverse mass relative to i's, and
- * compute_delta_p gives i the inverse share of j's multiplier. A correction then lifts the
- * particle above instead of pushing down the one below, and the floor's support climbs the column
- * in a few iterations: unscaled, a 20-layer pool at dt = 1/60 s with 4 iterations sank into
- * itself (33% compressed) and erupted.
- * Only compression is resolved (unilateral), so the free surface does not pull particles into
- * clumps; artificial pressure handles what is left of tensile instability.
- * Positions do not move between this kernel and compute_delta_p, so the per-pair terms that
- * kernel needs (spiky gradient, s_corr) are computed here once and stored beside the neighbor
- * list, and the solids' gradient per particle: delta p then needs no positions and no sqrt. */
+ * lambda_i = -w C_i / ((1 + d C_i) (sum_k |grad_k C_i|^2 + epsilon)), C_i = max(rho_i / rho_0 - 1, 0),
+ * each neighbour's |grad_k C_i|^2 weighted by its inverse mass relative to i's (1 unscaled).
+ * - Density by the spiky kernel, whose gradient the constraint uses: corrections then lie along
+ *   the density's gradient, and a converged solve moves no particle sideways.
+ * - Unilateral: only compression is resolved, so the free surface does not pull particles into
+ *   clumps; artificial pressure (s_corr) handles what is left of tensile instability.
+ * - w (jacobi_weight, about 0.7) damps the Jacobi step, whose operator has eigenvalues up to 2.8
+ *   on the rest lattice: undamped, those error modes change by 1 - 2.8 = -1.8 per iteration.
+ * - d (compression_damping) damps by 1 / (1 + d C) more where the fluid is compressed, whose modes
+ *   are faster still (neighbours closer, and more of them): d = 1 for a fixed count, which leaves
+ *   a deep pool 5-10% compressed; d = 0 for the auto solve, which keeps C under 1%.
+ * - Mass scaling (stack_scale kappa; Macklin et al. 2014, "Unified particle physics", stacking):
+ *   a fixed count too small to carry a deep fluid's weight up from the floor (stack_load) scales
+ *   inverse masses by exp(kappa height), and compute_delta_p gives i the inverse ratio of j's
+ *   multiplier: a correction lifts the particle above instead of pushing down the one below, so
+ *   the floor's support climbs the column in a few iterations.
+ * - Positions do not move between this kernel and compute_delta_p: this one stores the per-pair
+ *   terms (spiky gradient, s_corr) beside the neighbor list, and the solids' gradient per
+ *   particle, so delta p needs no sqrt (and, unscaled, no positions). */
 __kernel void compute_lambda(Params p, __global const float4* predicted, __global const uint* neighbor_count,
                              __global const uint* neighbors, __global const uint* ids, __global float* density,
                              __global float* lambda, __global float4* pair_terms, __global float4* boundary_gradient,
@@ -78,21 +74,23 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   float sum_grad2 = 0.0f;
   const uint count = neighbor_count[i];
   for (uint k = 0; k < count; ++k) {
-    const float3 r = xi - predicted[NEIGHBOR(k)].xyz;
+    const uint slot = neighbor_slot(p, i, k);
+    const float3 r = xi - predicted[neighbors[slot]].xyz;
     const float r2 = dot(r, r);
     float3 gradient;
     rho += p->mass * spiky_and_gradient(p, r, r2, &gradient);  /* 0 beyond h */
     /* Two particles on one point have no direction between them: the ids give one. */
-    if (r2 <= p->coincident_r2) gradient = coincident_gradient(p, ids[i], ids[NEIGHBOR(k)]);
+    if (r2 <= p->coincident_r2) gradient = coincident_gradient(p, ids[i], ids[neighbors[slot]]);
     const float w = poly6(p, r2);
     const float3 grad_j = grad_scale * gradient;
     grad_i += grad_j;
-    const float share = p->stack_scale != 0.0f ? stack_weight(p->stack_scale * dot(up, -r)) : 1.0f;
-    sum_grad2 += share * dot(grad_j, grad_j);
+    /* j's inverse mass relative to i's: j stands dot(up, -r) higher */
+    const float inv_mass_ratio = p->stack_scale != 0.0f ? stack_weight(p->stack_scale * dot(up, -r)) : 1.0f;
+    sum_grad2 += inv_mass_ratio * dot(grad_j, grad_j);
     /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
      * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
      * it pushes the free surface of a pool at rest upward every iteration). */
-    PAIR_TERM(k) = (float4)(gradient, -p->scorr_k * power(fmax(w - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n));
+    pair_terms[slot] = (float4)(gradient, -p->scorr_k * power(fmax(w - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n));
   }
   float3 wall_gradient;
   rho += boundary_density(p, &solids, xi, &wall_gradient);
@@ -105,7 +103,7 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
 
 /* Lines 12-13: position correction with the artificial-pressure term,
  * dp_i = (m / rho_0) sum_j (lambda_i + a_ij lambda_j + s_corr) grad W_ij (a_ij: i's inverse mass
- * relative to j's, 1 unless mass scaling is on; see compute_lambda), plus the solids' share
+ * relative to j's, 1 unless mass scaling is on; see compute_lambda), plus the solids' term
  * (they carry no constraint of their own, so only lambda_i acts through them).
  * A correction is limited to half a kernel radius per iteration: with large time steps a
  * particle squeezed between fluid and a solid can get a lambda whose full step would throw it
@@ -122,10 +120,11 @@ __kernel void compute_delta_p(Params p, __global const float4* predicted, __glob
   const float3 xi = predicted[i].xyz;
   const bool scaled = p->stack_scale != 0.0f;  /* the same for every work-item; unscaled reads no positions */
   for (uint k = 0; k < count; ++k) {
-    const float4 term = PAIR_TERM(k);
-    const uint j = NEIGHBOR(k);
-    const float share = scaled ? stack_weight(p->stack_scale * dot(up, xi - predicted[j].xyz)) : 1.0f;
-    dp += (lambda_i + share * lambda[j] + term.w) * term.xyz;
+    const uint slot = neighbor_slot(p, i, k);
+    const float4 term = pair_terms[slot];
+    const uint j = neighbors[slot];
+    const float inv_mass_ratio = scaled ? stack_weight(p->stack_scale * dot(up, xi - predicted[j].xyz)) : 1.0f;
+    dp += (lambda_i + inv_mass_ratio * lambda[j] + term.w) * term.xyz;
   }
   dp = p->mass * p->inv_rest_density * dp + lambda_i * p->inv_rest_density * boundary_gradient[i].xyz;
   const float limit = 0.5f * p->h, len = length(dp);
@@ -140,6 +139,20 @@ __kernel void apply_delta_p(Params p, __global float4* predicted, __global const
   if (i >= p->num_particles) return;
   const Solids solids = {box_min, box_max, poses, sdf};
   predicted[i] = (float4)(collide(p, &solids, predicted[i].xyz + delta[i].xyz), 0.0f);
+}
+
+/* Lines 14, 16-18 with Chebyshev semi-iterative acceleration of the Jacobi solve (Wang 2015,
+ * "A Chebyshev semi-iterative approach for accelerating projective and position-based dynamics"):
+ * x_{k+1} = x_{k-1} + omega_{k+1} (x_k + dp_k - x_{k-1}). `previous` holds x_{k-1} and gets x_k. */
+__kernel void apply_delta_p_accelerated(Params p, __global float4* predicted, __global const float4* delta,
+                                        __global float4* previous, float omega, float4 box_min, float4 box_max,
+                                        __global const PbfPose* poses, __global const float* sdf) {
+  const uint i = get_global_id(0);
+  if (i >= p->num_particles) return;
+  const Solids solids = {box_min, box_max, poses, sdf};
+  const float3 x = predicted[i].xyz, x_old = previous[i].xyz;
+  previous[i] = (float4)(x, 0.0f);
+  predicted[i] = (float4)(collide(p, &solids, x_old + omega * (x + delta[i].xyz - x_old)), 0.0f);
 }
 
 /* Lines 21 and 23: velocity from the position change, then commit the position
@@ -163,7 +176,7 @@ __kernel void compute_vorticity(Params p, __global const float4* position, __glo
   float3 omega = (float3)(0.0f);
   const uint count = neighbor_count[i];
   for (uint k = 0; k < count; ++k) {
-    const uint j = NEIGHBOR(k);
+    const uint j = neighbors[neighbor_slot(p, i, k)];
     const float3 r = xi - position[j].xyz;
     const float r2 = dot(r, r);
     if (r2 >= p->h2) continue;
@@ -195,7 +208,7 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
   float3 smoothing = (float3)(0.0f);
   const uint count = neighbor_count[i];
   for (uint k = 0; k < count; ++k) {
-    const uint j = NEIGHBOR(k);
+    const uint j = neighbors[neighbor_slot(p, i, k)];
     const float3 r = xi - position[j].xyz;
     const float r2 = dot(r, r);
     if (r2 >= p->h2) continue;
@@ -213,8 +226,9 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
 
 /* The solve's error and the flow's top speed, as per work-group partials the host finishes:
  * x = sum of compression max(rho / rho_0 - 1, 0), y = max speed^2, z = the largest compression.
- * A fixed tree order, so the sums are the same in every run. The work-group size must be a power
- * of two. */
+ * The auto solve reads them after compute_lambda to decide whether to stop, and the top speed
+ * picks the next frame's substeps (CFL). A fixed tree order, so the sums are the same in every
+ * run. The work-group size must be a power of two. */
 __kernel void reduce_solver_error(Params p, __global const float* density, __global const float4* velocity,
                                   __global float4* partial, __local float4* scratch) {
   const uint i = get_global_id(0), l = get_local_id(0);
@@ -235,19 +249,4 @@ __kernel void reduce_solver_error(Params p, __global const float* density, __glo
     barrier(CLK_LOCAL_MEM_FENCE);
   }
   if (l == 0) partial[get_group_id(0)] = scratch[0];
-}
-
-
-/* Lines 14, 16-18 with Chebyshev semi-iterative acceleration of the Jacobi solve (Wang 2015,
- * "A Chebyshev semi-iterative approach for accelerating projective and position-based dynamics"):
- * x_{k+1} = x_{k-1} + omega_{k+1} (x_k + dp_k - x_{k-1}). `previous` holds x_{k-1} and gets x_k. */
-__kernel void apply_delta_p_accelerated(Params p, __global float4* predicted, __global const float4* delta,
-                                        __global float4* previous, float omega, float4 box_min, float4 box_max,
-                                        __global const PbfPose* poses, __global const float* sdf) {
-  const uint i = get_global_id(0);
-  if (i >= p->num_particles) return;
-  const Solids solids = {box_min, box_max, poses, sdf};
-  const float3 x = predicted[i].xyz, x_old = previous[i].xyz;
-  previous[i] = (float4)(x, 0.0f);
-  predicted[i] = (float4)(collide(p, &solids, x_old + omega * (x + delta[i].xyz - x_old)), 0.0f);
 }
