@@ -1,6 +1,6 @@
 /// @file key_location.cpp
-/// @brief Key path -> file:line:col, by reading the scene file again with yaml-cpp (only on the
-/// error path, so loading keeps no positions around).
+/// @brief Key path -> file:line:col: Scene::where from the positions the loader recorded, and
+/// locate_key by reading the scene file again with yaml-cpp.
 #include "pbf/key_location.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <system_error>
 #include <vector>
+
+#include "yaml_fields.hpp"
 
 namespace pbf {
 namespace {
@@ -46,6 +48,17 @@ YAML::Node child(const YAML::Node& node, const std::string& step) {
 
 }  // namespace
 
+FileLoc Scene::where(const std::string& key_path) const {
+  std::string path = key_path;
+  for (;;) {
+    const auto it = locations.find(path);
+    if (it != locations.end()) return it->second;
+    if (path.empty()) return FileLoc{source, 0, 0};
+    const std::size_t cut = path.find_last_of(".[");
+    path = cut == std::string::npos ? std::string() : path.substr(0, cut);
+  }
+}
+
 FileLoc locate_key(const Scene& scene, const std::string& key_path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(scene.source, ec)) return FileLoc{scene.source};
@@ -58,12 +71,10 @@ FileLoc locate_key(const Scene& scene, const std::string& key_path) {
   FileLoc loc{scene.source, 1, 1};
   for (const std::string& step : path_steps(key_path)) {
     if (!node.IsDefined() || node.IsNull()) break;
-    const YAML::Mark mark = node.Mark();
-    if (!mark.is_null()) loc = FileLoc{scene.source, mark.line + 1, mark.column + 1};
+    if (!node.Mark().is_null()) loc = scene_yaml::file_loc(scene.source, node.Mark());
     node.reset(child(node, step));  // reset rebinds; operator= would overwrite the node itself
   }
-  if (node.IsDefined() && !node.Mark().is_null())
-    loc = FileLoc{scene.source, node.Mark().line + 1, node.Mark().column + 1};
+  if (node.IsDefined() && !node.Mark().is_null()) loc = scene_yaml::file_loc(scene.source, node.Mark());
   return loc;
 }
 
