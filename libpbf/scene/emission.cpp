@@ -3,10 +3,11 @@
 #include "pbf/emission.hpp"
 
 #include "pbf/lattice.hpp"
+#include "scene_math.hpp"
+#include "scene_text.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -14,7 +15,7 @@ namespace pbf {
 
 namespace {
 
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+using scene_math::dot;
 
 Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
@@ -119,12 +120,11 @@ std::uint64_t particle_capacity(const Scene& scene, const std::vector<EmitterPla
   const std::uint64_t reach = initial + particles_emitted_until(plans, run_end);
   const std::uint32_t given = scene.solver.max_particles;
   if (given == 0 && reach >= (std::uint64_t{1} << 31)) {
-    char about[32];
-    std::snprintf(about, sizeof about, "%.3g", static_cast<double>(reach));
     throw SceneError(scene.where("emitters"), "emitters",
-                     std::string("expected emitters injecting fewer than 2^31 particles by the last frame (the capacity "
-                                 "solver.max_particles: auto allocates), got about ") +
-                         about + ": end them sooner, or give solver.max_particles and sinks that keep the count down");
+                     "expected emitters injecting fewer than 2^31 particles by the last frame (the capacity "
+                     "solver.max_particles: auto allocates), got about " +
+                         scene_text::short_number(static_cast<double>(reach)) +
+                         ": end them sooner, or give solver.max_particles and sinks that keep the count down");
   }
   if (given == 0) return reach;
   const std::string key = "solver.max_particles";

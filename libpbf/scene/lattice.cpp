@@ -1,11 +1,15 @@
+/// @file lattice.cpp
+/// @brief The initial fluid: the global particle lattice's points inside the fluid volumes and
+/// outside the colliders (see lattice.hpp).
 #include "pbf/lattice.hpp"
 
 #include "pbf/geometry.hpp"
+#include "scene_math.hpp"
+#include "scene_text.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <unordered_set>
 
@@ -13,12 +17,7 @@ namespace pbf {
 
 namespace {
 
-// "1e-30", "1.25e+89", "0.02": a double that may be far outside any integer type, for messages.
-std::string short_number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", v);
-  return text;
-}
+using scene_text::short_number;
 
 // Membership with a tolerance, so a volume edge exactly on a lattice point includes it.
 bool inside(const Box& b, const Vec3& p, double eps) {
@@ -36,12 +35,7 @@ bool inside(const Sphere& s, const Vec3& p, double eps) {
 Box bounds_of(const FluidVolume& v) {
   if (v.shape == FluidVolume::Shape::Box) return v.box;
   if (v.file.shape) return v.file.shape->bounds;
-  Box b;
-  for (int a = 0; a < 3; ++a) {
-    b.min[a] = v.sphere.center[a] - v.sphere.radius;
-    b.max[a] = v.sphere.center[a] + v.sphere.radius;
-  }
-  return b;
+  return scene_math::sphere_bounds(v.sphere);
 }
 
 bool inside_volume(const FluidVolume& v, const Vec3& p, double eps) {

@@ -94,8 +94,7 @@ void check_outputs_fit_memory(const Scene& scene, double particles, std::uint64_
   if (surface) {
     const double need = static_cast<double>(estimate_surface_memory(scene, particles));
     if (need > static_cast<double>(available)) {
-      char voxels[32];
-      std::snprintf(voxels, sizeof voxels, "%.3g", estimate_surface_voxels(scene, particles));
+      const std::string voxels = scene_text::short_number(estimate_surface_voxels(scene, particles));
       const std::string key = "output.surface.voxel_size";
       throw SceneError(scene.where(key), key,
                        "expected a voxel size whose surfacing fits " + machine + ", got " +

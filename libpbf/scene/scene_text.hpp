@@ -1,7 +1,10 @@
 #pragma once
-// What the scene loader and writer must spell the same way: enum names and number text.
+/// @file scene_text.hpp
+/// @brief How scene/ spells its words and numbers: the enum names the loader and writer share,
+/// number text that reads back exactly, and short numbers for messages.
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -24,6 +27,14 @@ inline std::string format_number(double v) {
   const auto end = whole ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed).ptr
                          : std::to_chars(buf, buf + sizeof buf, v).ptr;
   return std::string(buf, end);
+}
+
+/// Three significant digits ("1e-30", "1.25e+89", "0.02"), for messages about a double that may
+/// lie far outside any integer type.
+inline std::string short_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", v);
+  return text;
 }
 
 }  // namespace pbf::scene_text
