@@ -7,7 +7,6 @@
 /// kernel_radius or voxel_size in a Scene that was built in code rather than loaded.
 #include <yaml-cpp/yaml.h>
 
-#include <charconv>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -20,10 +19,12 @@ namespace {
 
 using scene_text::format_number;
 using scene_text::kAnimationTypes;
+using scene_text::kColliderMotions;
+using scene_text::kInterpolations;
 using scene_text::kMeshFormats;
+using scene_text::kSlips;
 using scene_text::kSurfaceMethods;
 using scene_text::kWalls;
-
 
 // One `key: value` per call; doubles go out as text so that they round-trip exactly.
 void put(YAML::Emitter& out, const char* key, double v) {
@@ -161,11 +162,10 @@ void put_shape_file(YAML::Emitter& out, const char* key, const ShapeFile& f) {
 }
 
 void put_animation(YAML::Emitter& out, const ColliderAnimation& a) {
-  static const char* types[] = {"keys", "sine", "ramp", "compress"};
   out << YAML::Key << "animation" << YAML::Value << YAML::BeginMap;
-  put(out, "type", std::string(types[static_cast<int>(a.type)]));
+  put(out, "type", kColliderMotions[static_cast<std::size_t>(a.type)]);
   if (a.type == ColliderAnimation::Type::Keys) {
-    put(out, "interpolation", std::string(a.interpolation == ColliderAnimation::Interpolation::Linear ? "linear" : "smooth"));
+    put(out, "interpolation", kInterpolations[static_cast<std::size_t>(a.interpolation)]);
     out << YAML::Key << "keys" << YAML::Value << YAML::BeginSeq;
     for (const auto& k : a.keys) {
       out << YAML::Flow << YAML::BeginMap;
@@ -212,7 +212,7 @@ void write_colliders(YAML::Emitter& out, const std::vector<Collider>& colliders)
       case Collider::Shape::Vdb: put_shape_file(out, "vdb", c.file); break;
     }
     put(out, "friction", c.friction);
-    put(out, "slip", std::string(c.no_slip ? "no_slip" : "free_slip"));
+    put(out, "slip", kSlips[c.no_slip ? 0 : 1]);  // kSlips[0] is no_slip, as the loader reads it
     if (c.animation) put_animation(out, *c.animation);
     out << YAML::EndMap;
   }
