@@ -7,7 +7,7 @@ add_library(pbf_scene STATIC
   read_sources.cpp    # emitters and sinks
   scene_writer.cpp
   key_location.cpp    # key path -> file:line:col
-  domain.cpp
+  motion.cpp          # the domain wall and the colliders at time t
   lattice.cpp
   emission.cpp        # the emitters' batches and their schedule
   memory.cpp          # host memory, and what the lattice fill, surfacing and previews need

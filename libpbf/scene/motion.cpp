@@ -1,5 +1,10 @@
+/// @file motion.cpp
+/// @brief Where the moving parts of a scene are at time t: the domain's animated wall, and each
+/// collider's rigid pose and its signed distance.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
@@ -40,10 +45,6 @@ Box domain_box_at(const Scene& scene, double t) {
   if (anim.wall == W::MaxZ || anim.wall == W::BothZ) box.max[2] -= d;
   return box;
 }
-
-}  // namespace pbf
-
-namespace pbf {
 
 namespace {
 
