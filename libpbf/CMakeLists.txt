@@ -1,4 +1,5 @@
 # One static library per stage of the data flow, so each stage (and its tests) builds on its own.
+add_subdirectory(util)      # pbf_util:    FNV-1a, the hash io and run write into files
 add_subdirectory(geometry)  # pbf_geometry: mesh / level-set files -> triangles + signed distance
 add_subdirectory(scene)     # pbf_scene:   YAML -> Scene, validation with file:line:col
 add_subdirectory(cl)        # pbf_cl:      OpenCL context, program builds, error names, profiling

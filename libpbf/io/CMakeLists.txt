@@ -12,4 +12,5 @@ target_include_directories(pbf_io PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include)
 # CommonExecutionModel: vtkExecutive (error observer on the pipeline);
 # CommonMisc: vtkErrorCode (names of writer/reader error codes); IOCore: vtkDataCompressor.
 target_link_libraries(pbf_io PUBLIC pbf_scene VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel
-                                    VTK::CommonMisc VTK::IOCore VTK::IOXML)
+                                    VTK::CommonMisc VTK::IOCore VTK::IOXML
+                             PRIVATE pbf_util)

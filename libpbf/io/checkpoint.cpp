@@ -15,8 +15,10 @@
 #include <cstring>
 #include <fstream>
 #include <new>
+#include <string_view>
 #include <system_error>
 
+#include "pbf/hash.hpp"
 #include "pbf/io.hpp"
 
 namespace pbf {
@@ -29,14 +31,6 @@ constexpr std::size_t kFixedHeader = 8 + 4 + 4 + 8 + 4 + 4 + 8;
 constexpr std::uint32_t kMaxText = 4096;  ///< bound on each DeviceRecord string
 constexpr std::size_t kBytesPerParticle = 4 * 4 + 4 * 4 + 4 + 4;
 constexpr std::uint32_t kMaxEmitters = scene_limits::kMaxEmitters;
-
-std::uint64_t fnv1a(const char* data, std::size_t size, std::uint64_t hash = 14695981039346656037ull) {
-  for (std::size_t i = 0; i < size; ++i) {
-    hash ^= static_cast<unsigned char>(data[i]);
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 
 class Writer {
  public:
@@ -143,7 +137,7 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
   const std::string bytes = read_bytes(path, static_cast<std::size_t>(file_size));
   std::uint64_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
-  if (fnv1a(bytes.data(), bytes.size() - sizeof stored) != stored)
+  if (fnv1a64(std::string_view(bytes.data(), bytes.size() - sizeof stored)) != stored)
     throw CheckpointError(name + ": checkpoint is corrupt (checksum mismatch)");
 
   Reader r(bytes, name);
@@ -182,8 +176,7 @@ Scene physics_of(const Scene& scene) {
 }
 
 std::uint64_t scene_hash(const Scene& scene) {
-  const std::string text = to_yaml(physics_of(scene));
-  return fnv1a(text.data(), text.size());
+  return fnv1a64(to_yaml(physics_of(scene)));
 }
 
 void validate_state(const SolverState& s, std::size_t n, const std::string& where) {
@@ -239,7 +232,7 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put_array(c.state.velocities);
   w.put_array(c.state.densities);
   w.put_array(c.state.ids);
-  const std::uint64_t checksum = fnv1a(w.bytes().data(), w.bytes().size());
+  const std::uint64_t checksum = fnv1a64(w.bytes());
   w.put(checksum);
   write_text_atomically(path, w.bytes());  // failures name `path` and the reason
 }

@@ -18,6 +18,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "pbf/hash.hpp"
 #include "pbf/io.hpp"
 
 namespace pbf {
@@ -27,12 +28,6 @@ std::string hex(std::uint64_t value, int digits) {
   char text[24];
   std::snprintf(text, sizeof text, "%0*llx", digits, static_cast<unsigned long long>(value));
   return text;
-}
-
-std::uint64_t fnv(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  return h;
 }
 
 std::string host_name() {
@@ -106,7 +101,7 @@ std::string file_line(std::uint64_t hash, const std::string& path) { return "fil
 }  // namespace
 
 const std::string& host_tag() {
-  static const std::string tag = hex(fnv(host_name() + "\n" + boot_id()) & 0xffffffffu, 8);
+  static const std::string tag = hex(fnv1a64(host_name() + "\n" + boot_id()) & 0xffffffffu, 8);
   return tag;
 }
 

@@ -17,6 +17,7 @@
 
 #include "pbf/checkpoint.hpp"
 #include "pbf/cl.hpp"
+#include "pbf/hash.hpp"
 #include "pbf/key_location.hpp"
 #include "pbf/memory.hpp"
 #include "pbf/output_folder.hpp"
@@ -152,19 +153,13 @@ std::string hex64(std::uint64_t value) {
   return text;
 }
 
-std::uint64_t fnv1a(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
-
 /// The device, driver and kernel build this run computes with; a checkpoint records them.
 DeviceRecord device_record(const ClContext& cl) {
   DeviceRecord r;
   r.device = cl.info().name;
   r.driver = cl.info().platform + " " + cl.info().platform_version + ", driver " + cl.info().driver;
   r.build = std::string(kernel_build_options()) + ", kernel sources " +
-            hex64(fnv1a(assemble_program_source(embedded_kernels())));
+            hex64(fnv1a64(assemble_program_source(embedded_kernels())));
   return r;
 }
 
