@@ -18,7 +18,7 @@ add_library(pbf_surface STATIC
 )
 target_include_directories(pbf_surface PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include)
 target_compile_definitions(pbf_surface PUBLIC PBF_WITH_OPENVDB=1)
-target_link_libraries(pbf_surface PUBLIC OpenVDB::openvdb TBB::tbb pbf_io pbf_scene)
+target_link_libraries(pbf_surface PUBLIC OpenVDB::openvdb TBB::tbb pbf_io pbf_scene PRIVATE pbf_util)
 
 # The version goes into every .vdb's file metadata.
 set_source_files_properties(surface.cpp PROPERTIES COMPILE_DEFINITIONS PBF_VERSION="${PROJECT_VERSION}")

@@ -7,12 +7,15 @@
 /// bytes: still unique per content, as the readers need, and now reproducible.
 #include <openvdb/io/Archive.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <string_view>
 
+#include "pbf/hash.hpp"
 #include "pbf/io.hpp"
 #include "pbf/surface.hpp"
 
@@ -37,14 +40,11 @@ bool looks_like_uuid(const std::string& text) {
 
 /// Two 64-bit FNV-1a hashes (different offset bases) of the file's bytes without its UUID.
 std::array<std::uint64_t, 2> hash_without_uuid(const std::string& bytes) {
-  std::array<std::uint64_t, 2> h{0xcbf29ce484222325ull, 0x84222325cbf29ce4ull};
-  constexpr std::uint64_t kPrime = 0x100000001b3ull;
-  for (std::size_t at = 0; at < bytes.size(); ++at) {
-    if (at >= static_cast<std::size_t>(kUuidOffset) && at < static_cast<std::size_t>(kUuidOffset) + kUuidLength) continue;
-    const auto byte = static_cast<unsigned char>(bytes[at]);
-    h[0] = (h[0] ^ byte) * kPrime;
-    h[1] = (h[1] ^ byte) * kPrime;
-  }
+  const std::string_view all(bytes);
+  const std::string_view before = all.substr(0, static_cast<std::size_t>(kUuidOffset));
+  const std::string_view after = all.substr(std::min(all.size(), static_cast<std::size_t>(kUuidOffset) + kUuidLength));
+  std::array<std::uint64_t, 2> h{kFnv1a64Basis, 0x84222325cbf29ce4ull};
+  for (std::uint64_t& hash : h) hash = fnv1a64(after, fnv1a64(before, hash));
   return h;
 }
 
