@@ -5,6 +5,7 @@
 
 #include "pbf/cl.hpp"
 #include "reference.hpp"
+#include "solver/kernel_args.hpp"
 
 namespace pbf::test {
 
@@ -30,11 +31,14 @@ std::vector<T> download(const cl::Buffer& b, std::size_t n) {
   return out;
 }
 
-template <class... Args>
-void run_kernel(const char* name, std::size_t items, const Args&... args) {
-  cl::Kernel k(device().program(), name);
-  cl_uint i = 0;
-  (k.setArg(i++, args), ...);
+/// The solver's kernels on the test device, their arguments bound as the solver binds them.
+inline SolverKernels& kernels() {
+  static SolverKernels k(device().program());
+  return k;
+}
+
+/// Runs `k` (its arguments set) over `items` work-items and waits for it.
+inline void run(cl::Kernel& k, std::size_t items) {
   const std::size_t wg = 64;
   device().queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange((items + wg - 1) / wg * wg), cl::NDRange(wg));
   device().queue().finish();

@@ -53,6 +53,11 @@ struct Fixture {
   reference::Walls walls{{0, 0, 0}, {0.6, 0.5, 0.4}};
   cl_float4 box_min{{0, 0, 0, 0}}, box_max{{0.6f, 0.5f, 0.4f, 0}};
 
+  /// The domain's walls and the colliders at rest (no distance grids), as the collision kernels take them.
+  Solids resting_solids() const {
+    return {box_min, box_max, upload(collider_poses(scene, 0.0)), upload(std::vector<float>(1))};
+  }
+
   explicit Fixture(std::size_t n, unsigned seed = 7)
       : x(random_points(n, {0, 0, 0}, {0.6, 0.5, 0.4}, seed)),
         params(make_params(scene, constants, static_cast<std::uint32_t>(n))) {
@@ -109,8 +114,10 @@ std::vector<double> lambdas_on_device(Fixture& f, const reference::Neighbors& nb
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
              lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
-             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)), solids = upload(std::vector<float>(4 * n));
-  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
+             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
+             boundary_gradient = upload(std::vector<float>(4 * n));
+  run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, pairs, boundary_gradient, f.resting_solids()),
+      n);
   if (density_out) *density_out = download<float>(density, n);
   return as_double(download<float>(lambda, n));
 }
@@ -120,7 +127,10 @@ std::vector<double> lambdas_on_device(Fixture& f, const reference::Neighbors& nb
 TEST_CASE("host and device agree on the shared struct layout", "[layout]") {
   cl::Buffer params = upload_params(PbfParams{});
   cl::Buffer out = upload(std::vector<std::uint32_t>(64, 0));
-  run_kernel("report_shared_layout", 1, params, out);
+  cl::Kernel report(device().program(), "report_shared_layout");  // a test kernel: not one of the solver's
+  report.setArg(0, params);
+  report.setArg(1, out);
+  run(report, 1);
   const std::vector<std::uint32_t> device_layout = download<std::uint32_t>(out, 64);
   std::vector<std::uint32_t> host_layout{sizeof(PbfParams), sizeof(PbfCollider), sizeof(PbfCounters), sizeof(PbfPose)};
 #define PBF_HOST_OFFSET(field) host_layout.push_back(offsetof(PbfParams, field));
@@ -169,7 +179,7 @@ TEST_CASE("neighbor grid: counting sort, canonical order and neighbor lists matc
              lists = upload(std::vector<std::uint32_t>(n * f.params.max_neighbors)),
              counters = upload(std::vector<std::uint32_t>(4, 0));
   cl::Buffer no_sinks = upload(std::vector<std::uint32_t>(1, 0));
-  run_kernel("count_particles_per_cell", n, params, predicted, no_sinks, cl_uint(0), particle_cell, cell_start);
+  run(kernels().count_particles_per_cell(params, predicted, no_sinks, 0, particle_cell, cell_start), n);
   std::vector<std::uint32_t> ref_counts(cells + 1, 0);
   for (const V3& p : f.x) ref_counts[reference::cell_index(f.params, p)]++;
   REQUIRE(download<std::uint32_t>(cell_start, cells + 1) == ref_counts);
@@ -180,10 +190,11 @@ TEST_CASE("neighbor grid: counting sort, canonical order and neighbor lists matc
   REQUIRE(starts == reference::exclusive_scan(ref_counts));
   REQUIRE(starts[cells] == n);
 
-  run_kernel("scatter_particles_to_cells", n, params, particle_cell, cell_start, cell_fill, sorted_index);
-  run_kernel("sort_cells_by_id", cells, params, cell_start, id_buf, sorted_index);
-  run_kernel("reorder_particles", n, params, sorted_index, position, velocity, predicted, id_buf, pos_out, vel_out,
-             pred_out, ids_out);
+  run(kernels().scatter_particles_to_cells(params, particle_cell, cell_start, cell_fill, sorted_index), n);
+  run(kernels().sort_cells_by_id(params, cell_start, id_buf, sorted_index), cells);
+  run(kernels().reorder_particles(params, sorted_index, position, velocity, predicted, id_buf, pos_out, vel_out,
+                                  pred_out, ids_out),
+      n);
   const auto sorted_ids = download<std::uint32_t>(ids_out, n);
   const auto sorted_x = from_float4(download<float>(pred_out, 4 * n));
 
@@ -198,7 +209,7 @@ TEST_CASE("neighbor grid: counting sort, canonical order and neighbor lists matc
   }
 
   SECTION("neighbor lists hold exactly the particles within h") {
-    run_kernel("find_neighbors", n, params, cell_start, pred_out, counts, lists, counters);
+    run(kernels().find_neighbors(params, cell_start, pred_out, counts, lists, counters), n);
     const auto count = download<std::uint32_t>(counts, n);
     const auto list = download<std::uint32_t>(lists, n * f.params.max_neighbors);
     REQUIRE(download<std::uint32_t>(counters, 4)[0] == 0);
@@ -323,12 +334,14 @@ TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]")
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
              lists = upload(device_neighbor_lists(nb, f.params)), lambda = upload(lambda_f), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
-             solids = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
+             boundary_gradient = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
   // compute_lambda leaves the pair terms and solids' gradients delta p reads; then the reference's
   // lambdas replace the device's, so this test sees delta p alone.
   cl::Buffer scratch = upload(std::vector<float>(n));
-  run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, scratch, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
-  run_kernel("compute_delta_p", n, params, pos, cnt, lists, pairs, solids, lambda, delta);
+  run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, scratch, pairs, boundary_gradient,
+                               f.resting_solids()),
+      n);
+  run(kernels().compute_delta_p(params, pos, cnt, lists, pairs, boundary_gradient, lambda, delta), n);
   check_vectors(from_float4(download<float>(delta, 4 * n)), reference::delta_p(f.params, f.ref, f.x, nb, lambda_d, f.walls),
                 1e-3);
 }
@@ -338,7 +351,7 @@ TEST_CASE("collision keeps particles in the domain and out of colliders", "[coll
   const std::size_t n = f.x.size();
   std::vector<V3> delta = random_points(n, {-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}, 12);
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), d = upload(to_float4(delta));
-  run_kernel("apply_delta_p", n, params, pos, d, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
+  run(kernels().apply_delta_p(params, pos, d, f.resting_solids()), n);
   const auto got = from_float4(download<float>(pos, 4 * n));
   std::vector<V3> want(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -368,12 +381,12 @@ TEST_CASE("vorticity and XSPH viscosity match the reference", "[vorticity][xsph]
              cnt = upload(counts), lists = upload(device_neighbor_lists(nb, f.params)),
              rho = upload(density_f), omega = upload(std::vector<float>(4 * n)), out = upload(std::vector<float>(4 * n));
 
-  run_kernel("compute_vorticity", n, params, pos, vel, cnt, lists, rho, omega);
+  run(kernels().compute_vorticity(params, pos, vel, cnt, lists, rho, omega), n);
   const std::vector<V3> omega_device = from_float4(download<float>(omega, 4 * n));
   check_vectors(omega_device, reference::vorticity(f.ref, f.x, v, nb, density), 1e-3);
 
   // Feed the reference the device's omega so the second pass is tested on its own.
-  run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, rho, out, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
+  run(kernels().apply_vorticity_and_viscosity(params, pos, vel, omega, cnt, lists, rho, out, f.resting_solids()), n);
   check_vectors(from_float4(download<float>(out, 4 * n)),
                 reference::vorticity_and_viscosity(f.params, f.ref, f.x, v, as_float(omega_device), nb, density, f.walls),
                 1e-3);
@@ -425,20 +438,22 @@ TEST_CASE("particles on one point are pushed apart, opposite ways, the same way 
   const std::size_t n = f.x.size();
   std::vector<std::uint32_t> counts(n);
   for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
-  auto run = [&] {
+  auto delta_p_on_device = [&] {
     cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
                lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
                density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
                pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
-               solids = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
-    run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max, upload(collider_poses(f.scene, 0.0)), upload(std::vector<float>(1)));
-    run_kernel("compute_delta_p", n, params, pos, cnt, lists, pairs, solids, lambda, delta);
+               boundary_gradient = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
+    run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, pairs, boundary_gradient,
+                                 f.resting_solids()),
+        n);
+    run(kernels().compute_delta_p(params, pos, cnt, lists, pairs, boundary_gradient, lambda, delta), n);
     return from_float4(download<float>(delta, 4 * n));
   };
-  const std::vector<V3> dp = run();
+  const std::vector<V3> dp = delta_p_on_device();
   const V3 apart{dp[0][0] - dp[1][0], dp[0][1] - dp[1][1], dp[0][2] - dp[1][2]};
   CHECK(std::sqrt(apart[0] * apart[0] + apart[1] * apart[1] + apart[2] * apart[2]) > 1e-3 * f.ref.spacing);
-  const std::vector<V3> again = run();
+  const std::vector<V3> again = delta_p_on_device();
   for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) CHECK(again[i][a] == dp[i][a]);
 }
@@ -470,12 +485,12 @@ TEST_CASE("moving colliders: density, collision, drag and friction match the ref
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
              lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
-             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)), solids = upload(std::vector<float>(4 * n)),
-             pose = upload(poses), grids = upload(std::vector<float>(1));
+             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
+             boundary_gradient = upload(std::vector<float>(4 * n));
+  const Solids posed{f.box_min, f.box_max, upload(poses), upload(std::vector<float>(1))};
 
   SECTION("density and lambda") {
-    run_kernel("compute_lambda", n, params, pos, cnt, lists, ids, density, lambda, pairs, solids, f.box_min, f.box_max,
-               pose, grids);
+    run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, pairs, boundary_gradient, posed), n);
     std::vector<double> ref_density, ref_lambda;
     reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, ref_density, ref_lambda);
     const std::vector<float> got = download<float>(density, n);
@@ -494,7 +509,7 @@ TEST_CASE("moving colliders: density, collision, drag and friction match the ref
   SECTION("collision") {
     std::vector<V3> delta = random_points(n, {-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}, 32);
     cl::Buffer d = upload(to_float4(delta));
-    run_kernel("apply_delta_p", n, params, pos, d, f.box_min, f.box_max, pose, grids);
+    run(kernels().apply_delta_p(params, pos, d, posed), n);
     const auto got = from_float4(download<float>(pos, 4 * n));
     std::vector<V3> want(n);
     for (std::size_t i = 0; i < n; ++i)
@@ -512,10 +527,9 @@ TEST_CASE("moving colliders: density, collision, drag and friction match the ref
     rho.assign(rho_f.begin(), rho_f.end());
     cl::Buffer vel = upload(to_float4(v)), r = upload(rho_f), omega = upload(std::vector<float>(4 * n)),
                out = upload(std::vector<float>(4 * n));
-    run_kernel("compute_vorticity", n, params, pos, vel, cnt, lists, r, omega);
+    run(kernels().compute_vorticity(params, pos, vel, cnt, lists, r, omega), n);
     const std::vector<V3> omega_device = from_float4(download<float>(omega, 4 * n));
-    run_kernel("apply_vorticity_and_viscosity", n, params, pos, vel, omega, cnt, lists, r, out, f.box_min, f.box_max,
-               pose, grids);
+    run(kernels().apply_vorticity_and_viscosity(params, pos, vel, omega, cnt, lists, r, out, posed), n);
     check_vectors(from_float4(download<float>(out, 4 * n)),
                   reference::vorticity_and_viscosity(f.params, f.ref, f.x, v, as_float(omega_device), nb, rho, f.walls),
                   1e-3);
