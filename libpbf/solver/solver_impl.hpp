@@ -1,0 +1,138 @@
+#pragma once
+// Solver::Impl, private to libpbf/solver: the device state and the parts of the step, one file per purpose.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "kernel_args.hpp"
+#include "pbf/emission.hpp"
+#include "pbf/lattice.hpp"
+#include "pbf/prefix_sum.hpp"
+#include "pbf/solver.hpp"
+
+namespace pbf {
+
+constexpr std::size_t kFloat4 = 4 * sizeof(float);
+
+inline cl_float4 to_float4(const Vec3& v) {
+  return cl_float4{{static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]), 0.0f}};
+}
+
+struct Solver::Impl {
+  Scene scene;
+  ClContext& cl;
+  SolverConstants constants;
+  PbfParams params{};
+  // The particle count: `n` is exact between frames (read back once per frame); inside a frame
+  // the device holds the live count in params_buffer's num_particles, and the host launches
+  // over `n_bound` >= it (n plus what the emitters injected since). Buffers hold `capacity`.
+  std::uint32_t n = 0, n_bound = 0, capacity = 0;
+  std::vector<EmitterPlan> plans;
+  std::vector<std::uint64_t> emitted;  // batches injected per emitter
+  std::vector<std::uint32_t> first_point;  // each plan's first point in emitter_points
+  std::uint32_t next_id = 0;           // ids are never reused: sunk particles' ids stay retired
+  std::uint32_t num_sinks = 0;
+  std::uint64_t steps = 0;
+  int frame = 0;       // frames advanced: simulated time = frame / fps
+  double frame_dt = 0;  // 1 / fps; a step is frame_dt / substeps
+  std::size_t work_group = 64;
+  KernelProfile profile;
+  std::uint32_t overflow_seen = 0;
+  FrameSolveStats frame_stats;  // of the frame advanced last
+  SolverTotals totals;
+
+  // Particle arrays, in cell order after each grid build; *_next are the reorder targets.
+  cl::Buffer params_buffer, counters;
+  cl::Buffer position, velocity, predicted, ids;
+  cl::Buffer position_next, velocity_next, predicted_next, ids_next;
+  cl::Buffer frame_position, frame_velocity, frame_ids;  // the frame's start, to redo it after growing lists
+  cl::Buffer delta, vorticity, velocity_smoothed, density, lambda;
+  cl::Buffer previous;  // the iterate before the last, for Chebyshev acceleration
+  cl::Buffer particle_cell, sorted_index, neighbor_count, neighbors;
+  cl::Buffer pair_terms, boundary_gradient;  // per neighbor slot / per particle, from compute_lambda
+  cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
+  cl::Buffer error_partials;         // per work-group (compression sum, max speed^2, max compression)
+  cl::Buffer poses, distance_grids;  // colliders where they are at the step's end; SDF colliders' grids
+  std::vector<std::vector<PbfPose>> step_poses;  // the frame's, per step: written before each step
+  bool colliders_move = false;
+  bool colliders_grip = false;  // some collider has friction (applied with viscosity)
+  cl::Buffer emitter_points, sinks, live_count;  // every plan's batch (float4); PbfSink[]; one uint
+  std::vector<cl_float4> partials_host;
+  std::unique_ptr<PrefixSum> prefix_sum;
+  std::unique_ptr<SolverKernels> kernels;
+
+  Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
+
+  // Enqueues `k` (its arguments set by SolverKernels) over `items` work-items, padded to the
+  // work-group. The kernel's own name labels its profiling record.
+  void launch(std::size_t items, cl::Kernel& k) {
+    if (items == 0) return;  // a sink may take every particle
+    const std::size_t global = (items + work_group - 1) / work_group * work_group;
+    cl::Event event;
+    cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group), nullptr,
+                                    cl.profiling() ? &event : nullptr);
+    if (cl.profiling()) profile.record(k.getInfo<CL_KERNEL_FUNCTION_NAME>(), event);
+  }
+
+  // device_arrays.cpp: buffers, device-side copies, and the particle arrays to and from the host.
+  cl::Buffer buffer(std::size_t bytes);
+  void allocate();
+  void allocate_neighbor_lists();
+  void fill_zero(cl::Buffer& b, std::size_t bytes);
+  void copy(const cl::Buffer& from, cl::Buffer& to, std::size_t bytes);
+  void copy_count(const cl::Buffer& from, std::size_t offset);
+  void write_count(std::uint32_t count);
+  std::uint32_t read_live_count();
+  void upload_initial_particles(const LatticeFill& fill);
+  void read_particles(std::uint32_t count, SolverState& host);
+  void write_particles(std::uint32_t count, const SolverState& host);
+  template <class Host>
+  void copy_particles(std::uint32_t count, Host& host);  // both of the above, in device_arrays.cpp
+
+  // neighbor_grid.cpp: the grid, and the frame redone with longer lists when one overflowed.
+  void build_neighbor_grid();
+  std::uint32_t read_overflow();
+  void grow_neighbor_lists();
+  struct FrameStart {
+    std::uint64_t steps = 0;
+    std::uint32_t n = 0, next_id = 0;
+    std::vector<std::uint64_t> emitted;
+  };
+  FrameStart keep_frame_start();
+  void return_to_frame_start(const FrameStart& start);
+
+  // sources.cpp: emitters and sinks.
+  void upload_emitters_and_sinks();
+  void check_frame_injections() const;
+  void emit(double t);
+
+  // density_solve.cpp: the density constraint's iterations.
+  struct Reduced {
+    double mean_compression = 0, max_speed = 0, peak_compression = 0;
+  };
+  Reduced reduce();
+  struct DensitySolve {
+    int iterations = 0;
+    double error = 0;  // mean compression the adaptive solve ended with; 0 for a fixed count
+  };
+  DensitySolve solve_density(const Solids& solids);
+  DensitySolve solve_fixed_count(const Solids& solids);
+  DensitySolve solve_to_error(const Solids& solids);
+  void compute_lambda(const Solids& solids);
+  void compute_delta_p();
+  void compute_initial_density();
+
+  // time_step.cpp: substeps, the step's dt and what the solids are during a step.
+  int choose_substeps();
+  void set_dt(double step_dt);
+  void run_frame(int substeps);
+  Solids place_solids(double t_end, int step_in_frame);
+
+  // solver.cpp: one step of Algorithm 1.
+  void step(double step_dt, double t_start, double t_end, int step_in_frame);
+  void vorticity_and_viscosity(const Solids& solids);
+  void count_step(const DensitySolve& solve);
+};
+
+}  // namespace pbf

@@ -1,0 +1,66 @@
+// Time stepping: the frame's substeps (CFL or fixed), each step's dt, and the solids where a step ends.
+#include <algorithm>
+#include <cmath>
+
+#include "solver_impl.hpp"
+
+namespace pbf {
+
+// Substeps of the next frame, from the state at its start: the fastest particle (or emitter on
+// during the frame), plus what gravity can add over the frame, crosses at most `cfl` particle
+// spacings per step. Emitters' speeds depend on time alone: runs stay reproducible.
+int Solver::Impl::choose_substeps() {
+  const SolverSettings& s = scene.solver;
+  if (s.substeps > 0) return s.substeps;
+  const double g = std::sqrt(s.gravity[0] * s.gravity[0] + s.gravity[1] * s.gravity[1] + s.gravity[2] * s.gravity[2]);
+  // Emitters on during the frame inject at their own speed, whatever the flow does yet.
+  double speed = reduce().max_speed;
+  const double frame_start = frame * frame_dt, frame_end = frame_start + frame_dt;
+  for (const EmitterPlan& plan : plans)
+    if (!plan.points.empty() && plan.start < frame_end && plan.end > frame_start)
+      speed = std::max(speed, std::sqrt(plan.velocity[0] * plan.velocity[0] + plan.velocity[1] * plan.velocity[1] +
+                                        plan.velocity[2] * plan.velocity[2]));
+  speed += g * frame_dt;
+  const double wanted = std::ceil(frame_dt * speed / (s.cfl * s.particle_spacing) - 1e-9);
+  return static_cast<int>(std::clamp(wanted, 1.0, static_cast<double>(s.max_substeps)));
+}
+
+void Solver::Impl::set_dt(double step_dt) {
+  const float dt = static_cast<float>(step_dt);
+  if (dt == params.dt) return;
+  params.dt = dt;
+  params.inv_dt = static_cast<float>(1.0 / step_dt);
+  params.stack_scale = static_cast<float>(stack_mass_scale(scene, step_dt));
+  // dt, inv_dt and stack_scale only: the device's live count must not be overwritten mid-frame.
+  static_assert(offsetof(PbfParams, inv_dt) == offsetof(PbfParams, dt) + sizeof(float) &&
+                    offsetof(PbfParams, stack_scale) == offsetof(PbfParams, inv_dt) + sizeof(float),
+                "dt, inv_dt, stack_scale adjacent");
+  cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, offsetof(PbfParams, dt), 3 * sizeof(float), &params.dt);
+}
+
+// The frame's substeps, enqueued back to back; moving colliders' poses for every step are
+// computed first, so each step's non-blocking write reads host memory that outlives it.
+void Solver::Impl::run_frame(int substeps) {
+  frame_stats = FrameSolveStats{};
+  frame_stats.substeps = substeps;
+  const double frame_start = frame * frame_dt, step_dt = frame_dt / substeps;
+  // The previous frame ended on a blocking read, so no write still reads these.
+  if (colliders_move) {
+    step_poses.resize(static_cast<std::size_t>(substeps));
+    for (int k = 1; k <= substeps; ++k) step_poses[k - 1] = collider_poses(scene, frame_start + k * step_dt);
+  }
+  for (int k = 1; k <= substeps; ++k) step(step_dt, frame_start + (k - 1) * step_dt, frame_start + k * step_dt, k - 1);
+}
+
+// The domain's walls and the colliders where they are at t_end, the end of the frame's step
+// `step_in_frame`: the collision kernels place particles against the solids of the step's end.
+Solids Solver::Impl::place_solids(double t_end, int step_in_frame) {
+  const Box walls = domain_box_at(scene, t_end);
+  if (colliders_move) {
+    const std::vector<PbfPose>& at_end = step_poses[static_cast<std::size_t>(step_in_frame)];
+    cl.queue().enqueueWriteBuffer(poses, CL_FALSE, 0, sizeof(PbfPose) * at_end.size(), at_end.data());
+  }
+  return Solids{to_float4(walls.min), to_float4(walls.max), poses, distance_grids};
+}
+
+}  // namespace pbf
