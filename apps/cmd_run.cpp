@@ -115,7 +115,7 @@ void add_run_command(CLI::App& app, Commands& commands) {
       "(nothing written); 1 device error, divergence, I/O error or interrupted.\n"
       "Examples: pbf run scenes/dam_break.yaml\n"
       "          pbf run scenes/dam_break.yaml -o /farm/db --frames 0:30 && pbf run ... --frames 30:60 --resume");
-  sub->add_option("scene", args->scene, "Scene file (YAML, see the README's Scenes section)")
+  sub->add_option("scene", args->scene, "Scene file (YAML; every key: docs/scene-format.md)")
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("-o,--output", args->output, "Output folder (default: out/<scene name>)");

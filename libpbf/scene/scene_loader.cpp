@@ -1,5 +1,5 @@
 /// @file scene_loader.cpp
-/// @brief YAML scene file -> validated pbf::Scene (scene format v1, as the README's Scenes section documents it).
+/// @brief YAML scene file -> validated pbf::Scene (scene format v1, as docs/scene-format.md documents it).
 ///
 /// load_scene reads the file within the format's limits (a regular file of at most 1 MiB, one YAML
 /// document, no value past 256 characters), then the sections in dependency order; the typed field

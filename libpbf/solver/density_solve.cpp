@@ -9,7 +9,7 @@ namespace pbf {
 namespace {
 
 /// The auto solve stops only when, besides the mean, no particle is compressed more than this
-/// many times solver.max_density_error (docs: README, The solver).
+/// many times solver.max_density_error (docs/solver.md).
 constexpr double kPeakErrorFactor = 5;
 /// A fixed iteration count rebuilds the neighbor lists after every this many iterations (a
 /// 20-layer pool at dt = 1/60 s and 16 iterations holds with 2 or 4, not with 8).

@@ -396,7 +396,7 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
                          ", largest buffer " + mib(device.max_allocation) + "), got " + std::to_string(num_particles) +
                          " particles needing about " + mib(need) + " (largest buffer " + mib(largest) +
                          "): use a larger particle_spacing or another --device");
-  // Neighbor slots are indexed in 32 bits on the device (kernels/solver.cl NEIGHBOR_SLOT).
+  // Neighbor slots are indexed in 32 bits on the device (kernels/pbf_shared.h neighbor_slot).
   const double slots = static_cast<double>(num_particles) * c.max_neighbors;
   if (slots >= 4294967296.0)
     throw SceneError(at, spacing,

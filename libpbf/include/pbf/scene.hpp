@@ -109,7 +109,7 @@ double collider_signed_distance(const Collider& c, double t, const Vec3& world, 
 Vec3 to_rest_frame(const RigidPose& pose, const Vec3& world);
 Vec3 to_world_frame(const RigidPose& pose, const Vec3& rest);
 
-/// A source of fluid (README, Emitters and sinks): batches of particles on the lattice, injected
+/// A source of fluid (docs/scene-format.md, Emitters and sinks): batches of particles on the lattice, injected
 /// with `velocity` from `start` to `end`, each batch once the previous one has moved clear.
 struct Emitter {
   enum class Shape { Box, Sphere, Disc } shape = Shape::Disc;
@@ -257,7 +257,7 @@ struct Scene {
   FileLoc where(const std::string& key_path) const;
 };
 
-/// Limits of the scene format (README, Scenes): what the loader refuses beyond them.
+/// Limits of the scene format (docs/scene-format.md): what the loader refuses beyond them.
 namespace scene_limits {
 constexpr std::size_t kMaxFileBytes = 1 << 20;    ///< scene file size
 constexpr std::size_t kMaxScalarLength = 256;     ///< characters of any one value or key
