@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "pbf/scene.hpp"
+#include "pbf/shapes.hpp"
 
 namespace pbf {
 
