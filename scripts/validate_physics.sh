@@ -4,7 +4,7 @@
 #   top speed, surface height, iterations per step after 3 s;
 #   dam breaks (Martin & Moyce's 2:1 column) at about 10K, 100K and 1M particles: energy gain
 #   against the energy released, top speed, coincident particles, lists grown, the surge front.
-# The CI runs small versions of the same cases (tests/scenes/test_physics.cpp).
+# The CI runs small versions of the same cases (tests/physics/test_physics.cpp).
 # Usage: scripts/validate_physics.sh [quick|full]   (full adds the 1M dam break: hours on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

@@ -36,7 +36,7 @@
 #include <random>
 #include <sstream>
 
-#include "failing_writes.hpp"
+#include "support/failing_writes.hpp"
 #include "pbf/checkpoint.hpp"
 #include "pbf/output_folder.hpp"
 #include "pbf/io.hpp"

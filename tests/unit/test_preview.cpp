@@ -20,7 +20,7 @@
 #include <sstream>
 #include <string>
 
-#include "failing_writes.hpp"
+#include "support/failing_writes.hpp"
 #include "pbf/io.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/scene.hpp"

@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "failing_writes.hpp"
+#include "support/failing_writes.hpp"
 #include "pbf/io.hpp"
 #include "pbf/surface.hpp"
 

@@ -10,7 +10,7 @@
 #include <chrono>
 #include <thread>
 
-#include "../unit/failing_writes.hpp"
+#include "support/failing_writes.hpp"
 #include "pbf/checkpoint.hpp"
 #include "pbf/io.hpp"
 #include "pbf/preview.hpp"
@@ -18,8 +18,8 @@
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
 #include "pbf/surface.hpp"
-#include "process_util.hpp"
-#include "scene_util.hpp"
+#include "support/spawn_pbf.hpp"
+#include "support/scene_util.hpp"
 
 extern char** environ;
 

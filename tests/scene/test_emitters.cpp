@@ -20,7 +20,7 @@
 #include "pbf/surface.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
-#include "scene_util.hpp"
+#include "support/scene_util.hpp"
 
 #if PBF_WITH_OPENVDB
 #include <openvdb/openvdb.h>

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "pbf/io.hpp"
-#include "scene_util.hpp"
+#include "support/scene_util.hpp"
 
 using namespace pbf;
 using namespace pbf::test;

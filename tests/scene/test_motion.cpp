@@ -10,7 +10,7 @@
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
-#include "scene_util.hpp"
+#include "support/scene_util.hpp"
 
 using namespace pbf;
 using namespace pbf::test;

@@ -16,7 +16,7 @@
 #endif
 
 #include "pbf/io.hpp"
-#include "scene_util.hpp"
+#include "support/scene_util.hpp"
 
 using namespace pbf;
 using namespace pbf::test;

@@ -21,8 +21,8 @@
 #include "pbf/io.hpp"
 #include "pbf/run.hpp"
 #include "pbf/surface.hpp"
-#include "process_util.hpp"
-#include "scene_util.hpp"
+#include "support/spawn_pbf.hpp"
+#include "support/scene_util.hpp"
 
 extern char** environ;
 

@@ -7,7 +7,7 @@
 
 #include "pbf/io.hpp"
 #include "pbf/scene.hpp"
-#include "scene_util.hpp"
+#include "support/scene_util.hpp"
 
 using namespace pbf;
 using namespace pbf::test;

@@ -9,7 +9,7 @@
 #include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 #include "golden.hpp"
-#include "scene_util.hpp"
+#include "support/scene_util.hpp"
 
 using namespace pbf;
 using namespace pbf::test;

@@ -1,0 +1,13 @@
+# Whole runs through the library: every scene against its golden statistics, determinism,
+# analytic checks, colliders, motion, emitters and sinks.
+pbf_add_test(test_run LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_run.cpp LIBS pbf_run)
+pbf_add_test(test_motion LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_motion.cpp LIBS pbf_run)
+pbf_add_test(test_colliders LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_colliders.cpp LIBS pbf_run)
+# Emitters and sinks: injected volume, counts and ids, determinism and resume, capacity refusals.
+pbf_add_test(test_emitters LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_emitters.cpp LIBS pbf_run)
+add_dependencies(test_emitters pbf)
+# Writes tests/golden/ deliberately; not a test. tests/CMakeLists.txt include()s this file, so the
+# executable lands in build/tests/, where scripts/update-goldens.sh runs it.
+add_executable(pbf-update-goldens ${CMAKE_CURRENT_LIST_DIR}/update_goldens.cpp)
+target_link_libraries(pbf-update-goldens PRIVATE pbf_run)
+target_include_directories(pbf-update-goldens PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
