@@ -6,7 +6,10 @@
 #include <sstream>
 
 #include "pbf/io.hpp"
-#include "support/scene_util.hpp"
+#include "support/files.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
+#include "tiny_scene.hpp"
 
 using namespace pbf;
 using namespace pbf::test;

@@ -1,23 +1,20 @@
 // Particle formats through the pbf binary: PLY next to VTU holds the same particles, bit for bit;
 // a PLY-only folder is written, resumed and surfaced like a VTU one.
 #include <catch2/catch.hpp>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include "pbf/io.hpp"
 #include "pbf/scene.hpp"
-#include "support/scene_util.hpp"
+#include "support/bits.hpp"
+#include "support/files.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace pbf;
 using namespace pbf::test;
 
 namespace {
-
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
 
 // tests/data/dcc/small_dam.yaml for 3 frames, with the given particle formats, as a file in dir.
 fs::path small_dam(const fs::path& dir, bool vtu, bool ply, bool surface) {

@@ -16,32 +16,15 @@
 #endif
 
 #include "pbf/io.hpp"
-#include "support/scene_util.hpp"
+#include "support/files.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
+#include "tiny_scene.hpp"
 
 using namespace pbf;
 using namespace pbf::test;
 
 namespace {
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
-/// A shell command line with the pbf binary as `pbf`, under a time limit, so that a regression
-/// to hanging fails the test instead of hanging the suite (status 124 then).
-CommandResult run_shell(const std::string& command, int seconds = 60) {
-  const fs::path log = fs::temp_directory_path() / ("pbf-test-shell-" + std::to_string(getpid()) + ".txt");
-  const std::string script = "pbf() { '" + std::string(PBF_BINARY) + "' \"$@\"; }; " + command;
-  const std::string line = "timeout " + std::to_string(seconds) + " bash -c " + [&] {
-    std::string q = "'";
-    for (char c : script) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  }() + " > '" + log.string() + "' 2>&1";
-  const int raw = std::system(line.c_str());
-  CommandResult r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.output = read_file(log);
-  fs::remove(log);
-  return r;
-}
 
 std::size_t lines_of(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
 

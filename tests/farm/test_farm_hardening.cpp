@@ -22,7 +22,9 @@
 #include "pbf/run.hpp"
 #include "pbf/surface.hpp"
 #include "support/spawn_pbf.hpp"
-#include "support/scene_util.hpp"
+#include "support/files.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
 
 extern char** environ;
 

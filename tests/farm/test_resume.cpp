@@ -19,7 +19,9 @@
 #include "pbf/solver.hpp"
 #include "pbf/surface.hpp"
 #include "support/spawn_pbf.hpp"
-#include "support/scene_util.hpp"
+#include "support/files.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
 
 extern char** environ;
 

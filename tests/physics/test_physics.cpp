@@ -9,6 +9,7 @@
 #include "pbf/cl.hpp"
 #include "pbf/solver.hpp"
 #include "physics_cases.hpp"
+#include "support/particles.hpp"
 
 using namespace pbf::validation;
 
@@ -148,9 +149,7 @@ TEST_CASE("the rest lattice at zero gravity stays still, in a closed box and wit
   double layer_density[10] = {0};
   int layer_count[10] = {0};
   for (std::size_t i = 0; i < f.size(); ++i) {
-    double v2 = 0;
-    for (int a = 0; a < 3; ++a) v2 += double(f.velocities[3 * i + a]) * f.velocities[3 * i + a];
-    top_speed = std::max(top_speed, std::sqrt(v2));
+    top_speed = std::max(top_speed, pbf::test::speed(f, i));
     const int layer = std::min(9, static_cast<int>(f.positions[3 * i + 1] / 0.02));
     layer_density[layer] += f.densities[i];
     ++layer_count[layer];

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "pbf/io.hpp"
-#include "pbf/run.hpp"
 #include "pbf/scene.hpp"
 
 namespace pbf::test {
@@ -27,12 +26,6 @@ inline Scene coarse(Scene s, int frames) {
   s.output.surface.enabled = false;
   s.output.preview.enabled = false;
   return s;
-}
-
-inline RunSummary quiet_run(const Scene& scene, const fs::path& dir) {
-  RunOptions options;
-  options.output_dir = dir;
-  return run_scene(scene, options);
 }
 
 inline void write_golden(const fs::path& path, const StatsTable& stats) {

@@ -9,16 +9,16 @@
 #include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
+#include "support/files.hpp"
+#include "support/particles.hpp"
 
 using namespace pbf;
 
 namespace {
 
-const std::string kCube = std::string(PBF_SOURCE_DIR) + "/tests/data/meshes/cube.obj";
+using test::position;
 
-Vec3 position(const ParticleFrame& f, std::size_t i) {
-  return {f.positions[3 * i], f.positions[3 * i + 1], f.positions[3 * i + 2]};
-}
+const std::string kCube = test::source_path("tests/data/meshes/cube.obj");
 
 // Mean density of the particles in horizontal layers of one spacing above `floor`, away from the
 // side walls.

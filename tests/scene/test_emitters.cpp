@@ -20,7 +20,10 @@
 #include "pbf/surface.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
-#include "support/scene_util.hpp"
+#include "support/files.hpp"
+#include "support/run_into.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
 
 #if PBF_WITH_OPENVDB
 #include <openvdb/openvdb.h>
@@ -32,14 +35,6 @@ using namespace pbf::test;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-RunSummary run(const Scene& scene, const fs::path& dir, std::optional<FrameSpan> frames = {}, bool resume = false) {
-  RunOptions options;
-  options.output_dir = dir;
-  options.frames = frames;
-  options.resume = resume;
-  return run_scene(scene, options);
-}
 
 ParticleFrame frame_of(const Scene& scene, const fs::path& dir, int f) {
   return read_vtu(dir / "particles" / frame_file_name(scene.name, f, "vtu"));
@@ -68,7 +63,7 @@ TEST_CASE("an emitter injects its requested rate x time within one lattice layer
     const double r = 0.4;  // 10 spacings: the lattice covers the disc's area within 1%
     const Scene scene = jet(r);
     const fs::path dir = fresh_dir("disc-rate");
-    run(scene, dir);
+    run_into(scene, dir);
     const double layer = kPi * r * r * s;  // one lattice layer of the jet, m^3
     for (int f = 0; f <= scene.output.frames; ++f) {
       const double t = f / scene.output.fps;
@@ -94,7 +89,7 @@ emitters:
     velocity: [1.5, 0, 0]
 )", "box.yaml");
     const fs::path dir = fresh_dir("box-rate");
-    run(scene, dir);
+    run_into(scene, dir);
     const double volume = 0.2 * 0.2 * 0.2, rate = volume * 1.5 / 0.2;
     for (int f = 0; f <= scene.output.frames; ++f) {
       const double t = f / scene.output.fps;
@@ -111,7 +106,7 @@ TEST_CASE("the particle count is injected minus sunk, and ids stay unique and ar
   Scene scene = jet(0.2, "sinks:\n  - box: { min: [0.5, 0, 0], max: [1.2, 1, 1] }\n");
   scene.output.frames = 30;
   const fs::path dir = fresh_dir("sink-count");
-  run(scene, dir);
+  run_into(scene, dir);
   const double s = 0.04, v = 1.0, dt = 1.0 / 120;
   const std::size_t per_layer = 81;  // lattice points within 5 spacings of the disc's centre
   std::set<std::uint32_t> seen, gone;
@@ -179,10 +174,10 @@ colliders:
       keys: [{ time: 0 }, { time: 1, rotate: [0, 180, 0] }]
 )", "spout.yaml");
   const fs::path a = fresh_dir("spout-a"), b = fresh_dir("spout-b"), c = fresh_dir("spout-c");
-  run(scene, a);
-  run(scene, b);
-  run(scene, c, FrameSpan{0, 7});
-  const RunSummary resumed = run(scene, c, FrameSpan{8, 16}, true);
+  run_into(scene, a);
+  run_into(scene, b);
+  run_into(scene, c, FrameSpan{0, 7});
+  const RunSummary resumed = run_into(scene, c, FrameSpan{8, 16}, true);
   REQUIRE(resumed.resumed_from == 7);
   // The count changed (emitted and sunk) across the chunk boundary.
   CHECK(frame_of(scene, a, 7).size() != frame_of(scene, a, 0).size());
@@ -387,8 +382,8 @@ emitters:
   const ParticleFrame last = frame_of(scene, a, 6);
   REQUIRE(last.size() == 810);
   for (std::size_t i = 0; i < last.size(); ++i) CHECK(last.ids[i] == i);
-  run(scene, b, FrameSpan{0, 1});
-  CHECK(run(scene, b, FrameSpan{2, 6}, true).resumed_from == 1);
+  run_into(scene, b, FrameSpan{0, 1});
+  CHECK(run_into(scene, b, FrameSpan{2, 6}, true).resumed_from == 1);
   for (int f = 0; f <= 6; ++f) {
     const std::string name = frame_file_name(scene.name, f, "vtu");
     INFO(name);

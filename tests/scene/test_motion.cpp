@@ -10,7 +10,8 @@
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
-#include "support/scene_util.hpp"
+#include "support/particles.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace pbf;
 using namespace pbf::test;
@@ -24,12 +25,6 @@ double distance(const ParticleFrame& a, std::size_t i, const ParticleFrame& b, s
     d2 += d * d;
   }
   return std::sqrt(d2);
-}
-
-double speed(const ParticleFrame& f, std::size_t i) {
-  double v2 = 0;
-  for (int c = 0; c < 3; ++c) v2 += double(f.velocities[3 * i + c]) * f.velocities[3 * i + c];
-  return std::sqrt(v2);
 }
 
 }  // namespace

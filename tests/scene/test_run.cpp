@@ -9,7 +9,9 @@
 #include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 #include "golden.hpp"
-#include "support/scene_util.hpp"
+#include "support/files.hpp"
+#include "support/run_into.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace pbf;
 using namespace pbf::test;
@@ -63,7 +65,7 @@ TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics
     ++scenes;
     const Scene scene = coarse(load_scene(entry.path().string()), kGoldenFrames);
     const fs::path dir = fresh_dir(scene.name);
-    quiet_run(scene, dir);
+    run_into(scene, dir);
     const StatsTable stats = StatsTable::load(dir / "stats.csv");
     const fs::path golden = source_path("tests/golden/" + scene.name + ".csv");
     INFO(scene.name << " against " << golden << " (scripts/update-goldens.sh regenerates it deliberately)");
@@ -120,7 +122,7 @@ TEST_CASE("drop_into_pool: the ball falls freely until it meets the pool, when f
   // after it, the pool must have slowed it.
   const Scene scene = coarse(load_scene(source_path("scenes/drop_into_pool.yaml")), 9);
   const fs::path dir = fresh_dir("drop");
-  quiet_run(scene, dir);
+  run_into(scene, dir);
   const ParticleFrame start = read_vtu(dir / "particles" / frame_file_name(scene.name, 0, "vtu"));
   std::vector<std::size_t> ball;
   for (std::size_t i = 0; i < start.size(); ++i)
@@ -162,7 +164,7 @@ TEST_CASE("a block of water settles at rest density and stays in its box", "[sce
   s.solver.kernel_radius = 0.04;
   s.output.frames = 60;  // two seconds
   const fs::path dir = fresh_dir("settle");
-  const RunSummary summary = quiet_run(s, dir);
+  const RunSummary summary = run_into(s, dir);
   REQUIRE(summary.particles == 20 * 10 * 20);
   const ParticleFrame last = read_vtu(dir / "particles" / frame_file_name("settle", 60, "vtu"));
   REQUIRE(last.size() == summary.particles);  // particle count conserved
@@ -199,8 +201,8 @@ TEST_CASE("a block of water settles at rest density and stays in its box", "[sce
 TEST_CASE("two runs of the same scene write bitwise-identical particle files", "[scene][determinism]") {
   Scene s = coarse(load_scene(source_path("scenes/dam_break.yaml")), 8);
   const fs::path a = fresh_dir("det-a"), b = fresh_dir("det-b");
-  quiet_run(s, a);
-  quiet_run(s, b);
+  run_into(s, a);
+  run_into(s, b);
   for (int f = 0; f <= 8; ++f) {
     const std::string name = "particles/" + frame_file_name(s.name, f, "vtu");
     INFO(name);

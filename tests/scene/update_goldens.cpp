@@ -4,6 +4,8 @@
 #include <exception>
 
 #include "golden.hpp"
+#include "support/run_into.hpp"
+#include "support/temp_dir.hpp"
 
 int main(int argc, char** argv) {
   using namespace pbf;
@@ -16,12 +18,10 @@ int main(int argc, char** argv) {
     for (const auto& entry : fs::directory_iterator(root / "scenes")) {
       if (entry.path().extension() != ".yaml") continue;
       const Scene scene = test::coarse(load_scene(entry.path().string()), test::kGoldenFrames);
-      const fs::path dir = fs::temp_directory_path() / ("pbf-goldens-" + scene.name);
-      fs::remove_all(dir);
-      test::quiet_run(scene, dir);
+      const fs::path dir = test::fresh_dir("goldens-" + scene.name);
+      test::run_into(scene, dir);
       const fs::path golden = root / "tests/golden" / (scene.name + ".csv");
       test::write_golden(golden, StatsTable::load(dir / "stats.csv"));
-      fs::remove_all(dir);
       std::printf("wrote %s\n", golden.string().c_str());
     }
   } catch (const std::exception& e) {

@@ -10,18 +10,16 @@
 /// writes (or truncates) the final file in place is caught because that file changes.
 #include <sys/resource.h>
 
-#include <algorithm>
 #include <catch2/catch.hpp>
 #include <csignal>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "pbf/errors.hpp"
+#include "support/files.hpp"
 
 namespace pbf::test {
 
@@ -47,27 +45,13 @@ class FileSizeLimit {
   void (*saved_handler_)(int) = SIG_DFL;
 };
 
-inline std::string file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
-
-inline std::vector<std::string> names_in(const std::filesystem::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
 /// `final_path` must hold a previous version. Runs write(fail_from_now), which would replace it
 /// with different content and calls fail_from_now() where every file write past 16 bytes is to
 /// start failing (a run does so once its OpenCL program is built), then checks: IoError naming
 /// the file, the previous bytes intact, and no other file left in the folder.
 inline void check_write_failing_midway_keeps_previous(
     const std::filesystem::path& final_path, const std::function<void(const std::function<void()>&)>& write) {
-  const std::string before = file_bytes(final_path);
+  const std::string before = read_file(final_path);
   REQUIRE(before.size() > 16);
   const std::vector<std::string> names_before = names_in(final_path.parent_path());
   std::string error;
@@ -92,7 +76,7 @@ inline void check_write_failing_midway_keeps_previous(
   CHECK(io_error);
   CHECK_FALSE(other_error);
   CHECK_THAT(error, Catch::Contains(final_path.filename().string()));
-  CHECK(file_bytes(final_path) == before);
+  CHECK(read_file(final_path) == before);
   CHECK(names_in(final_path.parent_path()) == names_before);  // no temporary left behind
 }
 

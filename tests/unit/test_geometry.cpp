@@ -1,13 +1,11 @@
 // Shapes from files: the signed-distance grid of a box and a sphere given as meshes against their
 // analytic distances, level sets read back as colliders, and collider motion (keys, the seed's
 // motions, velocities).
-#include <unistd.h>
 
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <random>
 
@@ -17,17 +15,14 @@
 #include "pbf/geometry.hpp"
 #include "pbf/lattice.hpp"
 #include "pbf/scene.hpp"
+#include "support/files.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace pbf;
+using namespace pbf::test;
 
 namespace {
-
-fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("pbf-geometry-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
 
 // An icosphere of radius 1 subdivided `levels` times, as OBJ.
 std::string icosphere_obj(int levels) {
@@ -65,12 +60,7 @@ std::string icosphere_obj(int levels) {
   return obj;
 }
 
-std::string write(const fs::path& path, const std::string& text) {
-  std::ofstream(path) << text;
-  return path.string();
-}
-
-const std::string kCube = fs::path(PBF_SOURCE_DIR) / "tests" / "data" / "meshes" / "cube.obj";
+const std::string kCube = source_path("tests/data/meshes/cube.obj");
 
 double box_distance(const Box& b, const Vec3& x) {
   double outside2 = 0, inside = -1e300;
@@ -131,7 +121,7 @@ TEST_CASE("a box given as a mesh has the box's signed distance, to half a voxel"
 }
 
 TEST_CASE("a sphere given as a mesh has the sphere's signed distance within half a voxel", "[geometry]") {
-  const std::string file = write(scratch_dir() / "ball.obj", icosphere_obj(4));
+  const std::string file = write_file(fresh_dir("geometry") / "ball.obj", icosphere_obj(4));
   Placement place;
   place.scale = {0.15, 0.15, 0.15};
   place.translate = {0.5, 0.4, 0.3};
@@ -156,7 +146,7 @@ TEST_CASE("a sphere given as a mesh has the sphere's signed distance within half
 }
 
 TEST_CASE("a mesh that is not closed has an unsigned distance and says so", "[geometry]") {
-  const std::string open = (fs::path(PBF_SOURCE_DIR) / "tests" / "data" / "meshes" / "open_box.obj").string();
+  const std::string open = source_path("tests/data/meshes/open_box.obj");
   const SolidShape shape = load_solid_shape(open, false, "", Placement{}, 0.05, 0.2, nullptr, 1u << 26, 100);
   CHECK(shape.open_edges == 4);
   CHECK_FALSE(shape.closed());
@@ -225,7 +215,7 @@ TEST_CASE("an OpenVDB level set is a collider and a fluid volume, placed and sca
   // A sphere of radius 0.5 at the origin, voxel 0.02, written as a level-set grid named "ball".
   openvdb::FloatGrid::Ptr ball = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.5f, openvdb::Vec3f(0), 0.02f);
   ball->setName("ball");
-  const fs::path path = scratch_dir() / "ball.vdb";
+  const fs::path path = fresh_dir("geometry") / "ball.vdb";
   openvdb::io::File(path.string()).write({ball});
   Placement place;
   place.scale = {0.2, 0.2, 0.2};  // radius 0.1

@@ -34,56 +34,19 @@
 #include <iostream>
 #include <limits>
 #include <random>
-#include <sstream>
 
+#include "support/bits.hpp"
 #include "support/failing_writes.hpp"
+#include "support/files.hpp"
+#include "support/temp_dir.hpp"
 #include "pbf/checkpoint.hpp"
 #include "pbf/output_folder.hpp"
 #include "pbf/io.hpp"
 
 using namespace pbf;
-using pbf::test::check_failed_write_keeps_previous;
+using namespace pbf::test;
 
 namespace {
-
-/// A fresh folder under the system temporary folder, removed with everything in it.
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() /
-            ("pbf_test_io." + std::to_string(::getpid()) + "." + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
-
-std::vector<std::string> file_names_in(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
 
 /// Random particles (fixed seed) plus values whose bits a lossy path would change:
 /// negative zero, the smallest subnormal, the largest float, the largest id.
@@ -108,18 +71,14 @@ ParticleFrame random_frame(std::size_t n, int frame_number, double time, unsigne
   return frame;
 }
 
+using pbf::test::same_bits;  // of two vectors; the overload below compares a vector with a VTK array
+
 /// True when the VTK array holds exactly these bytes (so -0.0 and 0.0 differ).
 template <class T>
 bool same_bits(const std::vector<T>& expected, vtkDataArray* actual) {
   return actual && static_cast<std::size_t>(actual->GetNumberOfValues()) == expected.size() &&
          static_cast<std::size_t>(actual->GetDataTypeSize()) == sizeof(T) &&
          std::memcmp(actual->GetVoidPointer(0), expected.data(), expected.size() * sizeof(T)) == 0;
-}
-
-template <class T>
-bool same_bits(const std::vector<T>& expected, const std::vector<T>& actual) {
-  return expected.size() == actual.size() &&
-         std::memcmp(expected.data(), actual.data(), expected.size() * sizeof(T)) == 0;
 }
 
 vtkSmartPointer<vtkUnstructuredGrid> read_with_vtk(const fs::path& path) {
@@ -143,7 +102,7 @@ class StderrCapture {
   ~StderrCapture() { restore(); }
   std::string text() {
     restore();
-    return read_text(file_);
+    return read_file(file_);
   }
 
  private:
@@ -165,45 +124,45 @@ class StderrCapture {
 // write_atomically
 
 TEST_CASE("write_atomically writes through a hidden temporary beside the final file", "[io][atomic]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path final_path = dir / "nested/deeper/result.txt";
   fs::path seen_temp;
   write_atomically(final_path, [&](const fs::path& temp) {
     seen_temp = temp;
-    write_text(temp, "new content");
+    write_file(temp, "new content");
   });
   CHECK(seen_temp.parent_path() == final_path.parent_path());
   // .result.txt.tmp.<host tag>.<pid>.<random>: unique across hosts and containers
   const std::string temp_name = seen_temp.filename().string();
   CHECK(temp_name.rfind(".result.txt.tmp.", 0) == 0);
   CHECK(temp_name.find("." + std::to_string(::getpid()) + ".") != std::string::npos);
-  CHECK(read_text(final_path) == "new content");
-  CHECK(file_names_in(final_path.parent_path()) == std::vector<std::string>{"result.txt"});
+  CHECK(read_file(final_path) == "new content");
+  CHECK(names_in(final_path.parent_path()) == std::vector<std::string>{"result.txt"});
 }
 
 TEST_CASE("write_atomically leaves the previous file untouched when writing throws", "[io][atomic]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path final_path = dir / "stats.csv";
   auto failing_write = [](const fs::path& temp) {
-    write_text(temp, "half a fi");
+    write_file(temp, "half a fi");
     throw std::runtime_error("disk on fire");
   };
 
   SECTION("no previous file: nothing at all remains") {
     CHECK_THROWS_WITH(write_atomically(final_path, failing_write), "disk on fire");
-    CHECK(file_names_in(dir.path()).empty());
+    CHECK(names_in(dir).empty());
   }
   SECTION("previous file: its content is unchanged and no temporary remains") {
     write_text_atomically(final_path, "old content\n");
     CHECK_THROWS_WITH(write_atomically(final_path, failing_write), "disk on fire");
-    CHECK(read_text(final_path) == "old content\n");
-    CHECK(file_names_in(dir.path()) == std::vector<std::string>{"stats.csv"});
+    CHECK(read_file(final_path) == "old content\n");
+    CHECK(names_in(dir) == std::vector<std::string>{"stats.csv"});
   }
 }
 
 TEST_CASE("write_atomically reports folders it cannot create and renames that fail", "[io][atomic]") {
-  TempDir dir;
-  write_text(dir / "plain_file", "x");
+  const fs::path dir = fresh_dir("io");
+  write_file(dir / "plain_file", "x");
 
   SECTION("parent is a file") {
     const fs::path target = dir / "plain_file/sub/out.vtu";
@@ -226,11 +185,11 @@ TEST_CASE("write_atomically reports folders it cannot create and renames that fa
       CHECK_THAT(e.what(), Catch::Contains(target.string()));
       CHECK_THAT(e.what(), Catch::Contains("cannot rename"));
     }
-    CHECK(file_names_in(dir.path()) == std::vector<std::string>{"occupied", "plain_file"});
+    CHECK(names_in(dir) == std::vector<std::string>{"occupied", "plain_file"});
   }
   SECTION("write produced no file") {
     CHECK_THROWS_AS(write_atomically(dir / "nothing.txt", [](const fs::path&) {}), IoError);
-    CHECK(file_names_in(dir.path()) == std::vector<std::string>{"plain_file"});
+    CHECK(names_in(dir) == std::vector<std::string>{"plain_file"});
   }
 }
 
@@ -246,7 +205,7 @@ TEST_CASE("frame_file_name pads to four digits and grows past them", "[io][frame
 }
 
 TEST_CASE("list_frames finds exactly <name>.<digits>.<ext>, ascending", "[io][frames]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   CHECK(list_frames(dir / "missing", "dam", "vtu").empty());
 
   for (const char* name : {"dam.0010.vtu", "dam.0002.vtu", "dam.12345.vtu", "dam.0000.vtu",
@@ -254,26 +213,26 @@ TEST_CASE("list_frames finds exactly <name>.<digits>.<ext>, ascending", "[io][fr
                            "dam.0004.vtu.bak", "dam.0005.vtp", "dam.00x6.vtu", "dam..vtu",
                            "dam_big.0007.vtu", "other.0008.vtu", "xdam.0009.vtu",
                            "dam.7.vtu", "dam.00011.vtu"}) {  // not the padding frame_file_name writes
-    write_text(dir / name, "");
+    write_file(dir / name, "");
   }
   fs::create_directory(dir / "dam.0020.vtu");  // a folder, not a frame
-  CHECK(list_frames(dir.path(), "dam", "vtu") == std::vector<int>{0, 2, 10, 12345});
-  CHECK(list_frames(dir.path(), "dam_big", "vtu") == std::vector<int>{7});
-  CHECK(list_frames(dir.path(), "dam", "vdb").empty());
+  CHECK(list_frames(dir, "dam", "vtu") == std::vector<int>{0, 2, 10, 12345});
+  CHECK(list_frames(dir, "dam_big", "vtu") == std::vector<int>{7});
+  CHECK(list_frames(dir, "dam", "vdb").empty());
 }
 
 // ---------------------------------------------------------------------------------------------
 // VTU
 
 TEST_CASE("write_vtu writes an appended zlib-compressed VTU that VTK reads back bit-exact", "[io][vtu]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const ParticleFrame frame = random_frame(1000, 7, 7.0 / 24.0);
   const fs::path path = dir / "dam_break.0007.vtu";
   write_vtu(frame, path);
-  CHECK(file_names_in(dir.path()) == std::vector<std::string>{"dam_break.0007.vtu"});
+  CHECK(names_in(dir) == std::vector<std::string>{"dam_break.0007.vtu"});
 
   SECTION("XML header: appended raw data, zlib, 64-bit block headers") {
-    const std::string text = read_text(path);
+    const std::string text = read_file(path);
     const std::string header = text.substr(0, text.find("<AppendedData"));
     CHECK_THAT(header, Catch::Contains("type=\"UnstructuredGrid\""));
     CHECK_THAT(header, Catch::Contains("compressor=\"vtkZLibDataCompressor\""));
@@ -340,7 +299,7 @@ TEST_CASE("write_vtu writes an appended zlib-compressed VTU that VTK reads back 
 }
 
 TEST_CASE("write_vtu overwrites an older frame file and handles an empty frame", "[io][vtu]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path path = dir / "run.12345.vtu";
   write_vtu(random_frame(50, 12345, 1.5), path);
   write_vtu(random_frame(0, 12345, 2.5), path);
@@ -349,11 +308,11 @@ TEST_CASE("write_vtu overwrites an older frame file and handles an empty frame",
   CHECK(back.time == 2.5);
   CHECK(back.size() == 0);
   CHECK(back.positions.empty());
-  CHECK(file_names_in(dir.path()) == std::vector<std::string>{"run.12345.vtu"});
+  CHECK(names_in(dir) == std::vector<std::string>{"run.12345.vtu"});
 }
 
 TEST_CASE("write_vtu reports a file VTK cannot write as IoError naming the final path, silently", "[io][vtu]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path path = dir / "blocked.0001.vtu";
   // Occupy the temporary's name with a non-empty folder so that VTK cannot open it.
   const fs::path temp = dir / (".blocked.0001.vtu.tmp." + process_tag());
@@ -378,7 +337,7 @@ FrameStats stats_row(int frame, double scale = 1.0);
 // Every writer: a write that fails part-way keeps the previous file byte for byte
 
 TEST_CASE("a VTU write that fails part-way keeps the previous frame file intact", "[io][vtu][atomic]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path path = dir / "dam.0004.vtu";
   write_vtu(random_frame(500, 4, 0.25), path);
   check_failed_write_keeps_previous(path, [&] { write_vtu(random_frame(700, 4, 0.5, 99), path); });
@@ -386,15 +345,15 @@ TEST_CASE("a VTU write that fails part-way keeps the previous frame file intact"
 }
 
 TEST_CASE("a PVD write that fails part-way keeps the previous series intact", "[io][pvd][atomic]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   for (int f = 0; f < 2; ++f) write_vtu(random_frame(20, f, f / 30.0), dir / frame_file_name("dam", f, "vtu"));
-  write_pvd(dir.path(), "dam", 30.0);
+  write_pvd(dir, "dam", 30.0);
   write_vtu(random_frame(20, 2, 2 / 30.0), dir / frame_file_name("dam", 2, "vtu"));
-  check_failed_write_keeps_previous(dir / "dam.pvd", [&] { write_pvd(dir.path(), "dam", 30.0); });
+  check_failed_write_keeps_previous(dir / "dam.pvd", [&] { write_pvd(dir, "dam", 30.0); });
 }
 
 TEST_CASE("a stats.csv write that fails part-way keeps the previous table intact", "[io][stats][atomic]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   StatsTable table;
   table.upsert(stats_row(0));
   table.write(dir / "stats.csv");
@@ -404,14 +363,14 @@ TEST_CASE("a stats.csv write that fails part-way keeps the previous table intact
 }
 
 TEST_CASE("a text file write that fails part-way keeps the previous file intact", "[io][atomic]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   write_text_atomically(dir / "scene.yaml", "name: old\n# some comment of the earlier version\n");
   check_failed_write_keeps_previous(dir / "scene.yaml",
                                     [&] { write_text_atomically(dir / "scene.yaml", std::string(4096, 'x')); });
 }
 
 TEST_CASE("a checkpoint write that fails part-way keeps the previous checkpoint intact", "[io][checkpoint][atomic]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   auto checkpoint = [](int frame, std::size_t n) {
     Checkpoint c;
     c.frame = frame;
@@ -431,46 +390,46 @@ TEST_CASE("a checkpoint write that fails part-way keeps the previous checkpoint 
 }
 
 TEST_CASE("write_vtu rejects a frame whose arrays disagree in size", "[io][vtu]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   ParticleFrame frame = random_frame(10, 1, 0.1);
   frame.densities.pop_back();
   CHECK_THROWS_AS(write_vtu(frame, dir / "bad.0001.vtu"), std::invalid_argument);
-  CHECK(file_names_in(dir.path()).empty());
+  CHECK(names_in(dir).empty());
 }
 
 TEST_CASE("StderrCapture, used below, sees what is printed on stderr", "[io][vtu]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   StderrCapture capture(dir / "stderr.txt");
   std::cerr << "seen";
   CHECK(capture.text() == "seen");
 }
 
 TEST_CASE("read_vtu turns unreadable files into IoError naming the file, silently", "[io][vtu]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   write_vtu(random_frame(2000, 3, 0.125), dir / "good.0003.vtu");
-  const std::string good = read_text(dir / "good.0003.vtu");
+  const std::string good = read_file(dir / "good.0003.vtu");
 
   fs::path path;
   SECTION("missing") { path = dir / "missing.0001.vtu"; }
   SECTION("empty") {
     path = dir / "empty.0001.vtu";
-    write_text(path, "");
+    write_file(path, "");
   }
   SECTION("not XML") {
     path = dir / "junk.0001.vtu";
-    write_text(path, "this is not a VTU file\n");
+    write_file(path, "this is not a VTU file\n");
   }
   SECTION("truncated in the appended data") {
     path = dir / "truncated.0001.vtu";
-    write_text(path, good.substr(0, good.size() * 2 / 3));
+    write_file(path, good.substr(0, good.size() * 2 / 3));
   }
   SECTION("truncated after the last data block") {
     path = dir / "end_cut.0001.vtu";
-    write_text(path, good.substr(0, good.size() - 10));
+    write_file(path, good.substr(0, good.size() - 10));
   }
   SECTION("truncated in the XML header") {
     path = dir / "cut.0001.vtu";
-    write_text(path, good.substr(0, good.find("<PointData")));
+    write_file(path, good.substr(0, good.find("<PointData")));
   }
   SECTION("lacks the id array") {
     path = dir / "no_ids.0001.vtu";
@@ -541,14 +500,14 @@ std::vector<PvdEntry> parse_pvd(const fs::path& path) {
 }  // namespace
 
 TEST_CASE("write_ply writes binary PLY in particle order that VTK's PLY reader and read_ply read back", "[io][ply]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const ParticleFrame frame = random_frame(1000, 7, 7.0 / 24.0);
   const fs::path path = dir / "dam_break.0007.ply";
   write_ply(frame, path);
-  CHECK(file_names_in(dir.path()) == std::vector<std::string>{"dam_break.0007.ply"});
+  CHECK(names_in(dir) == std::vector<std::string>{"dam_break.0007.ply"});
 
   SECTION("header: binary little-endian, one vertex element of 8 properties, frame and time comments") {
-    const std::string text = read_text(path);
+    const std::string text = read_file(path);
     const std::size_t end = text.find("end_header\n");
     REQUIRE(end != std::string::npos);
     const std::string header = text.substr(0, end);
@@ -587,33 +546,33 @@ TEST_CASE("write_ply writes binary PLY in particle order that VTK's PLY reader a
 
   SECTION("identical frames give identical bytes; an empty frame is a valid file") {
     write_ply(frame, dir / "again.0007.ply");
-    CHECK(read_text(path) == read_text(dir / "again.0007.ply"));
+    CHECK(read_file(path) == read_file(dir / "again.0007.ply"));
     write_ply(random_frame(0, 3, 0.1), dir / "empty.0003.ply");
     CHECK(read_ply(dir / "empty.0003.ply").size() == 0);
   }
 }
 
 TEST_CASE("read_ply refuses truncated and foreign PLY files, naming the file", "[io][ply]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   write_ply(random_frame(100, 1, 0.1), dir / "good.0001.ply");
-  const std::string good = read_text(dir / "good.0001.ply");
+  const std::string good = read_file(dir / "good.0001.ply");
   const fs::path path = dir / "bad.0001.ply";
   std::string expected;
   SECTION("missing") { expected = "No such file"; }
   SECTION("truncated body") {
-    write_text(path, good.substr(0, good.size() - 5));
+    write_file(path, good.substr(0, good.size() - 5));
     expected = "truncated: 100 vertices announced, 99 present";
   }
   SECTION("truncated header") {
-    write_text(path, good.substr(0, 40));
+    write_file(path, good.substr(0, 40));
     expected = "no end_header";
   }
   SECTION("ascii PLY") {
-    write_text(path, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n");
+    write_file(path, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n");
     expected = "expected format binary_little_endian 1.0";
   }
   SECTION("other properties") {
-    write_text(path, "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+    write_file(path, "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
                      "property float y\nproperty float z\nproperty uchar red\nend_header\n");
     expected = "expected pbf's vertex properties";
   }
@@ -627,15 +586,15 @@ TEST_CASE("read_ply refuses truncated and foreign PLY files, naming the file", "
 }
 
 TEST_CASE("write_ply rejects a frame whose arrays disagree in size", "[io][ply]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   ParticleFrame frame = random_frame(10, 1, 0.1);
   frame.velocities.pop_back();
   CHECK_THROWS_AS(write_ply(frame, dir / "bad.0001.ply"), std::invalid_argument);
-  CHECK(file_names_in(dir.path()).empty());
+  CHECK(names_in(dir).empty());
 }
 
 TEST_CASE("write_pvd lists every frame file of the run with its time", "[io][pvd]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const double fps = 24.0;
   std::vector<ParticleFrame> frames;
   for (int f = 0; f < 3; ++f) {
@@ -643,9 +602,9 @@ TEST_CASE("write_pvd lists every frame file of the run with its time", "[io][pvd
     write_vtu(frames.back(), dir / frame_file_name("dam", f, "vtu"));
   }
   for (const char* unrelated : {"other.0001.vtu", "dam.0001.vtp", ".dam.0003.vtu.tmp.99", "dam.pvd.bak"}) {
-    write_text(dir / unrelated, "");
+    write_file(dir / unrelated, "");
   }
-  write_pvd(dir.path(), "dam", fps);
+  write_pvd(dir, "dam", fps);
 
   const std::vector<PvdEntry> entries = parse_pvd(dir / "dam.pvd");
   REQUIRE(entries.size() == 3);
@@ -661,22 +620,22 @@ TEST_CASE("write_pvd lists every frame file of the run with its time", "[io][pvd
 
   SECTION("rewriting after another frame adds it; no temporary is left") {
     write_vtu(random_frame(5, 3, 3 / fps), dir / frame_file_name("dam", 3, "vtu"));
-    write_pvd(dir.path(), "dam", fps);
+    write_pvd(dir, "dam", fps);
     const std::vector<PvdEntry> more = parse_pvd(dir / "dam.pvd");
     REQUIRE(more.size() == 4);
     CHECK(more[3].timestep == 3 / fps);
     const std::string our_temp_suffix = ".tmp." + process_tag();
-    for (const std::string& name : file_names_in(dir.path())) {
+    for (const std::string& name : names_in(dir)) {
       CHECK_FALSE(Catch::endsWith(name, our_temp_suffix));
     }
   }
 }
 
 TEST_CASE("write_pvd of a folder without frames is a valid empty collection", "[io][pvd]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   write_pvd(dir / "particles", "dam", 30.0);
   CHECK(parse_pvd(dir / "particles/dam.pvd").empty());
-  CHECK_THROWS_AS(write_pvd(dir.path(), "dam", 0.0), IoError);
+  CHECK_THROWS_AS(write_pvd(dir, "dam", 0.0), IoError);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -704,7 +663,7 @@ FrameStats stats_row(int frame, double scale) {
 }  // namespace
 
 TEST_CASE("StatsTable round trips through stats.csv", "[io][stats]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path path = dir / "stats.csv";
   CHECK(StatsTable::load(path).rows().empty());
 
@@ -714,7 +673,7 @@ TEST_CASE("StatsTable round trips through stats.csv", "[io][stats]") {
   table.upsert(stats_row(1));
   table.write(path);
 
-  const std::string text = read_text(path);
+  const std::string text = read_file(path);
   CHECK(text.substr(0, text.find('\n')) == "frame,time,particles,density_error,max_speed,kinetic_energy,potential_energy,substeps,iterations_mean,iterations_max,solve_error,seconds");
   CHECK_THAT(text, Catch::Contains("\n1,0.0416666667,123456789012,0.123456789,3.25,1e-07,-2.5,6,3.5,9,0.75,12.5\n"));
 
@@ -736,8 +695,8 @@ TEST_CASE("StatsTable round trips through stats.csv", "[io][stats]") {
     CHECK(row.seconds == 12.5);
   }
   back.write(dir / "again.csv");
-  CHECK(read_text(dir / "again.csv") == text);  // stable: load + write changes nothing
-  CHECK(file_names_in(dir.path()) == std::vector<std::string>{"again.csv", "stats.csv"});
+  CHECK(read_file(dir / "again.csv") == text);  // stable: load + write changes nothing
+  CHECK(names_in(dir) == std::vector<std::string>{"again.csv", "stats.csv"});
 }
 
 TEST_CASE("StatsTable upsert keeps frames ordered and replaces, erase_after drops later frames", "[io][stats]") {
@@ -759,25 +718,25 @@ TEST_CASE("StatsTable upsert keeps frames ordered and replaces, erase_after drop
 }
 
 TEST_CASE("StatsTable::load names the line of a malformed file", "[io][stats]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path path = dir / "stats.csv";
   const std::string header = "frame,time,particles,density_error,max_speed,kinetic_energy,potential_energy,substeps,iterations_mean,iterations_max,solve_error,seconds\n";
   const std::string good = "0,0,10,0.5,1,2,-4,3,5.5,7,0.9,3\n";
 
   SECTION("a short row") {
-    write_text(path, header + good + "1,0.04,10,0.5,1\n");
+    write_file(path, header + good + "1,0.04,10,0.5,1\n");
     CHECK_THROWS_WITH(StatsTable::load(path), Catch::StartsWith(path.string() + ":3: "));
   }
   SECTION("a word where a number belongs") {
-    write_text(path, header + good + good + "3,0.1,ten,0.5,1,2,-4,3,5.5,7,0.9,3\n");
+    write_file(path, header + good + good + "3,0.1,ten,0.5,1,2,-4,3,5.5,7,0.9,3\n");
     CHECK_THROWS_WITH(StatsTable::load(path), Catch::StartsWith(path.string() + ":4: "));
   }
   SECTION("another header") {
-    write_text(path, "frame;time\n" + good);
+    write_file(path, "frame;time\n" + good);
     CHECK_THROWS_WITH(StatsTable::load(path), Catch::StartsWith(path.string() + ":1: "));
   }
   SECTION("CRLF line ends and blank lines are fine") {
-    write_text(path, "frame,time,particles,density_error,max_speed,kinetic_energy,potential_energy,substeps,iterations_mean,iterations_max,solve_error,seconds\r\n0,0,10,0.5,1,2,-4,3,5.5,7,0.9,3\r\n\n");
+    write_file(path, "frame,time,particles,density_error,max_speed,kinetic_energy,potential_energy,substeps,iterations_mean,iterations_max,solve_error,seconds\r\n0,0,10,0.5,1,2,-4,3,5.5,7,0.9,3\r\n\n");
     CHECK(StatsTable::load(path).rows().size() == 1);
   }
 }
@@ -786,7 +745,7 @@ TEST_CASE("StatsTable::load names the line of a malformed file", "[io][stats]") 
 // Measurement, not a test: run with `test_io [.bench]`.
 
 TEST_CASE("write_vtu of 100,000 particles: time and size", "[.bench]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const ParticleFrame frame = random_frame(100000, 1, 1.0 / 24.0);
   const fs::path path = dir / "bench.0001.vtu";
   write_vtu(frame, path);  // warm up
@@ -804,7 +763,7 @@ TEST_CASE("write_vtu of 100,000 particles: time and size", "[.bench]") {
 }
 
 TEST_CASE("every writer reports a failed write in one line with the final file and the reason", "[io][limits]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const ParticleFrame frame = random_frame(2000, 3, 0.1);  // a VTU of about 60 KB
   Checkpoint checkpoint;
   checkpoint.frame = 3;
@@ -837,15 +796,15 @@ TEST_CASE("every writer reports a failed write in one line with the final file a
     INFO(name << ": " << message);
     CHECK(message == path.string() + ": cannot write (File too large)");
     CHECK_FALSE(fs::exists(path));
-    CHECK(file_names_in(dir.path()).empty());  // no temporary left either
+    CHECK(names_in(dir).empty());  // no temporary left either
   }
 }
 
 TEST_CASE("a VTU header claiming more points than the file can hold is refused before VTK allocates", "[io][limits]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path path = dir / "claim.0001.vtu";
   write_vtu(random_frame(100, 1, 0.1), path);
-  std::string bytes = read_text(path);
+  std::string bytes = read_file(path);
   const std::string count = "NumberOfPoints=\"100\"";
   REQUIRE(bytes.find(count) != std::string::npos);
   bytes.replace(bytes.find(count), count.size(), "NumberOfPoints=\"2000000000\"");
@@ -863,7 +822,7 @@ TEST_CASE("a VTU header claiming more points than the file can hold is refused b
 }
 
 TEST_CASE("stats.csv that is a FIFO or a device is refused, not read", "[io][limits]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   const fs::path fifo = dir / "stats.csv";
   REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
   // Were the FIFO opened, this writer would release it (after 3 s) so the test ends either way.
@@ -880,7 +839,7 @@ TEST_CASE("stats.csv that is a FIFO or a device is refused, not read", "[io][lim
 }
 
 TEST_CASE("the longest scene name leaves room for every file named after it", "[io][limits]") {
-  TempDir dir;
+  const fs::path dir = fresh_dir("io");
   // 128 characters (the loader's limit), the widest frame number (frames <= 1000000) and the
   // longest extension; the temporary beside it is longer still, and must fit NAME_MAX too.
   const std::string name(128, 'n');

@@ -1,14 +1,13 @@
 /// @file test_key_location.cpp
 /// @brief locate_key / with_location: a key path found back in the scene file, for refusals made
 /// after loading (the device-memory estimate).
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include "pbf/key_location.hpp"
+#include "support/files.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -24,23 +23,17 @@ const char* kScene =
     "  - box: { min: [0, 0, 0], max: [0.5, 0.5, 0.5] }\n"   // 7
     "  - sphere: { center: [0.7, 0.7, 0.7], radius: 0.1 }\n";  // 8
 
-struct SceneFile {
-  fs::path path = fs::temp_directory_path() / ("pbf_test_key_location_" + std::to_string(::getpid()) + ".yaml");
-  SceneFile() { std::ofstream(path) << kScene; }
-  ~SceneFile() {
-    std::error_code ignored;
-    fs::remove(path, ignored);
-  }
-};
+/// kScene as a file in a fresh folder.
+fs::path scene_file() { return pbf::test::write_file(pbf::test::fresh_dir("key-location") / "located.yaml", kScene); }
 
 }  // namespace
 
 TEST_CASE("locate_key finds a key's value in the scene file, or its nearest written parent", "[scene]") {
-  const SceneFile file;
-  const pbf::Scene scene = pbf::load_scene(file.path.string());
+  const fs::path file = scene_file();
+  const pbf::Scene scene = pbf::load_scene(file.string());
   auto at = [&](const std::string& key) {
     const pbf::FileLoc loc = pbf::locate_key(scene, key);
-    CHECK(loc.file == file.path.string());
+    CHECK(loc.file == file.string());
     return std::to_string(loc.line) + ":" + std::to_string(loc.column);
   };
   CHECK(at("solver.particle_spacing") == "4:23");
@@ -53,11 +46,11 @@ TEST_CASE("locate_key finds a key's value in the scene file, or its nearest writ
 }
 
 TEST_CASE("with_location gives a refusal without a position the position of its key", "[scene]") {
-  const SceneFile file;
-  const pbf::Scene scene = pbf::load_scene(file.path.string());
+  const fs::path file = scene_file();
+  const pbf::Scene scene = pbf::load_scene(file.string());
   const pbf::SceneError late(pbf::FileLoc{scene.source}, "solver.particle_spacing", "expected a scene that fits");
   CHECK(std::string(pbf::with_location(scene, late).what()) ==
-        file.path.string() + ":4:23: solver.particle_spacing: expected a scene that fits");
+        file.string() + ":4:23: solver.particle_spacing: expected a scene that fits");
   const pbf::SceneError placed(pbf::FileLoc{scene.source, 2, 1}, "solver", "kept");
   CHECK(pbf::with_location(scene, placed).loc().line == 2);
   // A scene from a string has no file to look in: the error stays as it was.

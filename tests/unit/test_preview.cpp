@@ -9,24 +9,26 @@
 #include <catch2/catch.hpp>
 
 #include <png.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
 
-#include "support/failing_writes.hpp"
 #include "pbf/io.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/scene.hpp"
+#include "support/failing_writes.hpp"
+#include "support/files.hpp"
+#include "support/particles.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace pbf;
+using namespace pbf::test;
 
 namespace {
 
@@ -51,15 +53,6 @@ Camera front_camera(const Scene& scene) {
   const Box& b = scene.domain.box;
   const Vec3 centre{(b.min[0] + b.max[0]) / 2, (b.min[1] + b.max[1]) / 2, (b.min[2] + b.max[2]) / 2};
   return Camera{{centre[0], centre[1], b.max[2] + 2.5}, centre, 40};
-}
-
-void add_particle(ParticleFrame& frame, const Vec3& p, const Vec3& v) {
-  for (int c = 0; c < 3; ++c) {
-    frame.positions.push_back(static_cast<float>(p[c]));
-    frame.velocities.push_back(static_cast<float>(v[c]));
-  }
-  frame.densities.push_back(1000);
-  frame.ids.push_back(static_cast<uint32_t>(frame.ids.size()));
 }
 
 /// Particles on the lattice of `spacing` filling box (cell centres), all moving with velocity.
@@ -114,22 +107,6 @@ std::string describe(const std::uint8_t* rgb) {
   return "rgb(" + std::to_string(rgb[0]) + ", " + std::to_string(rgb[1]) + ", " + std::to_string(rgb[2]) + ")";
 }
 
-/// A fresh folder under the system temp dir, removed when the test ends.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag) {
-    static int counter = 0;  // unique within the process; the pid makes it unique between processes
-    path = fs::temp_directory_path() /
-           ("pbf_test_preview_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-};
-
 /// PNG header fields as libpng's low-level reader sees them (independent of read_png).
 struct PngHeader {
   png_uint_32 width = 0, height = 0;
@@ -157,21 +134,6 @@ bool read_png_header(const fs::path& path, PngHeader& header) {
   return ok;
 }
 
-/// Runs the pbf binary with arguments; stderr goes to err_path. Returns the exit status.
-int run_pbf(const std::string& arguments, const fs::path& err_path) {
-  const std::string command = std::string("\"") + PBF_BINARY + "\" " + arguments + " > /dev/null 2> \"" +
-                              err_path.string() + "\"";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 /// Three frames of a block falling and sliding right, as a run would write them.
 std::vector<ParticleFrame> falling_block_frames(const Scene& scene) {
   std::vector<ParticleFrame> frames;
@@ -189,10 +151,10 @@ std::vector<ParticleFrame> falling_block_frames(const Scene& scene) {
 }  // namespace
 
 TEST_CASE("write_preview writes an 8-bit RGB PNG of the configured size atomically", "[preview][png]") {
-  TempDir dir("png");
+  const fs::path dir = fresh_dir("preview-png");
   Scene scene = box_scene(200, 120);
   const ParticleFrame frame = lattice_block({{0.1, 0.0, 0.1}, {0.5, 0.4, 0.5}}, 0.04);
-  const fs::path path = dir.path / "preview" / frame_file_name(scene.name, 7, "png");
+  const fs::path path = dir / "preview" / frame_file_name(scene.name, 7, "png");
 
   write_preview(scene, frame, path);
 
@@ -220,9 +182,9 @@ TEST_CASE("write_preview writes an 8-bit RGB PNG of the configured size atomical
 }
 
 TEST_CASE("a preview write that fails part-way keeps the previous PNG intact", "[preview][png][atomic]") {
-  TempDir dir("png_fail");
+  const fs::path dir = fresh_dir("preview-png_fail");
   const Scene scene = box_scene(200, 120);
-  const fs::path path = dir.path / frame_file_name(scene.name, 3, "png");
+  const fs::path path = dir / frame_file_name(scene.name, 3, "png");
   write_preview(scene, lattice_block({{0.1, 0.0, 0.1}, {0.5, 0.4, 0.5}}, 0.04), path);
   pbf::test::check_failed_write_keeps_previous(
       path, [&] { write_preview(scene, lattice_block({{0.6, 0.0, 0.1}, {1.2, 0.6, 0.5}}, 0.04), path); });
@@ -230,7 +192,7 @@ TEST_CASE("a preview write that fails part-way keeps the previous PNG intact", "
 }
 
 TEST_CASE("write_png and read_png round-trip RGB and RGBA pixels", "[preview][png]") {
-  TempDir dir("roundtrip");
+  const fs::path dir = fresh_dir("preview-roundtrip");
   for (int channels : {3, 4}) {
     Image image;
     image.width = 17;
@@ -238,7 +200,7 @@ TEST_CASE("write_png and read_png round-trip RGB and RGBA pixels", "[preview][pn
     image.channels = channels;
     for (int i = 0; i < image.width * image.height * channels; ++i)
       image.pixels.push_back(static_cast<std::uint8_t>((i * 37) % 256));
-    const fs::path path = dir.path / ("image" + std::to_string(channels) + ".png");
+    const fs::path path = dir / ("image" + std::to_string(channels) + ".png");
     write_png(image, path);
     const Image back = read_png(path);
     CHECK(back.width == 17);
@@ -246,7 +208,7 @@ TEST_CASE("write_png and read_png round-trip RGB and RGBA pixels", "[preview][pn
     CHECK(back.channels == channels);
     CHECK(back.pixels == image.pixels);
   }
-  CHECK_THROWS_AS(read_png(dir.path / "missing.png"), IoError);
+  CHECK_THROWS_AS(read_png(dir / "missing.png"), IoError);
 }
 
 TEST_CASE("A block of fluid in the left half shows in the left half only", "[preview][scene]") {
@@ -549,7 +511,7 @@ TEST_CASE("A malformed frame or image size is refused with InputError", "[previe
 // ---- The pbf binary (needs apps/main.cpp to register `preview`; the last case needs `run`) ----
 
 TEST_CASE("pbf preview on a folder equals inline previews of the same frames", "[preview][binary]") {
-  TempDir dir("folder");
+  const fs::path dir = fresh_dir("preview-folder");
   Scene scene = box_scene(256, 144);
   scene.name = "falling";
   // Everything the preview reads from the scene goes through scene.yaml: camera, walls, colliders.
@@ -559,19 +521,19 @@ TEST_CASE("pbf preview on a folder equals inline previews of the same frames", "
   ball.shape = Collider::Shape::Sphere;
   ball.sphere = {{1.2, 0.15, 0.3}, 0.12};
   scene.colliders.push_back(ball);
-  write_text_atomically(dir.path / "scene.yaml", to_yaml(scene));
+  write_text_atomically(dir / "scene.yaml", to_yaml(scene));
   const std::vector<ParticleFrame> frames = falling_block_frames(scene);
   for (const ParticleFrame& f : frames)
-    write_vtu(f, dir.path / "particles" / frame_file_name(scene.name, f.frame, "vtu"));
+    write_vtu(f, dir / "particles" / frame_file_name(scene.name, f.frame, "vtu"));
 
-  const int status = run_pbf("preview \"" + dir.path.string() + "\"", dir.path / "stderr.txt");
-  INFO(read_text(dir.path / "stderr.txt"));
-  REQUIRE(status == 0);
+  const CommandResult r = run_pbf("preview \"" + dir.string() + "\"");
+  INFO(r.output);
+  REQUIRE(r.status == 0);
 
   PreviewRenderer renderer;
   for (const ParticleFrame& f : frames) {
     const Image inline_image = renderer.render(scene, f);
-    const Image from_folder = read_png(dir.path / "preview" / frame_file_name(scene.name, f.frame, "png"));
+    const Image from_folder = read_png(dir / "preview" / frame_file_name(scene.name, f.frame, "png"));
     INFO("frame " << f.frame);
     CHECK(from_folder.width == inline_image.width);
     CHECK(from_folder.height == inline_image.height);
@@ -580,29 +542,30 @@ TEST_CASE("pbf preview on a folder equals inline previews of the same frames", "
 }
 
 TEST_CASE("pbf preview --frames renders that range and a broken frame fails alone", "[preview][binary]") {
-  TempDir dir("range");
+  const fs::path dir = fresh_dir("preview-range");
   Scene scene = box_scene(128, 72);
   scene.name = "falling";
-  write_text_atomically(dir.path / "scene.yaml", to_yaml(scene));
+  write_text_atomically(dir / "scene.yaml", to_yaml(scene));
   for (const ParticleFrame& f : falling_block_frames(scene))
-    write_vtu(f, dir.path / "particles" / frame_file_name(scene.name, f.frame, "vtu"));
-  const fs::path preview_dir = dir.path / "preview";
-  const fs::path err = dir.path / "stderr.txt";
-  const std::string folder = "\"" + dir.path.string() + "\"";
+    write_vtu(f, dir / "particles" / frame_file_name(scene.name, f.frame, "vtu"));
+  const fs::path preview_dir = dir / "preview";
+  const std::string folder = "\"" + dir.string() + "\"";
 
   SECTION("only the frames asked for") {
-    REQUIRE(run_pbf("preview " + folder + " --frames 1:2", err) == 0);
+    const CommandResult r = run_pbf("preview " + folder + " --frames 1:2");
+    REQUIRE(r.status == 0);
     CHECK_FALSE(fs::exists(preview_dir / frame_file_name(scene.name, 0, "png")));
     CHECK(fs::exists(preview_dir / frame_file_name(scene.name, 1, "png")));
     CHECK(fs::exists(preview_dir / frame_file_name(scene.name, 2, "png")));
-    const std::string progress = read_text(err);
+    const std::string& progress = r.output;
     CHECK(progress.find("frame 1") != std::string::npos);
     CHECK(progress.find("frame 2") != std::string::npos);
   }
   SECTION("a corrupt frame fails alone, exit status 1") {
-    std::ofstream(dir.path / "particles" / frame_file_name(scene.name, 1, "vtu"), std::ios::trunc) << "not a vtu";
-    CHECK(run_pbf("preview " + folder + " --quiet", err) == 1);
-    const std::string message = read_text(err);
+    std::ofstream(dir / "particles" / frame_file_name(scene.name, 1, "vtu"), std::ios::trunc) << "not a vtu";
+    const CommandResult r = run_pbf("preview " + folder + " --quiet");
+    CHECK(r.status == 1);
+    const std::string& message = r.output;
     INFO(message);
     CHECK(message.find(frame_file_name(scene.name, 1, "vtu")) != std::string::npos);
     CHECK(fs::exists(preview_dir / frame_file_name(scene.name, 0, "png")));
@@ -610,41 +573,38 @@ TEST_CASE("pbf preview --frames renders that range and a broken frame fails alon
     CHECK(fs::exists(preview_dir / frame_file_name(scene.name, 2, "png")));
   }
   SECTION("bad input exits 2") {
-    CHECK(run_pbf("preview \"" + (dir.path / "missing").string() + "\"", err) == 2);
-    CHECK(run_pbf("preview " + folder + " --frames 2:1", err) == 2);
-    CHECK(run_pbf("preview " + folder + " --frames 7:9", err) == 2);  // no such frames
+    CHECK(run_pbf("preview \"" + (dir / "missing").string() + "\"").status == 2);
+    CHECK(run_pbf("preview " + folder + " --frames 2:1").status == 2);
+    CHECK(run_pbf("preview " + folder + " --frames 7:9").status == 2);  // no such frames
   }
 }
 
 TEST_CASE("pbf preview --help explains the command", "[preview][binary]") {
-  TempDir dir("help");
-  const fs::path out = dir.path / "help.txt";
-  const std::string command = std::string("\"") + PBF_BINARY + "\" preview --help > \"" + out.string() + "\" 2>&1";
-  REQUIRE(std::system(command.c_str()) == 0);
-  const std::string help = read_text(out);
+  const CommandResult r = run_pbf("preview --help");
+  REQUIRE(r.status == 0);
+  const std::string& help = r.output;
   CHECK(help.find("--frames") != std::string::npos);
   CHECK(help.find("DIR") != std::string::npos);
 }
 
 TEST_CASE("pbf run's inline previews equal pbf preview of the frames it wrote", "[preview][binary][run]") {
-  TempDir dir("run");
-  const fs::path scene_file = dir.path / "tiny.yaml";
+  const fs::path dir = fresh_dir("preview-run");
+  const fs::path scene_file = dir / "tiny.yaml";
   std::ofstream(scene_file) << "name: tiny\n"
                                "output: { fps: 30, frames: 2, preview: { enabled: true, width: 160, height: 90 } }\n"
                                "solver: { particle_spacing: 0.05 }\n"
                                "domain: { min: [0, 0, 0], max: [0.8, 0.4, 0.3] }\n"
                                "fluid:\n"
                                "  - box: { min: [0, 0, 0], max: [0.3, 0.3, 0.3] }\n";
-  const fs::path out = dir.path / "out";
-  const fs::path err = dir.path / "stderr.txt";
-  const int run_status = run_pbf("run \"" + scene_file.string() + "\" -o \"" + out.string() + "\" --quiet", err);
-  INFO(read_text(err));
-  REQUIRE(run_status == 0);
+  const fs::path out = dir / "out";
+  const CommandResult run = run_pbf("run \"" + scene_file.string() + "\" -o \"" + out.string() + "\" --quiet");
+  INFO(run.output);
+  REQUIRE(run.status == 0);
   std::vector<Image> inline_images;
   for (int f = 0; f <= 2; ++f) inline_images.push_back(read_png(out / "preview" / frame_file_name("tiny", f, "png")));
 
   fs::remove_all(out / "preview");
-  REQUIRE(run_pbf("preview \"" + out.string() + "\" --quiet", err) == 0);
+  REQUIRE(run_pbf("preview \"" + out.string() + "\" --quiet").status == 0);
   for (int f = 0; f <= 2; ++f) {
     INFO("frame " << f);
     CHECK(read_png(out / "preview" / frame_file_name("tiny", f, "png")).pixels == inline_images[f].pixels);
@@ -652,17 +612,16 @@ TEST_CASE("pbf run's inline previews equal pbf preview of the frames it wrote", 
 }
 
 TEST_CASE("a preview write that fails names the final file and its reason", "[preview][png][limits]") {
-  TempDir dir("full");
+  const fs::path dir = fresh_dir("preview-full");
   const Scene scene = box_scene(320, 180);
   const ParticleFrame frame = lattice_block({{0.1, 0.0, 0.1}, {0.5, 0.4, 0.5}}, 0.04);
-  const fs::path path = dir.path / "c.0001.png";
+  const fs::path path = dir / "c.0001.png";
   PreviewRenderer renderer;
   // The bytes written are the PNG encode_png makes, and write_png writes the same file.
   renderer.write(scene, frame, path);
   const Image image = renderer.render(scene, frame);
-  write_png(image, dir.path / "direct.png");
-  std::ifstream a(path, std::ios::binary), b(dir.path / "direct.png", std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(a)), {}), direct((std::istreambuf_iterator<char>(b)), {});
+  write_png(image, dir / "direct.png");
+  const std::string bytes = read_file(path), direct = read_file(dir / "direct.png");
   CHECK(bytes == direct);
   CHECK(bytes == encode_png(image, path));
   fs::remove(path);

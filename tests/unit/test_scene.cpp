@@ -11,17 +11,18 @@
 #include <vector>
 
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "pbf/memory.hpp"
 #include "pbf/scene.hpp"
+#include "support/files.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using pbf::SceneError;
 
 namespace {
 
-const fs::path kData = fs::path(PBF_SOURCE_DIR) / "tests" / "data";
+const fs::path kData = pbf::test::source_path("tests/data");
 
 const std::string kMinimal =
     "domain:\n"
@@ -630,9 +631,7 @@ TEST_CASE("every broken scene is refused at the stated position with the stated 
 }
 
 TEST_CASE("a scene file that is not a regular file or is too large is refused without reading it", "[scene]") {
-  const fs::path dir = fs::temp_directory_path() / ("pbf-scene-limits-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = pbf::test::fresh_dir("scene-limits");
   const fs::path fifo = dir / "fifo.yaml";
   REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
   // Opening a FIFO without a writer used to block forever; /dev/zero used to be read until memory ran out.
@@ -653,7 +652,6 @@ TEST_CASE("a scene file that is not a regular file or is too large is refused wi
     CHECK(std::string(e.what()) == big.string() + ": expected a scene file of at most 1048576 bytes (1 MiB), got " +
                                        std::to_string(fs::file_size(big)) + " bytes");
   }
-  fs::remove_all(dir);
 }
 
 TEST_CASE("long values are refused by length, never matched (a recursive regex overflowed the stack)", "[scene]") {

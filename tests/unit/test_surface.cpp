@@ -8,9 +8,7 @@
 #include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/ValueTransformer.h>
-#include <sys/wait.h>
 #include <tbb/global_control.h>
-#include <unistd.h>
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
 #include <vtkFieldData.h>
@@ -28,16 +26,20 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include "support/failing_writes.hpp"
 #include "pbf/io.hpp"
 #include "pbf/surface.hpp"
+#include "support/failing_writes.hpp"
+#include "support/files.hpp"
+#include "support/particles.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
+
+using namespace pbf::test;
 
 namespace {
 
@@ -47,27 +49,9 @@ using openvdb::Vec3d;
 constexpr double kSpacing = 0.02;
 constexpr double kVoxel = kSpacing / 2;
 
-/// A fresh folder under the system temp folder, removed with everything in it at scope exit.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / ("pbf_test_surface_" + std::to_string(::getpid()) + "_" + name)) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-};
-
+/// support/particles.hpp's add_particle, for OpenVDB's vectors.
 void add_particle(pbf::ParticleFrame& f, const Vec3d& p, const Vec3d& v = Vec3d(0)) {
-  for (int a = 0; a < 3; ++a) {
-    f.positions.push_back(static_cast<float>(p[a]));
-    f.velocities.push_back(static_cast<float>(v[a]));
-  }
-  f.densities.push_back(1000.f);
-  f.ids.push_back(static_cast<std::uint32_t>(f.ids.size()));
+  pbf::test::add_particle(f, {p[0], p[1], p[2]}, {v[0], v[1], v[2]});
 }
 
 /// Rest-lattice points s * (i + 1/2) inside the ball, as the scene's fluid filler places them.
@@ -127,11 +111,6 @@ typename GridT::Ptr find_grid(const openvdb::GridPtrVecPtr& grids, const std::st
   return nullptr;
 }
 
-std::string file_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 /// Distance from `from` along unit `dir` to the first place where the trilinearly sampled level
 /// set turns from negative to positive; -1 if it does not within max_distance.
 double zero_crossing(const openvdb::FloatGrid& grid, const Vec3d& from, const Vec3d& dir, double max_distance) {
@@ -158,22 +137,7 @@ double sph_sum(const pbf::ParticleFrame& f, const Vec3d& x, double h) {
 }
 
 // ------------------------------------------------------------------------------------------
-// Driving the pbf binary
-
-struct Run {
-  int status = -1;
-  std::string output;  ///< stdout and stderr together
-};
-
-Run run_pbf(const std::string& args, const fs::path& log) {
-  REQUIRE(fs::exists(PBF_BINARY));  // build the `pbf` target first
-  const std::string command = std::string("\"") + PBF_BINARY + "\" " + args + " > \"" + log.string() + "\" 2>&1";
-  const int raw = std::system(command.c_str());
-  Run run;
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  run.output = file_bytes(log);
-  return run;
-}
+// Folders for the pbf binary
 
 constexpr const char* kFolderScene = R"(name: pool
 output:
@@ -211,11 +175,11 @@ fs::path vdb_of(const fs::path& dir, int frame) { return dir / "surface" / pbf::
 // ------------------------------------------------------------------------------------------
 
 TEST_CASE("surface file: float level set 'surface' with the voxel size and band asked for", "[surface]") {
-  TempDir tmp("layout");
+  const fs::path tmp = fresh_dir("surface-layout");
   pbf::Scene scene = surface_scene();
   const Vec3d centre(0.51, 0.51, 0.51);
   const pbf::ParticleFrame ball = lattice_ball(centre, 0.2);
-  const fs::path path = tmp.path / "ball.vdb";
+  const fs::path path = tmp / "ball.vdb";
   pbf::write_surface(scene, ball, path);
 
   const auto grids = read_all(path);
@@ -257,20 +221,20 @@ TEST_CASE("surface file: float level set 'surface' with the voxel size and band 
 }
 
 TEST_CASE("surface file: density fog and velocity grids when asked, halves when asked", "[surface]") {
-  TempDir tmp("extras");
+  const fs::path tmp = fresh_dir("surface-extras");
   pbf::Scene scene = surface_scene();
   scene.output.surface.density_grid = true;
   scene.output.surface.velocity_grid = true;
   const Vec3d velocity(1, -2, 0.5);
   const pbf::ParticleFrame block = lattice_box(Vec3d(0), Vec3d(0.3, 0.2, 0.3), 0, velocity);
-  pbf::write_surface(scene, block, tmp.path / "full.vdb");
+  pbf::write_surface(scene, block, tmp / "full.vdb");
 
-  const auto grids = read_all(tmp.path / "full.vdb");
+  const auto grids = read_all(tmp / "full.vdb");
   // Velocity named `vel`; `surface` stored first. OpenVDB's File API (and Blender) list grids by
   // name, so the file order is read from the bytes: each grid descriptor starts with its name as
   // a 32-bit length and the characters.
   REQUIRE(grids->size() == 3);
-  const std::string bytes = file_bytes(tmp.path / "full.vdb");
+  const std::string bytes = read_file(tmp / "full.vdb");
   auto descriptor = [&](const std::string& name) {
     const char length[4] = {static_cast<char>(name.size()), 0, 0, 0};
     return bytes.find(std::string(length, 4) + name);
@@ -298,9 +262,9 @@ TEST_CASE("surface file: density fog and velocity grids when asked, halves when 
   CHECK(max_density == Approx(1).epsilon(0.02));  // rho / rho_rest: 1 in the bulk
 
   scene.output.surface.half_float = true;
-  pbf::write_surface(scene, block, tmp.path / "half.vdb");
-  CHECK(fs::file_size(tmp.path / "half.vdb") < 0.8 * fs::file_size(tmp.path / "full.vdb"));
-  const auto halves = find_grid<openvdb::FloatGrid>(read_all(tmp.path / "half.vdb"), "surface");
+  pbf::write_surface(scene, block, tmp / "half.vdb");
+  CHECK(fs::file_size(tmp / "half.vdb") < 0.8 * fs::file_size(tmp / "full.vdb"));
+  const auto halves = find_grid<openvdb::FloatGrid>(read_all(tmp / "half.vdb"), "surface");
   const auto fulls = find_grid<openvdb::FloatGrid>(grids, "surface");
   REQUIRE(halves);
   CHECK(halves->activeVoxelCount() == fulls->activeVoxelCount());
@@ -310,7 +274,7 @@ TEST_CASE("surface file: density fog and velocity grids when asked, halves when 
 }
 
 TEST_CASE("surface file: file metadata says frame, time, fps, scene, pbf version, units, up axis", "[surface]") {
-  TempDir tmp("metadata");
+  const fs::path tmp = fresh_dir("surface-metadata");
   pbf::Scene scene = surface_scene();
   scene.name = "meta_scene";
   scene.output.fps = 24;
@@ -318,9 +282,9 @@ TEST_CASE("surface file: file metadata says frame, time, fps, scene, pbf version
   pbf::ParticleFrame ball = lattice_ball(Vec3d(0.31, 0.31, 0.31), 0.1);
   ball.frame = 12;
   ball.time = 0.5;
-  pbf::write_surface(scene, ball, tmp.path / "meta.vdb");
+  pbf::write_surface(scene, ball, tmp / "meta.vdb");
 
-  openvdb::io::File file((tmp.path / "meta.vdb").string());
+  openvdb::io::File file((tmp / "meta.vdb").string());
   file.open();
   const openvdb::MetaMap::Ptr meta = file.getMetadata();
   file.close();
@@ -477,59 +441,57 @@ TEST_CASE("resting pool: flat surface, half a spacing above the top layer", "[su
 }
 
 TEST_CASE("surface files: bitwise identical for identical input, any thread count", "[surface]") {
-  TempDir tmp("determinism");
+  const fs::path tmp = fresh_dir("surface-determinism");
   pbf::Scene scene = surface_scene();
   scene.output.surface.density_grid = true;
   scene.output.surface.velocity_grid = true;
   scene.output.surface.smoothing = 1;
   const pbf::ParticleFrame pool = lattice_box(Vec3d(0), Vec3d(0.3, 0.2, 0.3), 0.1, Vec3d(0.1, 0, 0));
-  pbf::write_surface(scene, pool, tmp.path / "a.vdb");
-  pbf::write_surface(scene, pool, tmp.path / "b.vdb");
+  pbf::write_surface(scene, pool, tmp / "a.vdb");
+  pbf::write_surface(scene, pool, tmp / "b.vdb");
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    pbf::write_surface(scene, pool, tmp.path / "c.vdb");
+    pbf::write_surface(scene, pool, tmp / "c.vdb");
   }
-  const std::string a = file_bytes(tmp.path / "a.vdb");
+  const std::string a = read_file(tmp / "a.vdb");
   CHECK(a.size() > 1000);
-  CHECK(a == file_bytes(tmp.path / "b.vdb"));
-  CHECK(a == file_bytes(tmp.path / "c.vdb"));
+  CHECK(a == read_file(tmp / "b.vdb"));
+  CHECK(a == read_file(tmp / "c.vdb"));
 
   // A different frame gets a different file UUID (readers key their caches on it).
   pbf::ParticleFrame moved = pool;
   moved.positions[0] += 0.001f;
-  pbf::write_surface(scene, moved, tmp.path / "d.vdb");
-  openvdb::io::File fa((tmp.path / "a.vdb").string()), fd((tmp.path / "d.vdb").string());
+  pbf::write_surface(scene, moved, tmp / "d.vdb");
+  openvdb::io::File fa((tmp / "a.vdb").string()), fd((tmp / "d.vdb").string());
   fa.open();
   fd.open();
   CHECK(fa.getUniqueTag() != fd.getUniqueTag());
 }
 
 TEST_CASE("surface files: written atomically, empty frames too, bad input and bad paths refused", "[surface]") {
-  TempDir tmp("atomic");
+  const fs::path tmp = fresh_dir("surface-atomic");
   const pbf::Scene scene = surface_scene();
-  pbf::write_surface(scene, pbf::ParticleFrame{}, tmp.path / "sub" / "empty.vdb");
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(tmp.path / "sub")) names.push_back(entry.path().filename().string());
-  CHECK(names == std::vector<std::string>{"empty.vdb"});  // no temporary left behind
-  const auto empty = find_grid<openvdb::FloatGrid>(read_all(tmp.path / "sub" / "empty.vdb"), "surface");
+  pbf::write_surface(scene, pbf::ParticleFrame{}, tmp / "sub" / "empty.vdb");
+  CHECK(names_in(tmp / "sub") == std::vector<std::string>{"empty.vdb"});  // no temporary left behind
+  const auto empty = find_grid<openvdb::FloatGrid>(read_all(tmp / "sub" / "empty.vdb"), "surface");
   REQUIRE(empty);
   CHECK(empty->activeVoxelCount() == 0);
   CHECK(empty->getGridClass() == openvdb::GRID_LEVEL_SET);
 
   pbf::ParticleFrame broken = lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1);
   broken.positions[4] = std::nanf("");
-  CHECK_THROWS_AS(pbf::write_surface(scene, broken, tmp.path / "nan.vdb"), pbf::InputError);
-  CHECK_FALSE(fs::exists(tmp.path / "nan.vdb"));
+  CHECK_THROWS_AS(pbf::write_surface(scene, broken, tmp / "nan.vdb"), pbf::InputError);
+  CHECK_FALSE(fs::exists(tmp / "nan.vdb"));
 
-  std::ofstream(tmp.path / "a_file") << "not a folder";
-  CHECK_THROWS_AS(pbf::write_surface(scene, lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1), tmp.path / "a_file" / "x.vdb"),
+  std::ofstream(tmp / "a_file") << "not a folder";
+  CHECK_THROWS_AS(pbf::write_surface(scene, lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1), tmp / "a_file" / "x.vdb"),
                   pbf::IoError);
 }
 
 TEST_CASE("a VDB write that fails part-way keeps the previous surface file intact", "[surface][atomic]") {
-  TempDir tmp("atomic_fail");
+  const fs::path tmp = fresh_dir("surface-atomic-fail");
   const pbf::Scene scene = surface_scene();
-  const fs::path path = tmp.path / "pool.0003.vdb";
+  const fs::path path = tmp / "pool.0003.vdb";
   pbf::write_surface(scene, lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.06), path);
   pbf::test::check_failed_write_keeps_previous(
       path, [&] { pbf::write_surface(scene, lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1), path); });
@@ -540,28 +502,28 @@ TEST_CASE("a VDB write that fails part-way keeps the previous surface file intac
 // `pbf surface DIR` through the binary
 
 TEST_CASE("pbf surface DIR: the same files as surfacing the frames inline", "[surface][cli]") {
-  TempDir tmp("folder");
-  const fs::path dir = tmp.path / "out";
+  const fs::path tmp = fresh_dir("surface-folder");
+  const fs::path dir = tmp / "out";
   make_output_folder(dir, {0, 1, 2});
 
-  const Run run = run_pbf("surface \"" + dir.string() + "\"", tmp.path / "log.txt");
+  const CommandResult run = run_pbf("surface \"" + dir.string() + "\"");
   INFO(run.output);
   REQUIRE(run.status == 0);
   CHECK(run.output.find("frame 2") != std::string::npos);  // one progress line per frame
 
   const pbf::Scene scene = pbf::load_scene((dir / "scene.yaml").string());
   for (int f : {0, 1, 2}) {
-    const fs::path inline_vdb = tmp.path / "inline" / pbf::frame_file_name("pool", f, "vdb");
+    const fs::path inline_vdb = tmp / "inline" / pbf::frame_file_name("pool", f, "vdb");
     pbf::write_surface(scene, pbf::read_vtu(dir / "particles" / pbf::frame_file_name("pool", f, "vtu")), inline_vdb);
     INFO("frame " << f);
     REQUIRE(fs::exists(vdb_of(dir, f)));
-    CHECK(file_bytes(vdb_of(dir, f)) == file_bytes(inline_vdb));
+    CHECK(read_file(vdb_of(dir, f)) == read_file(inline_vdb));
     CHECK(find_grid<openvdb::FloatGrid>(read_all(vdb_of(dir, f)), "surface"));
   }
 
   SECTION("--frames A:B writes just those frames, quietly with --quiet") {
     fs::remove_all(dir / "surface");
-    const Run some = run_pbf("surface \"" + dir.string() + "\" --frames 1:2 --quiet", tmp.path / "log2.txt");
+    const CommandResult some = run_pbf("surface \"" + dir.string() + "\" --frames 1:2 --quiet");
     INFO(some.output);
     CHECK(some.status == 0);
     CHECK(some.output.empty());
@@ -572,24 +534,24 @@ TEST_CASE("pbf surface DIR: the same files as surfacing the frames inline", "[su
 }
 
 TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-zero exit", "[surface][cli]") {
-  TempDir tmp("bad");
-  const fs::path dir = tmp.path / "out";
+  const fs::path tmp = fresh_dir("surface-bad");
+  const fs::path dir = tmp / "out";
 
   SECTION("no such folder") {
-    const Run run = run_pbf("surface \"" + (tmp.path / "nowhere").string() + "\"", tmp.path / "log.txt");
+    const CommandResult run = run_pbf("surface \"" + (tmp / "nowhere").string() + "\"");
     CHECK(run.status == 2);
     CHECK(run.output.find("nowhere") != std::string::npos);
   }
   SECTION("a folder with no frames") {
     make_output_folder(dir, {});
-    const Run run = run_pbf("surface \"" + dir.string() + "\"", tmp.path / "log.txt");
+    const CommandResult run = run_pbf("surface \"" + dir.string() + "\"");
     INFO(run.output);
     CHECK(run.status == 2);
     CHECK(run.output.find("no particle frames") != std::string::npos);
   }
   SECTION("a missing frame in the range: the others are still done") {
     make_output_folder(dir, {0, 2});
-    const Run run = run_pbf("surface \"" + dir.string() + "\" --frames 0:2", tmp.path / "log.txt");
+    const CommandResult run = run_pbf("surface \"" + dir.string() + "\" --frames 0:2");
     INFO(run.output);
     CHECK(run.status == 1);
     CHECK(run.output.find("frame 1 failed") != std::string::npos);
@@ -600,7 +562,7 @@ TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-ze
   SECTION("an unreadable VTU: the others are still done") {
     make_output_folder(dir, {0, 1, 2});
     std::ofstream(dir / "particles" / "pool.0001.vtu", std::ios::trunc) << "<VTKFile> truncated";
-    const Run run = run_pbf("surface \"" + dir.string() + "\"", tmp.path / "log.txt");
+    const CommandResult run = run_pbf("surface \"" + dir.string() + "\"");
     INFO(run.output);
     CHECK(run.status == 1);
     CHECK(run.output.find("frame 1 failed") != std::string::npos);
@@ -611,7 +573,7 @@ TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-ze
   }
   SECTION("a bad --frames range") {
     make_output_folder(dir, {0});
-    const Run run = run_pbf("surface \"" + dir.string() + "\" --frames 3:1", tmp.path / "log.txt");
+    const CommandResult run = run_pbf("surface \"" + dir.string() + "\" --frames 3:1");
     CHECK(run.status == 2);
     CHECK(run.output.find("--frames") != std::string::npos);
   }
@@ -619,8 +581,8 @@ TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-ze
 
 TEST_CASE("pbf run with output.surface and output.mesh, then pbf surface --mesh and pbf mesh: the same files",
           "[surface][cli][run]") {
-  TempDir tmp("inline");
-  const fs::path scene_file = tmp.path / "drop.yaml";
+  const fs::path tmp = fresh_dir("surface-inline");
+  const fs::path scene_file = tmp / "drop.yaml";
   std::ofstream(scene_file) << R"(name: drop
 output:
   fps: 30
@@ -639,46 +601,46 @@ fluid:
   - box: { min: [0.0, 0.0, 0.0], max: [0.4, 0.12, 0.4] }
   - sphere: { center: [0.2, 0.3, 0.2], radius: 0.06 }
 )";
-  const fs::path dir = tmp.path / "out";
-  const Run sim = run_pbf("run \"" + scene_file.string() + "\" -o \"" + dir.string() + "\" --quiet", tmp.path / "run.txt");
+  const fs::path dir = tmp / "out";
+  const CommandResult sim = run_pbf("run \"" + scene_file.string() + "\" -o \"" + dir.string() + "\" --quiet");
   INFO(sim.output);
   REQUIRE(sim.status == 0);
-  fs::rename(dir / "surface", tmp.path / "inline_surface");
-  fs::rename(dir / "mesh", tmp.path / "inline_mesh");
+  fs::rename(dir / "surface", tmp / "inline_surface");
+  fs::rename(dir / "mesh", tmp / "inline_mesh");
 
-  const Run post = run_pbf("surface \"" + dir.string() + "\" --quiet --mesh", tmp.path / "surface.txt");
+  const CommandResult post = run_pbf("surface \"" + dir.string() + "\" --quiet --mesh");
   INFO(post.output);
   REQUIRE(post.status == 0);
   for (int f = 0; f <= 2; ++f) {
     const std::string name = pbf::frame_file_name("drop", f, "vdb");
     INFO(name);
-    REQUIRE(fs::exists(tmp.path / "inline_surface" / name));
-    CHECK(file_bytes(dir / "surface" / name) == file_bytes(tmp.path / "inline_surface" / name));
+    REQUIRE(fs::exists(tmp / "inline_surface" / name));
+    CHECK(read_file(dir / "surface" / name) == read_file(tmp / "inline_surface" / name));
     for (const char* ext : {"ply", "vtp", "obj"}) {
       const std::string mesh = pbf::frame_file_name("drop", f, ext);
       INFO(mesh);
-      REQUIRE(fs::exists(tmp.path / "inline_mesh" / mesh));
-      CHECK(file_bytes(dir / "mesh" / mesh) == file_bytes(tmp.path / "inline_mesh" / mesh));
+      REQUIRE(fs::exists(tmp / "inline_mesh" / mesh));
+      CHECK(read_file(dir / "mesh" / mesh) == read_file(tmp / "inline_mesh" / mesh));
     }
   }
-  CHECK(file_bytes(dir / "mesh" / "drop.pvd") == file_bytes(tmp.path / "inline_mesh" / "drop.pvd"));
+  CHECK(read_file(dir / "mesh" / "drop.pvd") == read_file(tmp / "inline_mesh" / "drop.pvd"));
 
   // `pbf mesh` writes the same meshes and no VDB.
   fs::remove_all(dir / "surface");
   fs::remove_all(dir / "mesh");
-  const Run mesh = run_pbf("mesh \"" + dir.string() + "\" --frames 1", tmp.path / "mesh.txt");
+  const CommandResult mesh = run_pbf("mesh \"" + dir.string() + "\" --frames 1");
   INFO(mesh.output);
   REQUIRE(mesh.status == 0);
   CHECK(mesh.output.find("frame 1") != std::string::npos);
   CHECK_FALSE(fs::exists(dir / "surface"));
-  CHECK(file_bytes(dir / "mesh" / "drop.0001.ply") == file_bytes(tmp.path / "inline_mesh" / "drop.0001.ply"));
+  CHECK(read_file(dir / "mesh" / "drop.0001.ply") == read_file(tmp / "inline_mesh" / "drop.0001.ply"));
 
   // --method overrides the scene's method (and so changes the file).
-  const Run density = run_pbf("surface \"" + dir.string() + "\" --frames 1 --quiet --method density", tmp.path / "d.txt");
+  const CommandResult density = run_pbf("surface \"" + dir.string() + "\" --frames 1 --quiet --method density");
   INFO(density.output);
   REQUIRE(density.status == 0);
-  CHECK(file_bytes(dir / "surface" / "drop.0001.vdb") != file_bytes(tmp.path / "inline_surface" / "drop.0001.vdb"));
-  CHECK(run_pbf("surface \"" + dir.string() + "\" --method splash", tmp.path / "e.txt").status == 2);
+  CHECK(read_file(dir / "surface" / "drop.0001.vdb") != read_file(tmp / "inline_surface" / "drop.0001.vdb"));
+  CHECK(run_pbf("surface \"" + dir.string() + "\" --method splash").status == 2);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -752,21 +714,21 @@ std::pair<double, double> pool_flatness(const openvdb::FloatGrid& surface) {
 }  // namespace
 
 TEST_CASE("spray method: volume within 5% of N s^3 on a resting block, a ball and a spray cloud", "[surface][methods]") {
-  TempDir tmp("volume");
+  const fs::path tmp = fresh_dir("surface-volume");
   const double s3 = std::pow(kSpacing, 3);
   const pbf::ParticleFrame block = lattice_box(Vec3d(0), Vec3d(0.4, 0.3, 0.4), 0.1);
   const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.51, 0.51, 0.51), 0.15);
   const pbf::ParticleFrame cloud = spray_cloud(5);
 
   const pbf::Scene spray = method_scene(pbf::SurfaceMethod::Spray);
-  CHECK(volume_of(*surface_via_file(spray, block, tmp.path)) == Approx(block.size() * s3).epsilon(0.05));
-  CHECK(volume_of(*surface_via_file(spray, ball, tmp.path)) == Approx(ball.size() * s3).epsilon(0.05));
+  CHECK(volume_of(*surface_via_file(spray, block, tmp)) == Approx(block.size() * s3).epsilon(0.05));
+  CHECK(volume_of(*surface_via_file(spray, ball, tmp)) == Approx(ball.size() * s3).epsilon(0.05));
 
   // Lone drops are 2.5 voxels across at the default resolution, too few for any level set to
   // hold their volume (docs/surface.md); at 8 voxels per spacing the file holds it.
   pbf::Scene fine = spray;
   fine.output.surface.voxel_size = kSpacing / 8;
-  const auto drops = surface_via_file(fine, cloud, tmp.path);
+  const auto drops = surface_via_file(fine, cloud, tmp);
   CHECK(volume_of(*drops) == Approx(cloud.size() * s3).epsilon(0.05));
   std::vector<openvdb::FloatGrid::Ptr> pieces;
   openvdb::tools::segmentSDF(*drops, pieces);
@@ -775,11 +737,11 @@ TEST_CASE("spray method: volume within 5% of N s^3 on a resting block, a ball an
   // The density method loses every lone drop: what the spray method is for.
   pbf::Scene density = method_scene(pbf::SurfaceMethod::Density);
   density.output.surface.voxel_size = kSpacing / 8;
-  CHECK(volume_of(*surface_via_file(density, cloud, tmp.path)) < 0.01 * cloud.size() * s3);
+  CHECK(volume_of(*surface_via_file(density, cloud, tmp)) < 0.01 * cloud.size() * s3);
 }
 
 TEST_CASE("surface methods: resting block and ball keep their volume", "[surface][methods]") {
-  TempDir tmp("volume_methods");
+  const fs::path tmp = fresh_dir("surface-volume-methods");
   const double s3 = std::pow(kSpacing, 3);
   const int m = GENERATE(0, 1, 2);
   INFO("method " << kMethodNames[m]);
@@ -789,12 +751,12 @@ TEST_CASE("surface methods: resting block and ball keep their volume", "[surface
   const pbf::ParticleFrame block = lattice_box(Vec3d(0), Vec3d(0.4, 0.3, 0.4), 0.1);
   const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.51, 0.51, 0.51), 0.15);
   const pbf::Scene scene = method_scene(kMethods[m]);
-  CHECK(volume_of(*surface_via_file(scene, block, tmp.path)) == Approx(block.size() * s3).epsilon(tolerance));
-  CHECK(volume_of(*surface_via_file(scene, ball, tmp.path)) == Approx(ball.size() * s3).epsilon(tolerance));
+  CHECK(volume_of(*surface_via_file(scene, block, tmp)) == Approx(block.size() * s3).epsilon(tolerance));
+  CHECK(volume_of(*surface_via_file(scene, ball, tmp)) == Approx(ball.size() * s3).epsilon(tolerance));
 }
 
 TEST_CASE("ball: radius within half a voxel on every axis (density and spray)", "[surface][methods]") {
-  TempDir tmp("radius");
+  const fs::path tmp = fresh_dir("surface-radius");
   // Centred between lattice points: no single particle sits on a pole at exactly R (centred on
   // a lattice point, six lone particles would; the spray method gives each its drop).
   const Vec3d centre(0.5, 0.5, 0.5);
@@ -802,7 +764,7 @@ TEST_CASE("ball: radius within half a voxel on every axis (density and spray)", 
   const pbf::ParticleFrame ball = lattice_ball(centre, radius);
   const int m = GENERATE(0, 1);
   INFO("method " << kMethodNames[m]);
-  const auto surface = surface_via_file(method_scene(kMethods[m]), ball, tmp.path);
+  const auto surface = surface_via_file(method_scene(kMethods[m]), ball, tmp);
   const Vec3d axes[6] = {Vec3d(1, 0, 0), Vec3d(-1, 0, 0), Vec3d(0, 1, 0), Vec3d(0, -1, 0), Vec3d(0, 0, 1), Vec3d(0, 0, -1)};
   for (const Vec3d& dir : axes) {
     INFO("direction " << dir);
@@ -811,22 +773,22 @@ TEST_CASE("ball: radius within half a voxel on every axis (density and spray)", 
 }
 
 TEST_CASE("flat pool comes out flat with every method", "[surface][methods]") {
-  TempDir tmp("flat");
+  const fs::path tmp = fresh_dir("surface-flat");
   const pbf::ParticleFrame pool = lattice_box(Vec3d(0), Vec3d(0.6, 0.2, 0.4), 0.1);  // true surface at 0.2
   const int m = GENERATE(0, 1, 2);
   INFO("method " << kMethodNames[m]);
-  const auto [rms, height] = pool_flatness(*surface_via_file(method_scene(kMethods[m]), pool, tmp.path));
+  const auto [rms, height] = pool_flatness(*surface_via_file(method_scene(kMethods[m]), pool, tmp));
   INFO("rms " << rms << " voxels, mean height " << height);
   CHECK(rms < 0.15);
   CHECK(height == Approx(0.2).margin(0.5 * kVoxel));
 }
 
 TEST_CASE("thin sheet, one particle thick: one connected piece (spray, anisotropic)", "[surface][methods]") {
-  TempDir tmp("sheet");
+  const fs::path tmp = fresh_dir("surface-sheet");
   const pbf::ParticleFrame sheet = thin_sheet();
   const int m = GENERATE(1, 2);
   INFO("method " << kMethodNames[m]);
-  const auto surface = surface_via_file(method_scene(kMethods[m]), sheet, tmp.path);
+  const auto surface = surface_via_file(method_scene(kMethods[m]), sheet, tmp);
   std::vector<openvdb::FloatGrid::Ptr> pieces;
   openvdb::tools::segmentSDF(*surface, pieces);
   CHECK(pieces.size() == 1);
@@ -940,7 +902,7 @@ pbf::Scene mesh_scene(const std::vector<pbf::MeshOutput::Format>& formats) {
 }  // namespace
 
 TEST_CASE("meshes: closed, manifold, outward, with fluid velocity, PLY, VTP and OBJ read back with VTK", "[surface][mesh]") {
-  TempDir tmp("mesh");
+  const fs::path tmp = fresh_dir("surface-mesh");
   using F = pbf::MeshOutput::Format;
   const pbf::Scene scene = mesh_scene({F::Ply, F::Vtp, F::Obj});
   const Vec3d velocity(0.5, -1, 0.25);
@@ -948,11 +910,11 @@ TEST_CASE("meshes: closed, manifold, outward, with fluid velocity, PLY, VTP and 
   add_particle(frame, Vec3d(0.15, 0.4, 0.15), velocity);  // a lone drop above: its own closed piece
   frame.frame = 3;
   frame.time = 0.1;
-  const auto written = pbf::write_surface_outputs(scene, frame, tmp.path, true, true);
+  const auto written = pbf::write_surface_outputs(scene, frame, tmp, true, true);
   CHECK(written.size() == 4);
-  const fs::path mesh_dir = tmp.path / "mesh";
+  const fs::path mesh_dir = tmp / "mesh";
   const double expected = frame.size() * std::pow(kSpacing, 3);
-  const auto level_set = find_grid<openvdb::FloatGrid>(read_all(tmp.path / "surface" / "test.0003.vdb"), "surface");
+  const auto level_set = find_grid<openvdb::FloatGrid>(read_all(tmp / "surface" / "test.0003.vdb"), "surface");
   REQUIRE(level_set);
 
   for (const char* ext : {"ply", "vtp", "obj"}) {
@@ -984,28 +946,28 @@ TEST_CASE("meshes: closed, manifold, outward, with fluid velocity, PLY, VTP and 
   REQUIRE(time);
   CHECK(time->GetTuple1(0) == 0.1);
   // The series index lists the frame.
-  const std::string pvd = file_bytes(mesh_dir / "test.pvd");
+  const std::string pvd = read_file(mesh_dir / "test.pvd");
   CHECK(pvd.find("file=\"test.0003.vtp\"") != std::string::npos);
   CHECK(expected > 0);
 }
 
 TEST_CASE("mesh adaptivity: fewer triangles, still closed and outward", "[surface][mesh]") {
-  TempDir tmp("adaptive");
+  const fs::path tmp = fresh_dir("surface-adaptive");
   pbf::Scene scene = mesh_scene({pbf::MeshOutput::Format::Vtp});
   const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.51, 0.51, 0.51), 0.2);
-  pbf::write_surface_outputs(scene, ball, tmp.path / "uniform", false, true);
+  pbf::write_surface_outputs(scene, ball, tmp / "uniform", false, true);
   scene.output.mesh.adaptivity = 0.25;
-  pbf::write_surface_outputs(scene, ball, tmp.path / "adaptive", false, true);
-  const MeshCheck uniform = check_mesh(read_poly<vtkXMLPolyDataReader>(tmp.path / "uniform" / "mesh" / "test.0000.vtp"));
-  const MeshCheck adaptive = check_mesh(read_poly<vtkXMLPolyDataReader>(tmp.path / "adaptive" / "mesh" / "test.0000.vtp"));
+  pbf::write_surface_outputs(scene, ball, tmp / "adaptive", false, true);
+  const MeshCheck uniform = check_mesh(read_poly<vtkXMLPolyDataReader>(tmp / "uniform" / "mesh" / "test.0000.vtp"));
+  const MeshCheck adaptive = check_mesh(read_poly<vtkXMLPolyDataReader>(tmp / "adaptive" / "mesh" / "test.0000.vtp"));
   CHECK(adaptive.triangles < 0.8 * uniform.triangles);
   CHECK(adaptive.bad_edges == 0);
   CHECK(adaptive.volume == Approx(uniform.volume).epsilon(0.03));
-  CHECK_FALSE(fs::exists(tmp.path / "uniform" / "surface"));  // meshes only: no VDB asked for
+  CHECK_FALSE(fs::exists(tmp / "uniform" / "surface"));  // meshes only: no VDB asked for
 }
 
 TEST_CASE("meshes and VDBs of every method: bitwise identical on rerun and with one thread", "[surface][mesh]") {
-  TempDir tmp("mesh_determinism");
+  const fs::path tmp = fresh_dir("surface-mesh-determinism");
   using F = pbf::MeshOutput::Format;
   pbf::Scene scene = mesh_scene({F::Ply, F::Vtp, F::Obj});
   const int m = GENERATE(0, 1, 2);
@@ -1016,27 +978,27 @@ TEST_CASE("meshes and VDBs of every method: bitwise identical on rerun and with 
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0, 0.3);
   for (int i = 0; i < 200; ++i) add_particle(frame, Vec3d(u(rng), 0.25 + u(rng), u(rng)), Vec3d(0, 1, 0));
-  pbf::write_surface_outputs(scene, frame, tmp.path / "a", true, true);
-  pbf::write_surface_outputs(scene, frame, tmp.path / "b", true, true);
+  pbf::write_surface_outputs(scene, frame, tmp / "a", true, true);
+  pbf::write_surface_outputs(scene, frame, tmp / "b", true, true);
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    pbf::write_surface_outputs(scene, frame, tmp.path / "c", true, true);
+    pbf::write_surface_outputs(scene, frame, tmp / "c", true, true);
   }
   for (const std::string rel : {"surface/test.0000.vdb", "mesh/test.0000.ply", "mesh/test.0000.vtp", "mesh/test.0000.obj"}) {
     INFO(rel);
-    const std::string a = file_bytes(tmp.path / "a" / rel);
+    const std::string a = read_file(tmp / "a" / rel);
     CHECK(a.size() > 1000);
-    CHECK(a == file_bytes(tmp.path / "b" / rel));
-    CHECK(a == file_bytes(tmp.path / "c" / rel));
+    CHECK(a == read_file(tmp / "b" / rel));
+    CHECK(a == read_file(tmp / "c" / rel));
   }
 }
 
 TEST_CASE("a surface write that fails names the final file and its reason, and leaves no truncated .vdb",
           "[surface][limits]") {
-  TempDir tmp("full");
+  const fs::path tmp = fresh_dir("surface-full");
   const pbf::Scene scene = surface_scene();
   const pbf::ParticleFrame ball = lattice_ball(Vec3d(0.2, 0.2, 0.2), 0.1);
-  const fs::path path = tmp.path / "surface.0001.vdb";
+  const fs::path path = tmp / "surface.0001.vdb";
   pbf::write_surface(scene, ball, path);
   const std::uintmax_t size = fs::file_size(path);
   fs::remove(path);
@@ -1053,5 +1015,5 @@ TEST_CASE("a surface write that fails names the final file and its reason, and l
   }
   CHECK(message == path.string() + ": cannot write (File too large)");
   CHECK_FALSE(fs::exists(path));
-  CHECK(fs::is_empty(tmp.path));
+  CHECK(fs::is_empty(tmp));
 }
