@@ -48,7 +48,7 @@ TEST_CASE("a FIFO, /dev/zero or an oversized file as the scene is refused at onc
                 " bytes"},
   };
   for (const auto& [path, message] : cases) {
-    for (const std::string command : {"pbf validate " + quoted(path), "pbf run " + quoted(path) + " -o " + quoted(dir / "out")}) {
+    for (const std::string command : {"pbf validate " + shell_arg(path), "pbf run " + shell_arg(path) + " -o " + shell_arg(dir / "out")}) {
       const auto start = std::chrono::steady_clock::now();
       const CommandResult r = run_shell(command, 20);  // a FIFO used to block forever
       INFO(command << ": " << r.output);
@@ -79,7 +79,7 @@ fluid:
   const std::string expected = scene.string() +
                                ":7:17: output.surface.voxel_size: expected a voxel size whose surfacing fits this "
                                "machine's memory";
-  for (const std::string command : {"pbf validate " + quoted(scene), "pbf run " + quoted(scene) + " -o " + quoted(dir / "out")}) {
+  for (const std::string command : {"pbf validate " + shell_arg(scene), "pbf run " + shell_arg(scene) + " -o " + shell_arg(dir / "out")}) {
     const CommandResult r = run_shell(command, 60);
     INFO(command << ": " << r.output);
     CHECK(r.status == 2);
@@ -89,8 +89,8 @@ fluid:
     CHECK_FALSE(fs::exists(dir / "out"));
   }
   // pbf surface with an override: the option is named.
-  REQUIRE(run_shell("pbf run " + quoted(tiny_scene(dir)) + " -o " + quoted(dir / "run") + " -q").status == 0);
-  const CommandResult s = run_shell("pbf surface " + quoted(dir / "run") + " --voxel-size 0.00001", 60);
+  REQUIRE(run_shell("pbf run " + shell_arg(tiny_scene(dir)) + " -o " + shell_arg(dir / "run") + " -q").status == 0);
+  const CommandResult s = run_shell("pbf surface " + shell_arg(dir / "run") + " --voxel-size 0.00001", 60);
   INFO(s.output);
   CHECK(s.status == 2);
   CHECK(s.output.rfind("--voxel-size: output.surface.voxel_size: expected a voxel size whose surfacing fits", 0) == 0);
@@ -100,7 +100,7 @@ fluid:
 
 TEST_CASE("a VTU whose header claims 2e9 points fails that frame at once, in one clean line", "[cli][limits]") {
   const fs::path dir = fresh_dir("vtu-claim");
-  REQUIRE(run_shell("pbf run " + quoted(tiny_scene(dir)) + " -o " + quoted(dir / "out") + " -q").status == 0);
+  REQUIRE(run_shell("pbf run " + shell_arg(tiny_scene(dir)) + " -o " + shell_arg(dir / "out") + " -q").status == 0);
   const fs::path vtu = dir / "out" / "particles" / "tiny.0001.vtu";
   std::string bytes = read_file(vtu);
   const std::string count = "NumberOfPoints=\"400\"";
@@ -110,7 +110,7 @@ TEST_CASE("a VTU whose header claims 2e9 points fails that frame at once, in one
   for (const char* tool : {"surface", "preview"}) {
     // Under a 4 GiB address-space limit, so that a regression to allocating for the claim fails
     // here rather than swapping the machine.
-    const CommandResult r = run_shell(std::string("ulimit -v 4194304; pbf ") + tool + " " + quoted(dir / "out") +
+    const CommandResult r = run_shell(std::string("ulimit -v 4194304; pbf ") + tool + " " + shell_arg(dir / "out") +
                                           " --frames 1",
                                       60);
     INFO(tool << ": " << r.output);
@@ -145,7 +145,7 @@ domain: { min: [0, 0, 0], max: [1, 1, 1] }
 fluid:
   - box: { min: [0, 0, 0], max: [1, 1, 0.99] }
 )";
-  const CommandResult r = run_shell("pbf validate " + quoted(dir / "big.yaml"), 60);
+  const CommandResult r = run_shell("pbf validate " + shell_arg(dir / "big.yaml"), 60);
   INFO(r.output);
   CHECK(r.status == 2);
   CHECK(r.output.rfind((dir / "big.yaml").string() + ":3:21: solver.particle_spacing: expected ", 0) == 0);
@@ -157,7 +157,8 @@ TEST_CASE("the longest name the format allows runs to the end, checkpoint includ
   const std::string name(128, 'n');
   std::string text = kTinyScene;
   text.replace(text.find("tiny"), 4, name);
-  const CommandResult r = run_shell("pbf run " + quoted(tiny_scene(dir, text)) + " -o " + quoted(dir / "out") + " -q");
+  const CommandResult r =
+      run_shell("pbf run " + shell_arg(tiny_scene(dir, text)) + " -o " + shell_arg(dir / "out") + " -q");
   INFO(r.output);
   CHECK(r.status == 0);
   CHECK(fs::exists(dir / "out" / "checkpoints" / frame_file_name(name, 3, "pbfck")));
@@ -176,10 +177,10 @@ TEST_CASE("a full disk is reported in one line with the final file and No space 
     const fs::path mount = dir / "mnt", kept = dir / (std::string("kept-") + scene);
     fs::create_directories(mount);
     const CommandResult r = run_shell("unshare -Urm bash -c " +
-                                      std::string("\"mount -t tmpfs -o size=48k tmpfs ") + quoted(mount) +
-                                      " && '" + PBF_BINARY + "' run " + quoted(dir / scene) + " -o " +
-                                      quoted(mount / "out") + " -q; status=\\$?; cp -a " + quoted(mount / "out") +
-                                      " " + quoted(kept) + "; exit \\$status\"");
+                                      std::string("\"mount -t tmpfs -o size=48k tmpfs ") + shell_arg(mount) +
+                                      " && '" + PBF_BINARY + "' run " + shell_arg(dir / scene) + " -o " +
+                                      shell_arg(mount / "out") + " -q; status=\\$?; cp -a " + shell_arg(mount / "out") +
+                                      " " + shell_arg(kept) + "; exit \\$status\"");
     INFO(scene << ": " << r.output);
     REQUIRE(r.output.find("unshare:") == std::string::npos);  // the namespace itself worked
     CHECK(r.status == 1);
@@ -206,8 +207,8 @@ TEST_CASE("no OpenCL platform, or PoCL without a writable kernel cache, is said 
   const fs::path dir = fresh_dir("no-platform");
   const fs::path scene = tiny_scene(dir);
   fs::create_directories(dir / "no-vendors");
-  const std::string no_platform = "env OCL_ICD_VENDORS=" + quoted(dir / "no-vendors") + " ";
-  for (const std::string args : {"validate " + quoted(scene), "run " + quoted(scene) + " -o " + quoted(dir / "out"), std::string("devices")}) {
+  const std::string no_platform = "env OCL_ICD_VENDORS=" + shell_arg(dir / "no-vendors") + " ";
+  for (const std::string args : {"validate " + shell_arg(scene), "run " + shell_arg(scene) + " -o " + shell_arg(dir / "out"), std::string("devices")}) {
     const CommandResult r = run_shell(no_platform + "'" + PBF_BINARY + "' " + args);
     INFO(args << ": " << r.output);
     CHECK(r.status == 1);
@@ -219,7 +220,7 @@ TEST_CASE("no OpenCL platform, or PoCL without a writable kernel cache, is said 
   CHECK_FALSE(fs::exists(dir / "out"));
   // PoCL offers no device when it cannot create its kernel cache under HOME.
   const std::string read_only_home = "env -u XDG_CACHE_HOME -u POCL_CACHE_DIR HOME=/proc/self/fdinfo ";
-  const CommandResult r = run_shell(read_only_home + "'" + PBF_BINARY + "' validate " + quoted(scene));
+  const CommandResult r = run_shell(read_only_home + "'" + PBF_BINARY + "' validate " + shell_arg(scene));
   INFO(r.output);
   CHECK(r.status == 1);
   CHECK(r.output.find("PoCL cannot write its kernel cache /proc/self/fdinfo/.cache/pocl") != std::string::npos);
