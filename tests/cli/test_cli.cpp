@@ -8,6 +8,7 @@
 #include "pbf/io.hpp"
 #include "support/files.hpp"
 #include "support/run_pbf.hpp"
+#include "support/source_path.hpp"
 #include "support/temp_dir.hpp"
 #include "tiny_scene.hpp"
 
@@ -31,18 +32,17 @@ std::string expected_position(const fs::path& file) {
 
 TEST_CASE("every broken scene is refused with exit 2, its line, and nothing written", "[cli]") {
   std::size_t checked = 0;
-  for (const auto& entry : fs::directory_iterator(source_path("tests/data/broken"))) {
-    if (entry.path().extension() != ".yaml") continue;
-    const std::string position = expected_position(entry.path());
+  for (const fs::path& file : yaml_files(source_path("tests/data/broken"))) {
+    const std::string position = expected_position(file);
     REQUIRE_FALSE(position.empty());
-    const std::string scene = "'" + entry.path().string() + "'";
+    const std::string scene = shell_arg(file);
     // Run from an empty folder, so that "nothing written" covers the default out/<name> too.
     for (const std::string& command : {"run " + scene, "validate " + scene}) {  // run: the default out/<name>
       const fs::path cwd = fresh_dir("broken");
       const CommandResult r = run_pbf(command, cwd);
       INFO(command << ":\n" << r.output);
       CHECK(r.status == 2);
-      CHECK(r.output.find(entry.path().string() + ":" + position) != std::string::npos);
+      CHECK(r.output.find(file.string() + ":" + position) != std::string::npos);
       CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);  // one line
       CHECK(fs::is_empty(cwd));
     }
@@ -54,10 +54,10 @@ TEST_CASE("every broken scene is refused with exit 2, its line, and nothing writ
 TEST_CASE("pbf run exits 1 with one I/O error line when it cannot write its outputs", "[cli]") {
   const fs::path dir = fresh_dir("io-error");
   std::ofstream(dir / "tiny.yaml") << kTinyScene;
-  const std::string scene = "'" + (dir / "tiny.yaml").string() + "'";
+  const std::string scene = shell_arg(dir / "tiny.yaml");
   std::ofstream(dir / "a_file") << "not a folder";
   SECTION("the output folder would be inside a regular file") {
-    const CommandResult r = run_pbf("run " + scene + " -o '" + (dir / "a_file" / "out").string() + "' -q");
+    const CommandResult r = run_pbf("run " + scene + " -o " + shell_arg(dir / "a_file" / "out") + " -q");
     INFO(r.output);
     CHECK(r.status == 1);
     CHECK_THAT(r.output, Catch::StartsWith("pbf: I/O error: ") && Catch::Contains("a_file"));
@@ -66,7 +66,7 @@ TEST_CASE("pbf run exits 1 with one I/O error line when it cannot write its outp
   SECTION("a regular file stands where the particles folder goes") {
     fs::create_directories(dir / "out");
     fs::copy_file(dir / "a_file", dir / "out" / "particles");
-    const CommandResult r = run_pbf("run " + scene + " -o '" + (dir / "out").string() + "' -q");
+    const CommandResult r = run_pbf("run " + scene + " -o " + shell_arg(dir / "out") + " -q");
     INFO(r.output);
     CHECK(r.status == 1);
     CHECK_THAT(r.output, Catch::StartsWith("pbf: I/O error: ") && Catch::Contains("particles"));
@@ -80,8 +80,8 @@ TEST_CASE("pbf run exits 1 with a device error when no OpenCL platform is instal
   std::ofstream(dir / "tiny.yaml") << kTinyScene;
   fs::create_directories(dir / "no-icds");
   // The ICD loader reads its vendor list from this folder: empty, so no platform at all.
-  const CommandResult r = run_pbf("run '" + (dir / "tiny.yaml").string() + "' -o '" + (dir / "out").string() + "' -q",
-                                  {}, "OCL_ICD_VENDORS='" + (dir / "no-icds").string() + "'");
+  const CommandResult r = run_pbf("run " + shell_arg(dir / "tiny.yaml") + " -o " + shell_arg(dir / "out") + " -q",
+                                  {}, "OCL_ICD_VENDORS=" + shell_arg(dir / "no-icds"));
   INFO(r.output);
   CHECK(r.status == 1);
   CHECK_THAT(r.output, Catch::StartsWith("pbf: device error: "));
@@ -97,7 +97,7 @@ TEST_CASE("a scene too large for the device is refused at its file:line:col with
                                        "fluid:\n"
                                        "  - box: { min: [0, 0, 0], max: [1, 1, 1] }\n";
   const std::string scene = (dir / "huge.yaml").string();
-  for (const std::string& command : {"run '" + scene + "' -o out -q", "validate '" + scene + "'"}) {
+  for (const std::string& command : {"run " + shell_arg(scene) + " -o out -q", "validate " + shell_arg(scene)}) {
     const fs::path cwd = fresh_dir("too-large-cwd");
     const CommandResult r = run_pbf(command, cwd);
     INFO(command << ":\n" << r.output);
@@ -112,7 +112,7 @@ TEST_CASE("a scene too large for the device is refused at its file:line:col with
 TEST_CASE("a small run writes the documented folder, readable by VTK", "[cli]") {
   const fs::path dir = fresh_dir("run");
   std::ofstream(dir / "tiny.yaml") << kTinyScene;
-  const CommandResult r = run_pbf("run '" + (dir / "tiny.yaml").string() + "' -o '" + (dir / "out").string() + "'");
+  const CommandResult r = run_pbf("run " + shell_arg(dir / "tiny.yaml") + " -o " + shell_arg(dir / "out"));
   INFO(r.output);
   REQUIRE(r.status == 0);
   CHECK(r.output.find("frame 3/3") != std::string::npos);  // one progress line per frame off a terminal
@@ -126,7 +126,7 @@ TEST_CASE("a small run writes the documented folder, readable by VTK", "[cli]") 
   REQUIRE(stats.rows().size() == 4);
   CHECK(stats.rows().back().particles == last.size());
   // The resolved scene is itself a valid scene.
-  CHECK(run_pbf("validate '" + (dir / "out" / "scene.yaml").string() + "'").status == 0);
+  CHECK(run_pbf("validate " + shell_arg(dir / "out" / "scene.yaml")).status == 0);
 }
 
 TEST_CASE("command-line errors exit 2, help and version exit 0", "[cli]") {
@@ -138,7 +138,7 @@ TEST_CASE("command-line errors exit 2, help and version exit 0", "[cli]") {
   CHECK(run_pbf("").status == 2);
   CHECK(run_pbf("frobnicate").status == 2);
   CHECK(run_pbf("run /nonexistent/scene.yaml").status == 2);
-  const CommandResult device = run_pbf("validate '" + source_path("scenes/dam_break.yaml") + "' --device 9:9");
+  const CommandResult device = run_pbf("validate " + shell_arg(source_path("scenes/dam_break.yaml")) + " --device 9:9");
   CHECK(device.status == 2);
   CHECK(device.output.find("--device") != std::string::npos);
 }
@@ -147,7 +147,7 @@ TEST_CASE("devices lists the default device and validate reports the particle co
   const CommandResult devices = run_pbf("devices");
   CHECK(devices.status == 0);
   CHECK(devices.output.find("0:0") != std::string::npos);
-  const CommandResult v = run_pbf("validate '" + source_path("scenes/dam_break.yaml") + "'");
+  const CommandResult v = run_pbf("validate " + shell_arg(source_path("scenes/dam_break.yaml")));
   INFO(v.output);
   CHECK(v.status == 0);
   CHECK(v.output.find("particles:   9600") != std::string::npos);
@@ -156,7 +156,7 @@ TEST_CASE("devices lists the default device and validate reports the particle co
 TEST_CASE("JSON progress prints one object per frame, and bad ranges exit 2", "[cli]") {
   const fs::path dir = fresh_dir("json");
   std::ofstream(dir / "tiny.yaml") << kTinyScene;
-  const std::string scene = "'" + (dir / "tiny.yaml").string() + "' -o '" + (dir / "out").string() + "'";
+  const std::string scene = shell_arg(dir / "tiny.yaml") + " -o " + shell_arg(dir / "out");
   const CommandResult r = run_pbf("run " + scene + " --log-format json");
   INFO(r.output);
   REQUIRE(r.status == 0);
@@ -192,7 +192,7 @@ TEST_CASE("a fixed count too small for its step says it scales masses, and warns
   };
   const auto run_with = [&](const std::string& name, const std::string& solver) {
     std::ofstream(dir / (name + ".yaml")) << with_solver(solver);
-    return run_pbf("run '" + (dir / (name + ".yaml")).string() + "' -o '" + (dir / name).string() + "'");
+    return run_pbf("run " + shell_arg(dir / (name + ".yaml")) + " -o " + shell_arg(dir / name));
   };
   const CommandResult large = run_with("large", ", iterations: 4, substeps: 1");
   INFO(large.output);
@@ -206,7 +206,7 @@ TEST_CASE("a fixed count too small for its step says it scales masses, and warns
   std::string deep_text = with_solver(", iterations: 1, substeps: 1");
   deep_text.replace(deep_text.find(box), box.size(), "max: [0.2, 0.48, 0.4]");
   std::ofstream(dir / "deep.yaml") << deep_text;
-  const CommandResult deep = run_pbf("run '" + (dir / "deep.yaml").string() + "' -o '" + (dir / "deep").string() + "'");
+  const CommandResult deep = run_pbf("run " + shell_arg(dir / "deep.yaml") + " -o " + shell_arg(dir / "deep"));
   INFO(deep.output);
   REQUIRE(deep.status == 0);
   CHECK(deep.output.find("warning: solver.iterations: 1 iterations at dt = 1/30 s") != std::string::npos);
@@ -232,7 +232,7 @@ fluid:
     velocity: [3, 0, 1]
 )";
   const fs::path out = dir / "out";
-  const CommandResult r = run_pbf("run '" + (dir / "wild.yaml").string() + "' -o '" + out.string() + "' -q");
+  const CommandResult r = run_pbf("run " + shell_arg(dir / "wild.yaml") + " -o " + shell_arg(out) + " -q");
   INFO(r.output);
   CHECK(r.status == 1);
   std::smatch m;

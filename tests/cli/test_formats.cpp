@@ -9,6 +9,7 @@
 #include "support/bits.hpp"
 #include "support/files.hpp"
 #include "support/run_pbf.hpp"
+#include "support/source_path.hpp"
 #include "support/temp_dir.hpp"
 
 using namespace pbf;
@@ -32,8 +33,8 @@ fs::path small_dam(const fs::path& dir, bool vtu, bool ply, bool surface) {
 TEST_CASE("pbf run with format [vtu, ply]: the PLY frames hold the VTU's particles, bit for bit", "[cli][formats]") {
   const fs::path dir = fresh_dir("formats-both");
   const fs::path scene = small_dam(dir, true, true, false);
-  REQUIRE(run_pbf("run '" + scene.string() + "' -o '" + (dir / "a").string() + "' -q").status == 0);
-  REQUIRE(run_pbf("run '" + scene.string() + "' -o '" + (dir / "b").string() + "' -q").status == 0);
+  REQUIRE(run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(dir / "a") + " -q").status == 0);
+  REQUIRE(run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(dir / "b") + " -q").status == 0);
   CHECK(list_frames(dir / "a/particles", "small_dam", "ply") == std::vector<int>{0, 1, 2, 3});
   for (int f = 0; f <= 3; ++f) {
     INFO("frame " << f);
@@ -55,19 +56,19 @@ TEST_CASE("a PLY-only folder: no VTU, resumed as finished, stale frames removed,
           "[cli][formats]") {
   const fs::path dir = fresh_dir("formats-ply");
   const fs::path out = dir / "out";
-  REQUIRE(run_pbf("run '" + small_dam(dir, false, true, true).string() + "' -o '" + out.string() + "' -q").status == 0);
+  REQUIRE(run_pbf("run " + shell_arg(small_dam(dir, false, true, true)) + " -o " + shell_arg(out) + " -q").status == 0);
   CHECK(list_frames(out / "particles", "small_dam", "vtu").empty());
   CHECK_FALSE(fs::exists(out / "particles/small_dam.pvd"));
   CHECK(list_frames(out / "particles", "small_dam", "ply") == std::vector<int>{0, 1, 2, 3});
 
-  const CommandResult resumed = run_pbf("run '" + (dir / "scene.in.yaml").string() + "' -o '" + out.string() + "' --resume");
+  const CommandResult resumed = run_pbf("run " + shell_arg(dir / "scene.in.yaml") + " -o " + shell_arg(out) + " --resume");
   CHECK(resumed.status == 0);
   CHECK_THAT(resumed.output, Catch::Contains("nothing to do"));
 
   // `pbf surface` on the PLY frames gives the files inline surfacing gave.
   const std::string inline_vdb = read_file(out / "surface/small_dam.0002.vdb");
   fs::remove_all(out / "surface");
-  const CommandResult surfaced = run_pbf("surface '" + out.string() + "' -q");
+  const CommandResult surfaced = run_pbf("surface " + shell_arg(out) + " -q");
   CHECK(surfaced.status == 0);
   CHECK(read_file(out / "surface/small_dam.0002.vdb") == inline_vdb);
 
@@ -75,7 +76,7 @@ TEST_CASE("a PLY-only folder: no VTU, resumed as finished, stale frames removed,
   Scene shorter = load_scene((dir / "scene.in.yaml").string());
   shorter.output.frames = 1;
   std::ofstream(dir / "short.yaml") << to_yaml(shorter);
-  REQUIRE(run_pbf("run '" + (dir / "short.yaml").string() + "' -o '" + out.string() + "' -q").status == 0);
+  REQUIRE(run_pbf("run " + shell_arg(dir / "short.yaml") + " -o " + shell_arg(out) + " -q").status == 0);
   CHECK(list_frames(out / "particles", "small_dam", "ply") == std::vector<int>{0, 1});
   fs::remove_all(dir);
 }

@@ -1,14 +1,11 @@
 // The binary against inputs that used to crash it, hang it, exhaust memory or give messages a
 // user cannot act on: no input may do more than exit 2 (bad input) or 1 (anything else) with
 // one clear line.
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 
 #include <catch2/catch.hpp>
 #include <chrono>
-#include <thread>
 
 #if PBF_WITH_OPENVDB
 #include <openvdb/openvdb.h>
@@ -18,6 +15,7 @@
 #include "pbf/io.hpp"
 #include "support/files.hpp"
 #include "support/run_pbf.hpp"
+#include "support/spawn_pbf.hpp"
 #include "support/temp_dir.hpp"
 #include "tiny_scene.hpp"
 
@@ -178,7 +176,7 @@ TEST_CASE("a full disk is reported in one line with the final file and No space 
     fs::create_directories(mount);
     const CommandResult r = run_shell("unshare -Urm bash -c " +
                                       std::string("\"mount -t tmpfs -o size=48k tmpfs ") + shell_arg(mount) +
-                                      " && '" + PBF_BINARY + "' run " + shell_arg(dir / scene) + " -o " +
+                                      " && " + shell_arg(PBF_BINARY) + " run " + shell_arg(dir / scene) + " -o " +
                                       shell_arg(mount / "out") + " -q; status=\\$?; cp -a " + shell_arg(mount / "out") +
                                       " " + shell_arg(kept) + "; exit \\$status\"");
     INFO(scene << ": " << r.output);
@@ -209,7 +207,7 @@ TEST_CASE("no OpenCL platform, or PoCL without a writable kernel cache, is said 
   fs::create_directories(dir / "no-vendors");
   const std::string no_platform = "env OCL_ICD_VENDORS=" + shell_arg(dir / "no-vendors") + " ";
   for (const std::string args : {"validate " + shell_arg(scene), "run " + shell_arg(scene) + " -o " + shell_arg(dir / "out"), std::string("devices")}) {
-    const CommandResult r = run_shell(no_platform + "'" + PBF_BINARY + "' " + args);
+    const CommandResult r = run_shell(no_platform + shell_arg(PBF_BINARY) + " " + args);
     INFO(args << ": " << r.output);
     CHECK(r.status == 1);
     CHECK(r.output.find("no OpenCL device found: no OpenCL platform is installed; install an OpenCL driver") !=
@@ -220,7 +218,7 @@ TEST_CASE("no OpenCL platform, or PoCL without a writable kernel cache, is said 
   CHECK_FALSE(fs::exists(dir / "out"));
   // PoCL offers no device when it cannot create its kernel cache under HOME.
   const std::string read_only_home = "env -u XDG_CACHE_HOME -u POCL_CACHE_DIR HOME=/proc/self/fdinfo ";
-  const CommandResult r = run_shell(read_only_home + "'" + PBF_BINARY + "' validate " + shell_arg(scene));
+  const CommandResult r = run_shell(read_only_home + shell_arg(PBF_BINARY) + " validate " + shell_arg(scene));
   INFO(r.output);
   CHECK(r.status == 1);
   CHECK(r.output.find("PoCL cannot write its kernel cache /proc/self/fdinfo/.cache/pocl") != std::string::npos);
@@ -239,25 +237,13 @@ fluid:
   - box: { min: [0, 0, 0], max: [0.5, 0.6, 0.5] }
 )";
   const fs::path log = dir / "log.txt";
-  const std::string quoted_scene = "\"" + scene.string() + "\"", quoted_out = "\"" + out.string() + "\"";
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 2);
-    ::execl(PBF_BINARY, PBF_BINARY, "run", scene.c_str(), "-o", out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(out / "particles" / "long.0003.vtu") && std::chrono::steady_clock::now() < until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const pid_t pid = spawn_pbf({"run", scene.string(), "-o", out.string()}, log);
+  wait_for_file(out / "particles" / "long.0003.vtu", 60);
   ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  const int status = wait_status(pid);
   const std::string text = read_file(log);
   INFO(text);
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 1);
+  REQUIRE(status == 1);  // exited, with 1
   const std::string marker = "pbf: resume with: ";
   const auto at = text.find(marker);
   REQUIRE(at != std::string::npos);

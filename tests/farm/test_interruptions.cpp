@@ -100,7 +100,7 @@ fluid:
   INFO(printed << "\n" << resumed.output);
   REQUIRE(resumed.status == 0);
   CHECK(resumed.output.find("resuming from the checkpoint at frame " + std::to_string(stopped)) != std::string::npos);
-  REQUIRE(run_pbf("run '" + scene + "' -o '" + whole.string() + "' -q").status == 0);
+  REQUIRE(run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(whole) + " -q").status == 0);
   require_same_frames(whole, dir / "out", "long", 0, 30);
   CHECK(stats_without_seconds(whole) == stats_without_seconds(dir / "out"));
 }
@@ -122,7 +122,7 @@ TEST_CASE("SIGKILL at any moment leaves only whole files, and the resumed run eq
   const fs::path dir = fresh_dir("sigkill");
   std::ofstream(dir / "scene.in.yaml") << kKillScene;
   const std::string scene = (dir / "scene.in.yaml").string();
-  REQUIRE(run_pbf("run '" + scene + "' -o '" + (dir / "whole").string() + "' -q").status == 0);
+  REQUIRE(run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(dir / "whole") + " -q").status == 0);
 
   // Killed as soon as pbf has got this far: a file appearing under its final name.
   for (const char* progress : {"particles/killed.0001.vtu", "checkpoints/killed.0008.pbfck", "particles/killed.0017.vtu"}) {
@@ -142,7 +142,7 @@ TEST_CASE("SIGKILL at any moment leaves only whole files, and the resumed run eq
       if (!rows.empty() && f <= rows.back().frame) resume_at = f;
     if (std::string(progress).find("checkpoints/") == 0) CHECK(resume_at >= 4);  // 8 once its row is written
 
-    const CommandResult resumed = run_pbf("run '" + scene + "' -o '" + out.string() + "' --resume");
+    const CommandResult resumed = run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(out) + " --resume");
     INFO(resumed.output);
     REQUIRE(resumed.status == 0);
     if (resume_at >= 0)

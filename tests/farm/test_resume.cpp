@@ -15,6 +15,7 @@
 #include "same_outputs.hpp"
 #include "support/files.hpp"
 #include "support/run_into.hpp"
+#include "support/source_path.hpp"
 #include "support/temp_dir.hpp"
 
 using namespace pbf;

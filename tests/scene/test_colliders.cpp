@@ -9,8 +9,8 @@
 #include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
-#include "support/files.hpp"
 #include "support/particles.hpp"
+#include "support/source_path.hpp"
 
 using namespace pbf;
 

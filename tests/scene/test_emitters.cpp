@@ -218,7 +218,7 @@ emitters:
     const fs::path scene = write("below_fluid.yaml", "100", "");
     for (const std::string command : {"validate", "run"}) {
       const fs::path cwd = fresh_dir("capacity-run");
-      const CommandResult r = run_pbf(command + " '" + scene.string() + "'", cwd);
+      const CommandResult r = run_pbf(command + " " + shell_arg(scene), cwd);
       INFO(r.output);
       CHECK(r.status == 2);
       CHECK_THAT(r.output, Catch::Contains(scene.string() + ":5:18: solver.max_particles: expected at least the "
@@ -228,7 +228,7 @@ emitters:
   }
   SECTION("below what the emitters bring, in a scene without sinks") {
     const fs::path scene = write("below_emitted.yaml", "200", "");
-    const CommandResult r = run_pbf("run '" + scene.string() + "'", fresh_dir("capacity-run"));
+    const CommandResult r = run_pbf("run " + shell_arg(scene), fresh_dir("capacity-run"));
     INFO(r.output);
     CHECK(r.status == 2);
     CHECK_THAT(r.output, Catch::Contains(scene.string() + ":5:18: solver.max_particles: expected at least 314 (the initial 125 particles"));
@@ -236,11 +236,11 @@ emitters:
   SECTION("enough with its sink until the flow outgrows it: exit 1 at that frame, the frames before kept") {
     const fs::path scene = write("outgrown.yaml", "170", "sinks:\n  - sphere: { center: [0.9, 0.9, 0.9], radius: 0.05 }\n");
     const fs::path out = fresh_dir("capacity-out");
-    const CommandResult v = run_pbf("validate '" + scene.string() + "'");
+    const CommandResult v = run_pbf("validate " + shell_arg(scene));
     INFO(v.output);
     CHECK(v.status == 0);
     CHECK_THAT(v.output, Catch::Contains("capacity:    170 particles (solver.max_particles)"));
-    const CommandResult r = run_pbf("run '" + scene.string() + "' -o '" + out.string() + "'");
+    const CommandResult r = run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(out));
     INFO(r.output);
     CHECK(r.status == 1);
     CHECK_THAT(r.output, Catch::Contains("more than solver.max_particles (170)"));
@@ -258,7 +258,7 @@ emitters:
     speed: 10000
 )";
     const fs::path cwd = fresh_dir("capacity-run");
-    const CommandResult r = run_pbf("run '" + scene.string() + "'", cwd);
+    const CommandResult r = run_pbf("run " + shell_arg(scene), cwd);
     INFO(r.output);
     CHECK(r.status == 2);
     CHECK_THAT(r.output, Catch::Contains(scene.string() + ":7:3: emitters: expected emitters injecting fewer than 2^31"));
@@ -266,7 +266,7 @@ emitters:
   }
   SECTION("auto: the initial fluid plus everything the emitters inject") {
     const fs::path scene = write("auto.yaml", "auto", "");
-    const CommandResult r = run_pbf("validate '" + scene.string() + "'");
+    const CommandResult r = run_pbf("validate " + shell_arg(scene));
     INFO(r.output);
     CHECK(r.status == 0);
     CHECK_THAT(r.output, Catch::Contains("capacity:    314 particles (auto"));
@@ -306,7 +306,7 @@ sinks:
   - box: { min: [-1, -1, -1], max: [2, 0.3, 2] }
 )";
   const fs::path out = dir / "out";
-  const CommandResult r = run_pbf("run '" + scene.string() + "' -o '" + out.string() + "' --log-format json");
+  const CommandResult r = run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(out) + " --log-format json");
   INFO(r.output);
   REQUIRE(r.status == 0);
   std::map<int, std::size_t> logged;  // frame -> "particles" of its JSON line

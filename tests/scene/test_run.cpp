@@ -11,6 +11,7 @@
 #include "golden.hpp"
 #include "support/files.hpp"
 #include "support/run_into.hpp"
+#include "support/source_path.hpp"
 #include "support/temp_dir.hpp"
 
 using namespace pbf;
@@ -60,10 +61,9 @@ bool inside_a_sink(const Scene& s, const float* x, double depth) {
 
 TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics", "[scene][golden]") {
   std::size_t scenes = 0;
-  for (const auto& entry : fs::directory_iterator(source_path("scenes"))) {
-    if (entry.path().extension() != ".yaml") continue;
+  for (const fs::path& file : yaml_files(source_path("scenes"))) {
     ++scenes;
-    const Scene scene = coarse(load_scene(entry.path().string()), kGoldenFrames);
+    const Scene scene = coarse(load_scene(file.string()), kGoldenFrames);
     const fs::path dir = fresh_dir(scene.name);
     run_into(scene, dir);
     const StatsTable stats = StatsTable::load(dir / "stats.csv");

@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "golden.hpp"
+#include "support/files.hpp"
 #include "support/run_into.hpp"
 #include "support/temp_dir.hpp"
 
@@ -15,9 +16,8 @@ int main(int argc, char** argv) {
   }
   const fs::path root = argv[1];
   try {
-    for (const auto& entry : fs::directory_iterator(root / "scenes")) {
-      if (entry.path().extension() != ".yaml") continue;
-      const Scene scene = test::coarse(load_scene(entry.path().string()), test::kGoldenFrames);
+    for (const fs::path& file : test::yaml_files(root / "scenes")) {
+      const Scene scene = test::coarse(load_scene(file.string()), test::kGoldenFrames);
       const fs::path dir = test::fresh_dir("goldens-" + scene.name);
       test::run_into(scene, dir);
       const fs::path golden = root / "tests/golden" / (scene.name + ".csv");

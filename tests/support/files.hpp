@@ -1,5 +1,5 @@
 #pragma once
-// Files as tests see them: whole contents read and written, a folder's names, paths in the source tree.
+// Files as tests see them: whole contents read and written, the names and scene files in a folder.
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -33,7 +33,13 @@ inline std::vector<std::string> names_in(const fs::path& dir) {
   return names;
 }
 
-/// `relative` under the source tree, e.g. source_path("tests/data/meshes/cube.obj").
-inline std::string source_path(const std::string& relative) { return std::string(PBF_SOURCE_DIR) + "/" + relative; }
+/// The .yaml files in `dir`, sorted, so that every run visits them in the same order.
+inline std::vector<fs::path> yaml_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
 
 }  // namespace pbf::test

@@ -16,6 +16,7 @@
 #include "pbf/lattice.hpp"
 #include "pbf/scene.hpp"
 #include "support/files.hpp"
+#include "support/source_path.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;

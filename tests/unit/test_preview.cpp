@@ -526,7 +526,7 @@ TEST_CASE("pbf preview on a folder equals inline previews of the same frames", "
   for (const ParticleFrame& f : frames)
     write_vtu(f, dir / "particles" / frame_file_name(scene.name, f.frame, "vtu"));
 
-  const CommandResult r = run_pbf("preview \"" + dir.string() + "\"");
+  const CommandResult r = run_pbf("preview " + shell_arg(dir));
   INFO(r.output);
   REQUIRE(r.status == 0);
 
@@ -549,7 +549,7 @@ TEST_CASE("pbf preview --frames renders that range and a broken frame fails alon
   for (const ParticleFrame& f : falling_block_frames(scene))
     write_vtu(f, dir / "particles" / frame_file_name(scene.name, f.frame, "vtu"));
   const fs::path preview_dir = dir / "preview";
-  const std::string folder = "\"" + dir.string() + "\"";
+  const std::string folder = shell_arg(dir);
 
   SECTION("only the frames asked for") {
     const CommandResult r = run_pbf("preview " + folder + " --frames 1:2");
@@ -573,7 +573,7 @@ TEST_CASE("pbf preview --frames renders that range and a broken frame fails alon
     CHECK(fs::exists(preview_dir / frame_file_name(scene.name, 2, "png")));
   }
   SECTION("bad input exits 2") {
-    CHECK(run_pbf("preview \"" + (dir / "missing").string() + "\"").status == 2);
+    CHECK(run_pbf("preview " + shell_arg(dir / "missing")).status == 2);
     CHECK(run_pbf("preview " + folder + " --frames 2:1").status == 2);
     CHECK(run_pbf("preview " + folder + " --frames 7:9").status == 2);  // no such frames
   }
@@ -597,14 +597,14 @@ TEST_CASE("pbf run's inline previews equal pbf preview of the frames it wrote", 
                                "fluid:\n"
                                "  - box: { min: [0, 0, 0], max: [0.3, 0.3, 0.3] }\n";
   const fs::path out = dir / "out";
-  const CommandResult run = run_pbf("run \"" + scene_file.string() + "\" -o \"" + out.string() + "\" --quiet");
+  const CommandResult run = run_pbf("run " + shell_arg(scene_file) + " -o " + shell_arg(out) + " --quiet");
   INFO(run.output);
   REQUIRE(run.status == 0);
   std::vector<Image> inline_images;
   for (int f = 0; f <= 2; ++f) inline_images.push_back(read_png(out / "preview" / frame_file_name("tiny", f, "png")));
 
   fs::remove_all(out / "preview");
-  REQUIRE(run_pbf("preview \"" + out.string() + "\" --quiet").status == 0);
+  REQUIRE(run_pbf("preview " + shell_arg(out) + " --quiet").status == 0);
   for (int f = 0; f <= 2; ++f) {
     INFO("frame " << f);
     CHECK(read_png(out / "preview" / frame_file_name("tiny", f, "png")).pixels == inline_images[f].pixels);

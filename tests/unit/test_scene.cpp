@@ -15,6 +15,7 @@
 #include "pbf/memory.hpp"
 #include "pbf/scene.hpp"
 #include "support/files.hpp"
+#include "support/source_path.hpp"
 #include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -162,15 +163,6 @@ void check_round_trip(const pbf::Scene& scene) {
   const pbf::Scene again = pbf::load_scene_from_string(text, "written.yaml");
   check_same(scene, again);
   CHECK(pbf::to_yaml(again) == text);
-}
-
-std::vector<fs::path> yaml_files(const fs::path& dir) {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
 }
 
 /// The two header lines of a broken scene: `# expect-line: L[:C]` and `# expect-message: text`.
@@ -362,7 +354,7 @@ TEST_CASE("the full example of the scene format loads", "[scene]") {
 }
 
 TEST_CASE("to_yaml round-trips every valid scene", "[scene]") {
-  for (const auto& file : yaml_files(kData / "valid")) {
+  for (const auto& file : pbf::test::yaml_files(kData / "valid")) {
     DYNAMIC_SECTION(file.filename().string()) {
       const pbf::Scene s = pbf::load_scene(file.string());
       check_round_trip(s);
@@ -608,7 +600,7 @@ TEST_CASE("output.particles: true, false, or a map of enabled and format (vtu, p
 }
 
 TEST_CASE("every broken scene is refused at the stated position with the stated message", "[scene]") {
-  for (const auto& file : yaml_files(kData / "broken")) {
+  for (const auto& file : pbf::test::yaml_files(kData / "broken")) {
     DYNAMIC_SECTION(file.filename().string()) {
       const Expectation expect = read_expectation(file);
       const std::string path = file.string();

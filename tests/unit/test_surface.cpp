@@ -506,7 +506,7 @@ TEST_CASE("pbf surface DIR: the same files as surfacing the frames inline", "[su
   const fs::path dir = tmp / "out";
   make_output_folder(dir, {0, 1, 2});
 
-  const CommandResult run = run_pbf("surface \"" + dir.string() + "\"");
+  const CommandResult run = run_pbf("surface " + shell_arg(dir));
   INFO(run.output);
   REQUIRE(run.status == 0);
   CHECK(run.output.find("frame 2") != std::string::npos);  // one progress line per frame
@@ -523,7 +523,7 @@ TEST_CASE("pbf surface DIR: the same files as surfacing the frames inline", "[su
 
   SECTION("--frames A:B writes just those frames, quietly with --quiet") {
     fs::remove_all(dir / "surface");
-    const CommandResult some = run_pbf("surface \"" + dir.string() + "\" --frames 1:2 --quiet");
+    const CommandResult some = run_pbf("surface " + shell_arg(dir) + " --frames 1:2 --quiet");
     INFO(some.output);
     CHECK(some.status == 0);
     CHECK(some.output.empty());
@@ -538,20 +538,20 @@ TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-ze
   const fs::path dir = tmp / "out";
 
   SECTION("no such folder") {
-    const CommandResult run = run_pbf("surface \"" + (tmp / "nowhere").string() + "\"");
+    const CommandResult run = run_pbf("surface " + shell_arg(tmp / "nowhere"));
     CHECK(run.status == 2);
     CHECK(run.output.find("nowhere") != std::string::npos);
   }
   SECTION("a folder with no frames") {
     make_output_folder(dir, {});
-    const CommandResult run = run_pbf("surface \"" + dir.string() + "\"");
+    const CommandResult run = run_pbf("surface " + shell_arg(dir));
     INFO(run.output);
     CHECK(run.status == 2);
     CHECK(run.output.find("no particle frames") != std::string::npos);
   }
   SECTION("a missing frame in the range: the others are still done") {
     make_output_folder(dir, {0, 2});
-    const CommandResult run = run_pbf("surface \"" + dir.string() + "\" --frames 0:2");
+    const CommandResult run = run_pbf("surface " + shell_arg(dir) + " --frames 0:2");
     INFO(run.output);
     CHECK(run.status == 1);
     CHECK(run.output.find("frame 1 failed") != std::string::npos);
@@ -562,7 +562,7 @@ TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-ze
   SECTION("an unreadable VTU: the others are still done") {
     make_output_folder(dir, {0, 1, 2});
     std::ofstream(dir / "particles" / "pool.0001.vtu", std::ios::trunc) << "<VTKFile> truncated";
-    const CommandResult run = run_pbf("surface \"" + dir.string() + "\"");
+    const CommandResult run = run_pbf("surface " + shell_arg(dir));
     INFO(run.output);
     CHECK(run.status == 1);
     CHECK(run.output.find("frame 1 failed") != std::string::npos);
@@ -573,7 +573,7 @@ TEST_CASE("pbf surface: bad folders and frames give a clear message and a non-ze
   }
   SECTION("a bad --frames range") {
     make_output_folder(dir, {0});
-    const CommandResult run = run_pbf("surface \"" + dir.string() + "\" --frames 3:1");
+    const CommandResult run = run_pbf("surface " + shell_arg(dir) + " --frames 3:1");
     CHECK(run.status == 2);
     CHECK(run.output.find("--frames") != std::string::npos);
   }
@@ -602,13 +602,13 @@ fluid:
   - sphere: { center: [0.2, 0.3, 0.2], radius: 0.06 }
 )";
   const fs::path dir = tmp / "out";
-  const CommandResult sim = run_pbf("run \"" + scene_file.string() + "\" -o \"" + dir.string() + "\" --quiet");
+  const CommandResult sim = run_pbf("run " + shell_arg(scene_file) + " -o " + shell_arg(dir) + " --quiet");
   INFO(sim.output);
   REQUIRE(sim.status == 0);
   fs::rename(dir / "surface", tmp / "inline_surface");
   fs::rename(dir / "mesh", tmp / "inline_mesh");
 
-  const CommandResult post = run_pbf("surface \"" + dir.string() + "\" --quiet --mesh");
+  const CommandResult post = run_pbf("surface " + shell_arg(dir) + " --quiet --mesh");
   INFO(post.output);
   REQUIRE(post.status == 0);
   for (int f = 0; f <= 2; ++f) {
@@ -628,7 +628,7 @@ fluid:
   // `pbf mesh` writes the same meshes and no VDB.
   fs::remove_all(dir / "surface");
   fs::remove_all(dir / "mesh");
-  const CommandResult mesh = run_pbf("mesh \"" + dir.string() + "\" --frames 1");
+  const CommandResult mesh = run_pbf("mesh " + shell_arg(dir) + " --frames 1");
   INFO(mesh.output);
   REQUIRE(mesh.status == 0);
   CHECK(mesh.output.find("frame 1") != std::string::npos);
@@ -636,11 +636,11 @@ fluid:
   CHECK(read_file(dir / "mesh" / "drop.0001.ply") == read_file(tmp / "inline_mesh" / "drop.0001.ply"));
 
   // --method overrides the scene's method (and so changes the file).
-  const CommandResult density = run_pbf("surface \"" + dir.string() + "\" --frames 1 --quiet --method density");
+  const CommandResult density = run_pbf("surface " + shell_arg(dir) + " --frames 1 --quiet --method density");
   INFO(density.output);
   REQUIRE(density.status == 0);
   CHECK(read_file(dir / "surface" / "drop.0001.vdb") != read_file(tmp / "inline_surface" / "drop.0001.vdb"));
-  CHECK(run_pbf("surface \"" + dir.string() + "\" --method splash").status == 2);
+  CHECK(run_pbf("surface " + shell_arg(dir) + " --method splash").status == 2);
 }
 
 // ------------------------------------------------------------------------------------------
