@@ -7,7 +7,8 @@ target_compile_definitions(pbf_test_main PUBLIC
   PBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PBF_BINARY="$<TARGET_FILE:pbf>")
 
-# pbf_add_test(NAME LABEL label SOURCES ... LIBS ...): one CTest entry per Catch2 test case.
+# pbf_add_test(NAME LABEL label SOURCES ... LIBS ...): one CTest entry per Catch2 test case. Tests
+# include the helpers they share as "support/<name>.hpp" (header-only) through tests/ itself.
 function(pbf_add_test name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -17,6 +18,7 @@ function(pbf_add_test name)
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 
+# One folder per label, each listing its own tests.
 include(unit/tests.cmake)
 include(scene/tests.cmake)
 include(cli/tests.cmake)

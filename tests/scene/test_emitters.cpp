@@ -34,8 +34,6 @@ using namespace pbf::test;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 ParticleFrame frame_of(const Scene& scene, const fs::path& dir, int f) {
   return read_vtu(dir / "particles" / frame_file_name(scene.name, f, "vtu"));
 }
@@ -64,14 +62,14 @@ TEST_CASE("an emitter injects its requested rate x time within one lattice layer
     const Scene scene = jet(r);
     const fs::path dir = fresh_dir("disc-rate");
     run_into(scene, dir);
-    const double layer = kPi * r * r * s;  // one lattice layer of the jet, m^3
+    const double layer = M_PI * r * r * s;  // one lattice layer of the jet, m^3
     for (int f = 0; f <= scene.output.frames; ++f) {
       const double t = f / scene.output.fps;
       const ParticleFrame frame = frame_of(scene, dir, f);
       const double injected = (static_cast<double>(frame.size()) - 1) * s * s * s;
       INFO("frame " << f << ": " << frame.size() << " particles, injected " << injected << " m^3, requested "
-                    << kPi * r * r * 1.0 * t << " m^3");
-      CHECK(std::abs(injected - kPi * r * r * 1.0 * t) <= layer);
+                    << M_PI * r * r * 1.0 * t << " m^3");
+      CHECK(std::abs(injected - M_PI * r * r * 1.0 * t) <= layer);
     }
     // 15 frames at 1 m/s: the jet holds about half a metre of layers.
     CHECK(frame_of(scene, dir, 15).size() > 12 * 317);

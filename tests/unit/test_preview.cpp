@@ -32,8 +32,6 @@ using namespace pbf::test;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 /// The seed's dam-break domain, a small image, no fluid yet.
 Scene box_scene(int width = 320, int height = 180) {
   Scene scene;
@@ -306,9 +304,9 @@ TEST_CASE("A particle's disc has the area of the sphere's perspective projection
     const int covered = count_differences(image, empty, 0, image.width, 0, image.height);
     // Pinhole camera: radius in pixels = r / distance * (H / 2) / tan(fov / 2).
     const double distance = camera.position[2] - z;
-    const double pixels = 0.1 / distance * (image.height / 2.0) / std::tan(camera.fov * kPi / 360);
-    INFO("distance " << distance << ": " << covered << " pixels, expected about " << kPi * pixels * pixels);
-    CHECK(covered == Approx(kPi * pixels * pixels).epsilon(0.12));
+    const double pixels = 0.1 / distance * (image.height / 2.0) / std::tan(camera.fov * M_PI / 360);
+    INFO("distance " << distance << ": " << covered << " pixels, expected about " << M_PI * pixels * pixels);
+    CHECK(covered == Approx(M_PI * pixels * pixels).epsilon(0.12));
   }
 }
 
