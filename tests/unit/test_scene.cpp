@@ -11,17 +11,19 @@
 #include <vector>
 
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include "pbf/memory.hpp"
 #include "pbf/scene.hpp"
+#include "support/files.hpp"
+#include "support/source_path.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using pbf::SceneError;
 
 namespace {
 
-const fs::path kData = fs::path(PBF_SOURCE_DIR) / "tests" / "data";
+const fs::path kData = pbf::test::source_path("tests/data");
 
 const std::string kMinimal =
     "domain:\n"
@@ -161,15 +163,6 @@ void check_round_trip(const pbf::Scene& scene) {
   const pbf::Scene again = pbf::load_scene_from_string(text, "written.yaml");
   check_same(scene, again);
   CHECK(pbf::to_yaml(again) == text);
-}
-
-std::vector<fs::path> yaml_files(const fs::path& dir) {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
 }
 
 /// The two header lines of a broken scene: `# expect-line: L[:C]` and `# expect-message: text`.
@@ -361,7 +354,7 @@ TEST_CASE("the full example of the scene format loads", "[scene]") {
 }
 
 TEST_CASE("to_yaml round-trips every valid scene", "[scene]") {
-  for (const auto& file : yaml_files(kData / "valid")) {
+  for (const auto& file : pbf::test::yaml_files(kData / "valid")) {
     DYNAMIC_SECTION(file.filename().string()) {
       const pbf::Scene s = pbf::load_scene(file.string());
       check_round_trip(s);
@@ -607,7 +600,7 @@ TEST_CASE("output.particles: true, false, or a map of enabled and format (vtu, p
 }
 
 TEST_CASE("every broken scene is refused at the stated position with the stated message", "[scene]") {
-  for (const auto& file : yaml_files(kData / "broken")) {
+  for (const auto& file : pbf::test::yaml_files(kData / "broken")) {
     DYNAMIC_SECTION(file.filename().string()) {
       const Expectation expect = read_expectation(file);
       const std::string path = file.string();
@@ -630,9 +623,7 @@ TEST_CASE("every broken scene is refused at the stated position with the stated 
 }
 
 TEST_CASE("a scene file that is not a regular file or is too large is refused without reading it", "[scene]") {
-  const fs::path dir = fs::temp_directory_path() / ("pbf-scene-limits-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = pbf::test::fresh_dir("scene-limits");
   const fs::path fifo = dir / "fifo.yaml";
   REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
   // Opening a FIFO without a writer used to block forever; /dev/zero used to be read until memory ran out.
@@ -653,7 +644,6 @@ TEST_CASE("a scene file that is not a regular file or is too large is refused wi
     CHECK(std::string(e.what()) == big.string() + ": expected a scene file of at most 1048576 bytes (1 MiB), got " +
                                        std::to_string(fs::file_size(big)) + " bytes");
   }
-  fs::remove_all(dir);
 }
 
 TEST_CASE("long values are refused by length, never matched (a recursive regex overflowed the stack)", "[scene]") {

@@ -20,7 +20,10 @@
 #include "pbf/surface.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
-#include "scene_util.hpp"
+#include "support/files.hpp"
+#include "support/run_into.hpp"
+#include "support/run_pbf.hpp"
+#include "support/temp_dir.hpp"
 
 #if PBF_WITH_OPENVDB
 #include <openvdb/openvdb.h>
@@ -30,16 +33,6 @@ using namespace pbf;
 using namespace pbf::test;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-RunSummary run(const Scene& scene, const fs::path& dir, std::optional<FrameSpan> frames = {}, bool resume = false) {
-  RunOptions options;
-  options.output_dir = dir;
-  options.frames = frames;
-  options.resume = resume;
-  return run_scene(scene, options);
-}
 
 ParticleFrame frame_of(const Scene& scene, const fs::path& dir, int f) {
   return read_vtu(dir / "particles" / frame_file_name(scene.name, f, "vtu"));
@@ -68,15 +61,15 @@ TEST_CASE("an emitter injects its requested rate x time within one lattice layer
     const double r = 0.4;  // 10 spacings: the lattice covers the disc's area within 1%
     const Scene scene = jet(r);
     const fs::path dir = fresh_dir("disc-rate");
-    run(scene, dir);
-    const double layer = kPi * r * r * s;  // one lattice layer of the jet, m^3
+    run_into(scene, dir);
+    const double layer = M_PI * r * r * s;  // one lattice layer of the jet, m^3
     for (int f = 0; f <= scene.output.frames; ++f) {
       const double t = f / scene.output.fps;
       const ParticleFrame frame = frame_of(scene, dir, f);
       const double injected = (static_cast<double>(frame.size()) - 1) * s * s * s;
       INFO("frame " << f << ": " << frame.size() << " particles, injected " << injected << " m^3, requested "
-                    << kPi * r * r * 1.0 * t << " m^3");
-      CHECK(std::abs(injected - kPi * r * r * 1.0 * t) <= layer);
+                    << M_PI * r * r * 1.0 * t << " m^3");
+      CHECK(std::abs(injected - M_PI * r * r * 1.0 * t) <= layer);
     }
     // 15 frames at 1 m/s: the jet holds about half a metre of layers.
     CHECK(frame_of(scene, dir, 15).size() > 12 * 317);
@@ -94,7 +87,7 @@ emitters:
     velocity: [1.5, 0, 0]
 )", "box.yaml");
     const fs::path dir = fresh_dir("box-rate");
-    run(scene, dir);
+    run_into(scene, dir);
     const double volume = 0.2 * 0.2 * 0.2, rate = volume * 1.5 / 0.2;
     for (int f = 0; f <= scene.output.frames; ++f) {
       const double t = f / scene.output.fps;
@@ -111,7 +104,7 @@ TEST_CASE("the particle count is injected minus sunk, and ids stay unique and ar
   Scene scene = jet(0.2, "sinks:\n  - box: { min: [0.5, 0, 0], max: [1.2, 1, 1] }\n");
   scene.output.frames = 30;
   const fs::path dir = fresh_dir("sink-count");
-  run(scene, dir);
+  run_into(scene, dir);
   const double s = 0.04, v = 1.0, dt = 1.0 / 120;
   const std::size_t per_layer = 81;  // lattice points within 5 spacings of the disc's centre
   std::set<std::uint32_t> seen, gone;
@@ -179,10 +172,10 @@ colliders:
       keys: [{ time: 0 }, { time: 1, rotate: [0, 180, 0] }]
 )", "spout.yaml");
   const fs::path a = fresh_dir("spout-a"), b = fresh_dir("spout-b"), c = fresh_dir("spout-c");
-  run(scene, a);
-  run(scene, b);
-  run(scene, c, FrameSpan{0, 7});
-  const RunSummary resumed = run(scene, c, FrameSpan{8, 16}, true);
+  run_into(scene, a);
+  run_into(scene, b);
+  run_into(scene, c, FrameSpan{0, 7});
+  const RunSummary resumed = run_into(scene, c, FrameSpan{8, 16}, true);
   REQUIRE(resumed.resumed_from == 7);
   // The count changed (emitted and sunk) across the chunk boundary.
   CHECK(frame_of(scene, a, 7).size() != frame_of(scene, a, 0).size());
@@ -223,7 +216,7 @@ emitters:
     const fs::path scene = write("below_fluid.yaml", "100", "");
     for (const std::string command : {"validate", "run"}) {
       const fs::path cwd = fresh_dir("capacity-run");
-      const CommandResult r = run_pbf(command + " '" + scene.string() + "'", cwd);
+      const CommandResult r = run_pbf(command + " " + shell_arg(scene), cwd);
       INFO(r.output);
       CHECK(r.status == 2);
       CHECK_THAT(r.output, Catch::Contains(scene.string() + ":5:18: solver.max_particles: expected at least the "
@@ -233,7 +226,7 @@ emitters:
   }
   SECTION("below what the emitters bring, in a scene without sinks") {
     const fs::path scene = write("below_emitted.yaml", "200", "");
-    const CommandResult r = run_pbf("run '" + scene.string() + "'", fresh_dir("capacity-run"));
+    const CommandResult r = run_pbf("run " + shell_arg(scene), fresh_dir("capacity-run"));
     INFO(r.output);
     CHECK(r.status == 2);
     CHECK_THAT(r.output, Catch::Contains(scene.string() + ":5:18: solver.max_particles: expected at least 314 (the initial 125 particles"));
@@ -241,11 +234,11 @@ emitters:
   SECTION("enough with its sink until the flow outgrows it: exit 1 at that frame, the frames before kept") {
     const fs::path scene = write("outgrown.yaml", "170", "sinks:\n  - sphere: { center: [0.9, 0.9, 0.9], radius: 0.05 }\n");
     const fs::path out = fresh_dir("capacity-out");
-    const CommandResult v = run_pbf("validate '" + scene.string() + "'");
+    const CommandResult v = run_pbf("validate " + shell_arg(scene));
     INFO(v.output);
     CHECK(v.status == 0);
     CHECK_THAT(v.output, Catch::Contains("capacity:    170 particles (solver.max_particles)"));
-    const CommandResult r = run_pbf("run '" + scene.string() + "' -o '" + out.string() + "'");
+    const CommandResult r = run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(out));
     INFO(r.output);
     CHECK(r.status == 1);
     CHECK_THAT(r.output, Catch::Contains("more than solver.max_particles (170)"));
@@ -263,7 +256,7 @@ emitters:
     speed: 10000
 )";
     const fs::path cwd = fresh_dir("capacity-run");
-    const CommandResult r = run_pbf("run '" + scene.string() + "'", cwd);
+    const CommandResult r = run_pbf("run " + shell_arg(scene), cwd);
     INFO(r.output);
     CHECK(r.status == 2);
     CHECK_THAT(r.output, Catch::Contains(scene.string() + ":7:3: emitters: expected emitters injecting fewer than 2^31"));
@@ -271,7 +264,7 @@ emitters:
   }
   SECTION("auto: the initial fluid plus everything the emitters inject") {
     const fs::path scene = write("auto.yaml", "auto", "");
-    const CommandResult r = run_pbf("validate '" + scene.string() + "'");
+    const CommandResult r = run_pbf("validate " + shell_arg(scene));
     INFO(r.output);
     CHECK(r.status == 0);
     CHECK_THAT(r.output, Catch::Contains("capacity:    314 particles (auto"));
@@ -311,7 +304,7 @@ sinks:
   - box: { min: [-1, -1, -1], max: [2, 0.3, 2] }
 )";
   const fs::path out = dir / "out";
-  const CommandResult r = run_pbf("run '" + scene.string() + "' -o '" + out.string() + "' --log-format json");
+  const CommandResult r = run_pbf("run " + shell_arg(scene) + " -o " + shell_arg(out) + " --log-format json");
   INFO(r.output);
   REQUIRE(r.status == 0);
   std::map<int, std::size_t> logged;  // frame -> "particles" of its JSON line
@@ -387,8 +380,8 @@ emitters:
   const ParticleFrame last = frame_of(scene, a, 6);
   REQUIRE(last.size() == 810);
   for (std::size_t i = 0; i < last.size(); ++i) CHECK(last.ids[i] == i);
-  run(scene, b, FrameSpan{0, 1});
-  CHECK(run(scene, b, FrameSpan{2, 6}, true).resumed_from == 1);
+  run_into(scene, b, FrameSpan{0, 1});
+  CHECK(run_into(scene, b, FrameSpan{2, 6}, true).resumed_from == 1);
   for (int f = 0; f <= 6; ++f) {
     const std::string name = frame_file_name(scene.name, f, "vtu");
     INFO(name);
