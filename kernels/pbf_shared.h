@@ -103,8 +103,8 @@ typedef struct PbfParams {
   pbf_float inv_dt;
   /* kappa, 1/m: in a fixed count's solve a particle's inverse mass is scaled by exp(kappa height),
    * so a correction moves the particle above more than the one below (parameters.cpp:
-   * stack_mass_scale). Set with dt, per step; 0 where the count holds the fluid unscaled. */
-  pbf_float stack_scale;
+   * mass_scaling_rate). Set with dt, per step; 0 where the count holds the fluid unscaled. */
+  pbf_float mass_scaling_rate;
   pbf_float gravity[4];
   pbf_float up[4];            /* unit vector against gravity (0 without gravity) */
   PbfCollider colliders[PBF_MAX_COLLIDERS];
@@ -131,7 +131,7 @@ typedef struct PbfCounters {
   X(num_particles) X(max_neighbors) X(neighbor_stride_i) X(neighbor_stride_k) X(num_cells) X(num_colliders) X(grid_dims) X(grid_origin) \
   X(cell_size) X(h) X(h2) X(mass) X(rest_density) X(inv_rest_density) X(poly6) X(spiky) X(spiky_grad) \
   X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(jacobi_weight) X(compression_damping) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
-  X(viscosity) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(stack_scale) X(gravity) X(up) X(colliders)
+  X(viscosity) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(mass_scaling_rate) X(gravity) X(up) X(colliders)
 
 #ifdef __OPENCL_VERSION__
 /* The kernels' view of the run's PbfParams (a __constant buffer), their first argument. */

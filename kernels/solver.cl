@@ -16,11 +16,11 @@ static inline float power(float x, int n) {
   return result;
 }
 
-/* The inverse mass of a neighbour standing x / kappa higher than the particle (stack_scale),
+/* The inverse mass of a neighbor standing x / kappa higher than the particle (mass_scaling_rate),
  * relative to the particle's own: exp(x) as its (2, 2) Pade approximant, within 0.1% of it for
- * |x| < 1.4 (neighbours within h = 2 s at kappa = ln 2 / s), far cheaper, and exactly
- * 1 / stack_weight(-x), so the pair's two ratios stay each other's inverse. 1 where kappa = 0. */
-static inline float stack_weight(float x) {
+ * |x| < 1.4 (neighbors within h = 2 s at kappa = ln 2 / s), far cheaper, and exactly
+ * 1 / mass_scaling_weight(-x), so the pair's two ratios stay each other's inverse. 1 where kappa = 0. */
+static inline float mass_scaling_weight(float x) {
   const float x2 = x * x;
   return (12.0f + 6.0f * x + x2) / (12.0f - 6.0f * x + x2);
 }
@@ -40,7 +40,7 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
 
 /* Lines 9-11: density and the constraint's Lagrange multiplier
  * lambda_i = -w C_i / ((1 + d C_i) (sum_k |grad_k C_i|^2 + epsilon)), C_i = max(rho_i / rho_0 - 1, 0),
- * each neighbour's |grad_k C_i|^2 weighted by its inverse mass relative to i's (1 unscaled).
+ * each neighbor's |grad_k C_i|^2 weighted by its inverse mass relative to i's (1 unscaled).
  * - Density by the spiky kernel, whose gradient the constraint uses: corrections then lie along
  *   the density's gradient, and a converged solve moves no particle sideways.
  * - Unilateral: only compression is resolved, so the free surface does not pull particles into
@@ -48,10 +48,10 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  * - w (jacobi_weight, about 0.7) damps the Jacobi step, whose operator has eigenvalues up to 2.8
  *   on the rest lattice: undamped, those error modes change by 1 - 2.8 = -1.8 per iteration.
  * - d (compression_damping) damps by 1 / (1 + d C) more where the fluid is compressed, whose modes
- *   are faster still (neighbours closer, and more of them): d = 1 for a fixed count, which leaves
+ *   are faster still (neighbors closer, and more of them): d = 1 for a fixed count, which leaves
  *   a deep pool 5-10% compressed; d = 0 for the auto solve, which keeps C under 1%.
- * - Mass scaling (stack_scale kappa; Macklin et al. 2014, "Unified particle physics", stacking):
- *   a fixed count too small to carry a deep fluid's weight up from the floor (stack_load) scales
+ * - Mass scaling (mass_scaling_rate kappa; Macklin et al. 2014, "Unified particle physics", stacking):
+ *   a fixed count too small to carry a deep fluid's weight up from the floor (mass_scaling_load) scales
  *   inverse masses by exp(kappa height), and compute_delta_p gives i the inverse ratio of j's
  *   multiplier: a correction lifts the particle above instead of pushing down the one below, so
  *   the floor's support climbs the column in a few iterations.
@@ -85,7 +85,7 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
     const float3 grad_j = grad_scale * gradient;
     grad_i += grad_j;
     /* j's inverse mass relative to i's: j stands dot(up, -r) higher */
-    const float inv_mass_ratio = p->stack_scale != 0.0f ? stack_weight(p->stack_scale * dot(up, -r)) : 1.0f;
+    const float inv_mass_ratio = p->mass_scaling_rate != 0.0f ? mass_scaling_weight(p->mass_scaling_rate * dot(up, -r)) : 1.0f;
     sum_grad2 += inv_mass_ratio * dot(grad_j, grad_j);
     /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
      * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
@@ -118,12 +118,12 @@ __kernel void compute_delta_p(Params p, __global const float4* predicted, __glob
   const uint count = neighbor_count[i];
   const float3 up = (float3)(p->up[0], p->up[1], p->up[2]);
   const float3 xi = predicted[i].xyz;
-  const bool scaled = p->stack_scale != 0.0f;  /* the same for every work-item; unscaled reads no positions */
+  const bool scaled = p->mass_scaling_rate != 0.0f;  /* the same for every work-item; unscaled reads no positions */
   for (uint k = 0; k < count; ++k) {
     const uint slot = neighbor_slot(p, i, k);
     const float4 term = pair_terms[slot];
     const uint j = neighbors[slot];
-    const float inv_mass_ratio = scaled ? stack_weight(p->stack_scale * dot(up, xi - predicted[j].xyz)) : 1.0f;
+    const float inv_mass_ratio = scaled ? mass_scaling_weight(p->mass_scaling_rate * dot(up, xi - predicted[j].xyz)) : 1.0f;
     dp += (lambda_i + inv_mass_ratio * lambda[j] + term.w) * term.xyz;
   }
   dp = p->mass * p->inv_rest_density * dp + lambda_i * p->inv_rest_density * boundary_gradient[i].xyz;

@@ -3,7 +3,7 @@
 /// @brief The solver's physics at the resolutions users run: resting pools and dam breaks, with
 /// the figures that say whether the flow is water (density error, speed, surface height, energy
 /// budget, coincident particles, the Martin & Moyce 1952 surge front). Used by pbf-physics
-/// (prints them, big cases) and by tests/scenes/test_physics.cpp (asserts them, small cases).
+/// (prints them, big cases) and by tests/physics/test_physics.cpp (asserts them, small cases).
 #include <cstdint>
 #include <utility>
 #include <vector>

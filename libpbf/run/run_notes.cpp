@@ -25,7 +25,7 @@ void note_mass_scaling(const Scene& scene, Solver& solver, const Note& note, con
   if (settings.iterations <= 0) return;
   // With CFL substeps the largest step is the frame's (one substep).
   const double dt = 1.0 / (scene.output.fps * std::max(settings.substeps, 1));
-  if (stack_mass_scale(scene, dt) <= 0) return;
+  if (mass_scaling_rate(scene, dt) <= 0) return;
   const std::array<double, 3> up = up_direction(scene);
   const std::vector<float> x = solver.read_frame(0).positions;
   std::vector<double> heights;
@@ -34,7 +34,7 @@ void note_mass_scaling(const Scene& scene, Solver& solver, const Note& note, con
   const int layers = heights.empty() ? 0 : static_cast<int>(std::lround((*high - *low) / settings.particle_spacing)) + 1;
   char what[200];
   std::snprintf(what, sizeof what, " iterations at dt = 1/%.0f s cannot carry this domain's depth (load %.2f, above the %.2f they hold)",
-                1 / dt, stack_load(scene, dt), kStackLoadHeld);
+                1 / dt, mass_scaling_load(scene, dt), kMassScalingLoadHeld);
   const std::string head = "solver.iterations: " + std::to_string(settings.iterations) + what;
   const std::string instead = "; for water, use solver.iterations: auto or more substeps";
   if (layers > kLayersPerIteration * settings.iterations)

@@ -63,7 +63,7 @@ struct Offset {
   Vec3 rotate{0, 0, 0};
 };
 
-// Catmull-Rom tangent at key k: the slope between its neighbours (one-sided at the ends).
+// Catmull-Rom tangent at key k: the slope between its neighbors (one-sided at the ends).
 double tangent(const std::vector<ColliderAnimation::Key>& keys, std::size_t k, int axis, bool rotate) {
   const std::size_t lo = k > 0 ? k - 1 : k, hi = k + 1 < keys.size() ? k + 1 : k;
   if (lo == hi) return 0;

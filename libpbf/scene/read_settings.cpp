@@ -55,7 +55,7 @@ double largest_coordinate(const Box& b) {
   return m;
 }
 
-/// The distance between neighbouring float32 values at x (the device stores positions in float32).
+/// The distance between neighboring float32 values at x (the device stores positions in float32).
 double float32_step(double x) {
   const float f = static_cast<float>(x);
   return static_cast<double>(std::nextafter(f, std::numeric_limits<float>::infinity())) - f;

@@ -261,7 +261,7 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   p.coincident_r2 = static_cast<float>(1e-8 * h * h);
   p.dt = 0;  // set per step by the solver (the substeps of a frame may change)
   p.inv_dt = 0;
-  p.stack_scale = 0;  // with dt: stack_mass_scale
+  p.mass_scaling_rate = 0;  // with dt: mass_scaling_rate
   std::int64_t sdf_offset = 0;
   for (std::size_t i = 0; i < scene.colliders.size() && i < PBF_MAX_COLLIDERS; ++i) {
     const Collider& col = scene.colliders[i];
@@ -306,7 +306,7 @@ std::array<double, 3> up_direction(const Scene& scene) {
   return {-g[0] / length, -g[1] / length, -g[2] / length};
 }
 
-double stack_load(const Scene& scene, double dt) {
+double mass_scaling_load(const Scene& scene, double dt) {
   const SolverSettings& settings = scene.solver;
   if (settings.iterations <= 0) return 0;
   const auto& g = settings.gravity;
@@ -317,8 +317,8 @@ double stack_load(const Scene& scene, double dt) {
   return std::hypot(g[0], g[1], g[2]) * dt * dt * height / (settings.iterations * s * s);
 }
 
-double stack_mass_scale(const Scene& scene, double dt) {
-  const double ramp = std::clamp(stack_load(scene, dt) / kStackLoadHeld - 1, 0.0, 1.0);
+double mass_scaling_rate(const Scene& scene, double dt) {
+  const double ramp = std::clamp(mass_scaling_load(scene, dt) / kMassScalingLoadHeld - 1, 0.0, 1.0);
   return ramp * std::log(2.0) / scene.solver.particle_spacing;
 }
 

@@ -30,11 +30,11 @@ void Solver::Impl::set_dt(double step_dt) {
   if (dt == params.dt) return;
   params.dt = dt;
   params.inv_dt = static_cast<float>(1.0 / step_dt);
-  params.stack_scale = static_cast<float>(stack_mass_scale(scene, step_dt));
-  // dt, inv_dt and stack_scale only: the device's live count must not be overwritten mid-frame.
+  params.mass_scaling_rate = static_cast<float>(mass_scaling_rate(scene, step_dt));
+  // dt, inv_dt and mass_scaling_rate only: the device's live count must not be overwritten mid-frame.
   static_assert(offsetof(PbfParams, inv_dt) == offsetof(PbfParams, dt) + sizeof(float) &&
-                    offsetof(PbfParams, stack_scale) == offsetof(PbfParams, inv_dt) + sizeof(float),
-                "dt, inv_dt, stack_scale adjacent");
+                    offsetof(PbfParams, mass_scaling_rate) == offsetof(PbfParams, inv_dt) + sizeof(float),
+                "dt, inv_dt, mass_scaling_rate adjacent");
   cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, offsetof(PbfParams, dt), 3 * sizeof(float), &params.dt);
 }
 

@@ -9,7 +9,7 @@ if(NOT PBF_WITH_OPENVDB)
 endif()
 
 add_library(pbf_surface STATIC
-  particle_kernels.cpp # per-particle kernels: own densities, Yu & Turk ellipsoids (host neighbour grid)
+  particle_kernels.cpp # per-particle kernels: own densities, Yu & Turk ellipsoids (host neighbor grid)
   rasterize.cpp     # kernels -> field (+ velocity) on a sparse grid, parallel over leaf nodes
   level_set.cpp     # density -> re-distanced narrow-band level set, smoothing
   vdb_file.cpp      # grids -> .vdb, atomic and byte-for-byte deterministic

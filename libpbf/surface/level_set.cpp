@@ -4,7 +4,7 @@
 /// A density is not a distance: its slope at the surface depends on the kernel and on how many
 /// particles are near, so the level set is re-distanced. Two ways, same band and signs:
 ///
-/// - Closest point (default): every voxel with a face neighbour across iso projects itself
+/// - Closest point (default): every voxel with a face neighbor across iso projects itself
 ///   onto the iso-surface with one Newton step along the density gradient; that gives a dense
 ///   set of surface points (about two per voxel of area), and each voxel's distance is the
 ///   distance to the nearest of them. Second-order accurate off the surface, exact min-sums, so
@@ -47,8 +47,8 @@ using ConstAccessor = openvdb::tree::ValueAccessor<const openvdb::FloatTree>;
 
 constexpr int kDim = FloatLeaf::DIM;
 
-/// One leaf's density with a one-voxel apron on its six faces, read from the neighbouring
-/// leaves (absent leaves are outside: density 0), so face neighbours are fixed offsets.
+/// One leaf's density with a one-voxel apron on its six faces, read from the neighboring
+/// leaves (absent leaves are outside: density 0), so face neighbors are fixed offsets.
 class PaddedLeaf {
  public:
   static constexpr int kPad = kDim + 2;
@@ -68,11 +68,11 @@ class PaddedLeaf {
 
  private:
   void read_face(const Coord& origin, int axis, int side, ConstAccessor& acc) {
-    Coord neighbour_origin = origin;
-    neighbour_origin[axis] += side < 0 ? -kDim : kDim;
-    const FloatLeaf* neighbour = acc.probeConstLeaf(neighbour_origin);
-    if (!neighbour) return;
-    const int touching = side < 0 ? kDim - 1 : 0;  // the neighbour's layer next to this leaf
+    Coord neighbor_origin = origin;
+    neighbor_origin[axis] += side < 0 ? -kDim : kDim;
+    const FloatLeaf* neighbor = acc.probeConstLeaf(neighbor_origin);
+    if (!neighbor) return;
+    const int touching = side < 0 ? kDim - 1 : 0;  // the neighbor's layer next to this leaf
     for (int u = 0; u < kDim; ++u)
       for (int v = 0; v < kDim; ++v) {
         Coord local, apron;
@@ -80,7 +80,7 @@ class PaddedLeaf {
         apron[axis] = side;
         local[(axis + 1) % 3] = apron[(axis + 1) % 3] = u;
         local[(axis + 2) % 3] = apron[(axis + 2) % 3] = v;
-        values_[index(apron[0], apron[1], apron[2])] = neighbour->getValue(FloatLeaf::coordToOffset(local));
+        values_[index(apron[0], apron[1], apron[2])] = neighbor->getValue(FloatLeaf::coordToOffset(local));
       }
   }
 
@@ -89,7 +89,7 @@ class PaddedLeaf {
 
 constexpr int kStep[3] = {PaddedLeaf::kPad * PaddedLeaf::kPad, PaddedLeaf::kPad, 1};
 
-/// True when a face neighbour of voxel i lies across iso (FastSweeping's "boundary voxels").
+/// True when a face neighbor of voxel i lies across iso (FastSweeping's "boundary voxels").
 bool is_crossing(const PaddedLeaf& p, int i, float iso) {
   const bool above = p.at(i) > iso;
   bool crossing = false;
@@ -99,7 +99,7 @@ bool is_crossing(const PaddedLeaf& p, int i, float iso) {
 
 /// Where the iso-surface is near crossing voxel i at local xyz (index space, relative to the
 /// leaf origin): one Newton step along the central-difference gradient, or, if that leaves the
-/// voxel's neighbourhood (flat or noisy density), the linear crossing along the first axis.
+/// voxel's neighborhood (flat or noisy density), the linear crossing along the first axis.
 Vec3s surface_point(const PaddedLeaf& p, int i, const Coord& xyz, float iso) {
   const float value = p.at(i);
   Vec3s gradient;
@@ -254,7 +254,7 @@ openvdb::FloatTree::Ptr closest_point_distance(const openvdb::FloatTree& density
 }
 
 /// Crossing voxels dilated by half_width (max norm), with the density on them; every other
-/// density voxel kept but inactive, because fast sweeping reads band-edge neighbours and the
+/// density voxel kept but inactive, because fast sweeping reads band-edge neighbors and the
 /// background (0, outside) would fake a crossing deep inside the fluid.
 openvdb::FloatGrid::Ptr density_on_band(const openvdb::FloatGrid& density, float iso, int half_width) {
   auto band = std::make_shared<openvdb::MaskTree>(false);

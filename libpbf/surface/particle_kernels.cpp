@@ -1,19 +1,19 @@
 /// @file particle_kernels.cpp
 /// @brief Per-particle kernels of the anisotropic method (Yu & Turk 2013), and own densities.
 ///
-/// Both need each particle's neighbours within the kernel radius h. A ParticleFrame carries no
-/// neighbour structure (the solver's grid lives on the device and is rebuilt every substep), so
+/// Both need each particle's neighbors within the kernel radius h. A ParticleFrame carries no
+/// neighbor structure (the solver's grid lives on the device and is rebuilt every substep), so
 /// a uniform grid of h-sized cells is built here: particles sorted by (cell, index), each one
 /// visiting the 27 cells around it in a fixed order. Every sum is then in the same order on any
 /// thread count, so the kernels, and the files, are bitwise reproducible.
 ///
 /// Anisotropic kernels (Yu & Turk 2013, section 5), with w_ij = 1 - (r_ij / h)^3 the weighted
-/// mean xbar_i and covariance C_i of the neighbours: centre x_i moved lambda = 0.9 of the way to
+/// mean xbar_i and covariance C_i of the neighbors: centre x_i moved lambda = 0.9 of the way to
 /// xbar_i, the shift shortened by a flat surface's (so flat water keeps its height); C_i = R diag(s1 >= s2 >= s3) R^T with s2, s3 raised to s1 / kr (kr = 4); the
 /// ellipsoid's semi-axes are h s_k / s_rest, where s_rest is the variance of a full rest
-/// neighbourhood, so a particle inside the fluid keeps the sphere of radius h (Yu & Turk's ks
+/// neighborhood, so a particle inside the fluid keeps the sphere of radius h (Yu & Turk's ks
 /// with the scale taken out: their ks = 1400 is 1 / s_rest for their spacing). Particles with
-/// fewer than a fifth of a full neighbourhood (Yu & Turk: Neps = 25 of their larger one) get a
+/// fewer than a fifth of a full neighborhood (Yu & Turk: Neps = 25 of their larger one) get a
 /// sphere of kn h (kn = 0.5). Each kernel is weighted h^3 / (a1 a2 a3) / L, so that it keeps the
 /// integral of the density method's sphere: the field is a density, 1 in the resting bulk, and
 /// its integral is the particles' rest volume whatever their shapes.
@@ -39,14 +39,14 @@ using namespace surface_detail;
 
 constexpr double kSmoothing = 0.9;       ///< Yu & Turk's lambda: centre moved 90% to the weighted mean
 constexpr double kMaxStretch = 4.0;      ///< kr: largest over smallest semi-axis
-constexpr double kFewNeighbours = 0.2;   ///< Neps as a fraction of a full rest neighbourhood
+constexpr double kFewNeighbors = 0.2;   ///< Neps as a fraction of a full rest neighborhood
 constexpr double kLongestAxis = 2.0;     ///< semi-axes capped at 2 h (a lone filament)
-constexpr double kIsolatedScale = 0.5;   ///< kn: sphere of kn h for particles with few neighbours
+constexpr double kIsolatedScale = 0.5;   ///< kn: sphere of kn h for particles with few neighbors
 
 /// Particles sorted into cells of size h.
-class NeighbourGrid {
+class NeighborGrid {
  public:
-  NeighbourGrid(const ParticleFrame& frame, double h) : positions_(frame.positions), inv_h_(1.0 / h) {
+  NeighborGrid(const ParticleFrame& frame, double h) : positions_(frame.positions), inv_h_(1.0 / h) {
     const std::size_t n = positions_.size() / 3;
     const double limit = static_cast<double>(kKeyBias / 2);
     struct Tagged {
@@ -87,8 +87,8 @@ class NeighbourGrid {
 
   std::size_t cells() const { return keys_.size(); }
 
-  /// Calls near(i, for_each_neighbour) for every particle i of cell `cell`, where
-  /// for_each_neighbour(visit) calls visit(position of j) for every particle j in the 27 cells
+  /// Calls near(i, for_each_neighbor) for every particle i of cell `cell`, where
+  /// for_each_neighbor(visit) calls visit(position of j) for every particle j in the 27 cells
   /// around it (i itself included) in a fixed order; the caller tests the distance. The 27
   /// cells are looked up once per cell, and the positions read in cell order (contiguous).
   template <class Near>
@@ -123,18 +123,18 @@ class NeighbourGrid {
   std::vector<float> sorted_;  ///< positions in cell order
 };
 
-/// Yu & Turk's PCA weight 1 - (r/h)^3 summed over a full rest neighbourhood: the variance per
-/// axis (m^2) and the neighbour count.
-struct RestNeighbourhood {
+/// Yu & Turk's PCA weight 1 - (r/h)^3 summed over a full rest neighborhood: the variance per
+/// axis (m^2) and the neighbor count.
+struct RestNeighborhood {
   double variance = 0;
   double count = 0;
   double surface_pull = 0;  ///< |weighted mean offset| of a flat surface's top particle, in units of h
 };
 
-RestNeighbourhood rest_neighbourhood(double spacing, double h) {
+RestNeighborhood rest_neighborhood(double spacing, double h) {
   const int reach = static_cast<int>(std::ceil(h / spacing));
   double w_sum = 0, wx2 = 0, top_w_sum = 0, top_wy = 0;
-  RestNeighbourhood rest;
+  RestNeighborhood rest;
   for (int a = -reach; a <= reach; ++a)
     for (int b = -reach; b <= reach; ++b)
       for (int c = -reach; c <= reach; ++c) {
@@ -163,21 +163,21 @@ SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& p
   k.weights.assign(n, static_cast<float>(1.0 / lattice));
   if (n == 0 || params.method != SurfaceMethod::Anisotropic) return k;  // the density method's spheres
 
-  const RestNeighbourhood rest = rest_neighbourhood(params.particle_spacing, h);
-  const double few = kFewNeighbours * rest.count;
+  const RestNeighborhood rest = rest_neighborhood(params.particle_spacing, h);
+  const double few = kFewNeighbors * rest.count;
   const double rest_variance = rest.variance / (h * h);
   const double inv_h = 1.0 / h;
-  const NeighbourGrid grid(frame, h);
+  const NeighborGrid grid(frame, h);
   const std::vector<float>& x = frame.positions;
   k.metrics.resize(6 * n);
   std::vector<float> longest(n);
-  // One particle's kernel, from its neighbours (for_each_neighbour visits their positions).
-  const auto kernel_of = [&](std::size_t i, auto&& for_each_neighbour) {
+  // One particle's kernel, from its neighbors (for_each_neighbor visits their positions).
+  const auto kernel_of = [&](std::size_t i, auto&& for_each_neighbor) {
     const openvdb::Vec3d xi(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
     double w_sum = 0, count = 0;
     openvdb::Vec3d w_x(0.0);
     double w_xx[6] = {0, 0, 0, 0, 0, 0};  // the symmetric sum of w d d^T: xx xy xz yy yz zz
-    for_each_neighbour([&](const float* xj) {
+    for_each_neighbor([&](const float* xj) {
       // Offsets in units of h: no cancellation, and the Jacobi tolerances see numbers near 1.
       const openvdb::Vec3d d = (openvdb::Vec3d(xj[0], xj[1], xj[2]) - xi) * inv_h;
       const double r2 = d.lengthSqr();

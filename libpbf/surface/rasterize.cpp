@@ -9,7 +9,7 @@
 /// Parallel and deterministic by gathering rather than scattering: particles are binned by the
 /// leaf node (8^3 voxels) that holds them, sorted by (leaf, particle index); then every leaf
 /// node that some kernel can reach is filled by one task, which sums the particles of the
-/// neighbouring bins in a fixed order into a dense 8^3 buffer. No locks, no per-thread trees to
+/// neighboring bins in a fixed order into a dense 8^3 buffer. No locks, no per-thread trees to
 /// merge, and the same sums in the same order whatever the thread count.
 #include <openvdb/tools/Composite.h>
 #include <openvdb/tools/Interpolation.h>

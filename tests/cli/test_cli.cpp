@@ -182,7 +182,7 @@ TEST_CASE("JSON progress prints one object per frame, and bad ranges exit 2", "[
 TEST_CASE("a fixed count too small for its step says it scales masses, and warns where the fluid is deeper than that holds", "[cli]") {
   const fs::path dir = fresh_dir("mass_scaling");
   // The tiny scene's domain is 0.5 m high at spacing 0.04: 4 iterations at dt = 1/30 s carry a
-  // load of 0.85, at 1/120 s 0.05 (stack_load).
+  // load of 0.85, at 1/120 s 0.05 (mass_scaling_load).
   const std::string tiny = kTinyScene;
   const std::string spacing = "solver: { particle_spacing: 0.04 }";
   const auto with_solver = [&](const std::string& solver) {

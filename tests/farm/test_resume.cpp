@@ -64,7 +64,7 @@ TEST_CASE("a mass-scaled fixed-count run split into chunks equals the uninterrup
   const std::string solver = "solver: { particle_spacing: 0.05 }";
   text.replace(text.find(solver), solver.size(), "solver: { particle_spacing: 0.05, iterations: 4, substeps: 1 }");
   const Scene scene = load_scene_from_string(text, "chunked.yaml");
-  REQUIRE(stack_mass_scale(scene, 1.0 / 30) > 0);
+  REQUIRE(mass_scaling_rate(scene, 1.0 / 30) > 0);
   const fs::path whole = fresh_dir("scaled_whole"), chunks = fresh_dir("scaled_chunks");
   run_into(scene, whole);
   run_into(scene, chunks, FrameSpan{0, 10});

@@ -1,6 +1,6 @@
 // The flow is water at the defaults: resting pools rest, dam breaks keep their energy budget and
 // no particles stack, the surge front follows Martin & Moyce (1952). Small versions of the cases
-// scripts/validate_physics.sh runs at 100K and 1M particles (validation/physics_cases.hpp).
+// scripts/dev/validate_physics.sh runs at 100K and 1M particles (validation/physics_cases.hpp).
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -47,7 +47,7 @@ TEST_CASE("a pool 80 layers deep starts at the defaults without bouncing: nothin
 TEST_CASE("fixed iteration counts at dt = 1/60 s hold 20- and 40-layer pools compressed but calm", "[physics][pool]") {
   // 4 iterations carry a correction about 4 layers a step: unscaled, both pools erupted (4.1 and
   // 5.0 m/s after 3 s, particles thrown to the ceiling); the solve's mass scaling holds them.
-  // 20 iterations on 20 layers are within what the unscaled solve holds (stack_load 0.31), on the
+  // 20 iterations on 20 layers are within what the unscaled solve holds (mass_scaling_load 0.31), on the
   // neighbor lists it rebuilds every 4 iterations and the 1 / (1 + C) damping of compressed
   // particles: without either it erupted at 16 iterations (3.9 m/s).
   PoolCase c;

@@ -1,6 +1,6 @@
 #pragma once
 // Golden statistics of the scenes in scenes/: each run at half resolution for 12 frames. The
-// regression test compares against them; pbf-update-goldens (scripts/update-goldens.sh) writes
+// regression test compares against them; pbf-update-goldens (scripts/dev/update-goldens.sh) writes
 // them, deliberately, after a change meant to alter the simulation. No switch turns the test
 // into a writer.
 #include <cstdio>

@@ -68,7 +68,7 @@ TEST_CASE("every scene in scenes/ runs briefly and matches its golden statistics
     run_into(scene, dir);
     const StatsTable stats = StatsTable::load(dir / "stats.csv");
     const fs::path golden = source_path("tests/golden/" + scene.name + ".csv");
-    INFO(scene.name << " against " << golden << " (scripts/update-goldens.sh regenerates it deliberately)");
+    INFO(scene.name << " against " << golden << " (scripts/dev/update-goldens.sh regenerates it deliberately)");
     const std::vector<FrameStats> want = read_golden(golden);
     REQUIRE(want.size() == stats.rows().size());
     for (std::size_t i = 0; i < want.size(); ++i) {

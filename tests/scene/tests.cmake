@@ -7,7 +7,7 @@ pbf_add_test(test_colliders LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_c
 pbf_add_test(test_emitters LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_emitters.cpp LIBS pbf_run)
 add_dependencies(test_emitters pbf)
 # Writes tests/golden/ deliberately; not a test. tests/CMakeLists.txt include()s this file, so the
-# executable lands in build/tests/, where scripts/update-goldens.sh runs it.
+# executable lands in build/tests/, where scripts/dev/update-goldens.sh runs it.
 add_executable(pbf-update-goldens ${CMAKE_CURRENT_LIST_DIR}/update_goldens.cpp)
 target_link_libraries(pbf-update-goldens PRIVATE pbf_run)
 target_include_directories(pbf-update-goldens PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

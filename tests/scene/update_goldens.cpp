@@ -1,5 +1,5 @@
 // pbf-update-goldens SOURCE_DIR: rewrites SOURCE_DIR/tests/golden/<scene>.csv for every scene in
-// SOURCE_DIR/scenes, from this build. Run by scripts/update-goldens.sh; never by the tests.
+// SOURCE_DIR/scenes, from this build. Run by scripts/dev/update-goldens.sh; never by the tests.
 #include <cstdio>
 #include <exception>
 

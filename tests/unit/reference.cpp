@@ -29,19 +29,19 @@ void for_each_lattice_neighbor(double spacing, double h, F&& f) {
       }
 }
 
-// Solids combine as independent half-spaces: the uncovered share of the rest neighborhood is
-// the product of each solid's uncovered share. Collects the shares; boundary_density
+// Solids combine as independent half-spaces: the uncovered fraction of the rest neighborhood is
+// the product of each solid's uncovered fraction. Collects what each covers; boundary_density
 // differentiates the product.
-struct Share {
-  double share;
+struct Covered {
+  double covered;
   V3 gradient;  // d density / d x of this solid alone
 };
 
-void add_half_space(const Constants& c, double d, const V3& n, std::vector<Share>& shares) {
+void add_half_space(const Constants& c, double d, const V3& n, std::vector<Covered>& solids) {
   if (d >= c.h) return;
   double g = 0;
   const double b = wall_density(c, std::max(d, 0.0), &g);
-  shares.push_back({b / c.rest_density, mul(-g, n)});
+  solids.push_back({b / c.rest_density, mul(-g, n)});
 }
 
 V3 col_a(const PbfCollider& c) { return {c.a[0], c.a[1], c.a[2]}; }
@@ -241,23 +241,23 @@ double boundary_density(const PbfParams& p, const Constants& c, const V3& x, con
       wall_gradient = add(wall_gradient, add(mul(ga, walls[a].second), mul(gb, walls[b].second)));
     }
   }
-  std::vector<Share> shares;
+  std::vector<Covered> solids;
   for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
     V3 n;
     const double d = collider_distance(p.colliders[k], w, k, x, n);
-    if (d > 0) add_half_space(c, d, n, shares);
+    if (d > 0) add_half_space(c, d, n, solids);
   }
   // Colliders fold in as independent half-spaces: with W = 1 - walls / rho_0 and
   // open = prod (1 - s_k), density = rho_0 (1 - W open); differentiate the product.
   const double wall_open = 1 - wall_rho / c.rest_density;
   double open = 1;
-  for (const Share& sh : shares) open *= 1 - sh.share;
+  for (const Covered& s : solids) open *= 1 - s.covered;
   gradient = mul(open, wall_gradient);
-  for (std::size_t k = 0; k < shares.size(); ++k) {
+  for (std::size_t k = 0; k < solids.size(); ++k) {
     double others = wall_open;
-    for (std::size_t l = 0; l < shares.size(); ++l)
-      if (l != k) others *= 1 - shares[l].share;
-    gradient = add(gradient, mul(others, shares[k].gradient));
+    for (std::size_t l = 0; l < solids.size(); ++l)
+      if (l != k) others *= 1 - solids[l].covered;
+    gradient = add(gradient, mul(others, solids[k].gradient));
   }
   return c.rest_density * (1 - wall_open * open);
 }
@@ -273,10 +273,10 @@ V3 collide(const PbfParams& p, const Constants& c, V3 x, const Walls& w) {
   return x;
 }
 
-double stack_weight(const PbfParams& p, const V3& offset) {
+double mass_scaling_weight(const PbfParams& p, const V3& offset) {
   // Mass scaling: inverse masses grow as exp(kappa height), so a particle `offset` above another
   // has exp(kappa up . offset) times its inverse mass; the kernels use exp's (2, 2) Pade form.
-  const double x = double(p.stack_scale) * (double(p.up[0]) * offset[0] + double(p.up[1]) * offset[1] + double(p.up[2]) * offset[2]);
+  const double x = double(p.mass_scaling_rate) * (double(p.up[0]) * offset[0] + double(p.up[1]) * offset[1] + double(p.up[2]) * offset[2]);
   return (12 + 6 * x + x * x) / (12 - 6 * x + x * x);
 }
 
@@ -294,7 +294,7 @@ void density_and_lambda(const PbfParams& p, const Constants& c, const std::vecto
       rho += m * spiky(h, len(r));
       const V3 g = mul(m / rho0, spiky_gradient(h, r));  // grad_{x_j} C_i = -g, same square
       grad_i = add(grad_i, g);
-      sum_grad2 += stack_weight(p, sub(x[j], x[i])) * dot(g, g);  // j's inverse mass relative to i's
+      sum_grad2 += mass_scaling_weight(p, sub(x[j], x[i])) * dot(g, g);  // j's inverse mass relative to i's
     }
     V3 wall_gradient;
     rho += boundary_density(p, c, x[i], w, wall_gradient);
@@ -317,7 +317,7 @@ std::vector<V3> delta_p(const PbfParams& p, const Constants& c, const std::vecto
     for (std::uint32_t j : nb[i]) {
       const V3 r = sub(x[i], x[j]);
       const double s_corr = -c.scorr_k * std::pow(std::max(poly6(h, len(r)) - w_rest, 0.0) / (w_dq - w_rest), c.scorr_n);
-      sum = add(sum, mul(lambda[i] + stack_weight(p, r) * lambda[j] + s_corr, spiky_gradient(h, r)));
+      sum = add(sum, mul(lambda[i] + mass_scaling_weight(p, r) * lambda[j] + s_corr, spiky_gradient(h, r)));
     }
     V3 wall_gradient;
     boundary_density(p, c, x[i], w, wall_gradient);
@@ -349,7 +349,7 @@ V3 solid_velocity(const Walls& w, std::uint32_t k, const V3& x) {
   return add(V3{q.velocity[0], q.velocity[1], q.velocity[2]}, cross(spin, r));
 }
 
-// The solids' share of XSPH: walls as still fluid, each collider as fluid moving with it (only
+// The solids' term of XSPH: walls as still fluid, each collider as fluid moving with it (only
 // across its surface when free-slip).
 V3 solid_drag(const PbfParams& p, const Constants& c, const V3& x, const V3& v, const Walls& w) {
   PbfParams walls_only = p;
@@ -360,9 +360,9 @@ V3 solid_drag(const PbfParams& p, const Constants& c, const V3& x, const V3& v, 
     V3 n;
     const double d = collider_distance(p.colliders[k], w, k, x, n);
     if (d >= c.h) continue;
-    const double share = wall_density(c, std::max(d, 0.0)) / c.rest_density;
+    const double covered = wall_density(c, std::max(d, 0.0)) / c.rest_density;
     const V3 relative = sub(solid_velocity(w, k, x), v);
-    drag = add(drag, mul(share, p.colliders[k].no_slip ? relative : mul(dot(relative, n), n)));
+    drag = add(drag, mul(covered, p.colliders[k].no_slip ? relative : mul(dot(relative, n), n)));
   }
   return drag;
 }

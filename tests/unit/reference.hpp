@@ -56,9 +56,9 @@ double boundary_density(const PbfParams& p, const Constants& c, const V3& x, con
 /// Out of colliders, inside the walls, half a spacing from every solid surface.
 V3 collide(const PbfParams& p, const Constants& c, V3 x, const Walls& w);
 
-/// A neighbour's inverse mass relative to the particle's own, `offset` (x_j - x_i) away, under the
-/// fixed counts' mass scaling (PbfParams::stack_scale; 1 where it is 0).
-double stack_weight(const PbfParams& p, const V3& offset);
+/// A neighbor's inverse mass relative to the particle's own, `offset` (x_j - x_i) away, under the
+/// fixed counts' mass scaling (PbfParams::mass_scaling_rate; 1 where it is 0).
+double mass_scaling_weight(const PbfParams& p, const V3& offset);
 
 void density_and_lambda(const PbfParams& p, const Constants& c, const std::vector<V3>& x, const Neighbors& nb,
                         const Walls& w, std::vector<double>& density, std::vector<double>& lambda);

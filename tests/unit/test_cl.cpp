@@ -7,6 +7,7 @@
 
 #include "pbf/cl.hpp"
 #include "pbf/solver.hpp"
+#include "solver/kernel_args.hpp"
 
 using namespace pbf;
 
@@ -61,15 +62,14 @@ TEST_CASE("devices are listed with ids that --device accepts", "[cl]") {
 
 TEST_CASE("profiling labels each launch with its kernel's name", "[cl]") {
   ClContext cl({}, true);
-  cl::Kernel k(cl.program(), "predict_positions");
+  SolverKernels kernels(cl.program());
   KernelProfile profile;
   cl::Buffer params(cl.context(), CL_MEM_READ_WRITE, sizeof(PbfParams));
   PbfParams p{};  // zero particles: the kernel returns at once
   cl.queue().enqueueWriteBuffer(params, CL_TRUE, 0, sizeof p, &p);
   cl::Buffer a(cl.context(), CL_MEM_READ_WRITE, 64);
-  cl_float4 zero{{0, 0, 0, 0}};
-  k.setArg(0, params), k.setArg(1, a), k.setArg(2, a), k.setArg(3, a), k.setArg(4, zero), k.setArg(5, zero);
-  k.setArg(6, a), k.setArg(7, a);  // collider poses, distance grids
+  const cl_float4 zero{{0, 0, 0, 0}};
+  cl::Kernel& k = kernels.predict_positions(params, a, a, a, Solids{zero, zero, a, a});
   cl::Event event;
   cl.queue().enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(64), cl::NDRange(64), nullptr, &event);
   profile.record(k.getInfo<CL_KERNEL_FUNCTION_NAME>(), event);

@@ -185,7 +185,7 @@ TEST_CASE("collider keys interpolate linearly or smoothly and give the collider'
   CHECK(face[2] == Approx(0.0).margin(1e-9));
   const Vec3 back = to_rest_frame(end, face);
   CHECK(back[0] == Approx(0.2).margin(1e-12));
-  // smooth: through the keys, with the neighbours' slope at a key instead of a kink
+  // smooth: through the keys, with the neighbors' slope at a key instead of a kink
   c.animation->interpolation = ColliderAnimation::Interpolation::Smooth;
   CHECK(collider_pose_at(c, 2.0).origin[0] == Approx(0.5));
   CHECK(collider_pose_at(c, 2.0 - 1e-3).velocity[0] == Approx(collider_pose_at(c, 2.0 + 1e-3).velocity[0]).epsilon(0.02));

@@ -240,9 +240,9 @@ TEST_CASE("density and lambda match the reference, walls and colliders included"
   CHECK(make_params(fixed, derive_constants(fixed), 1).compression_damping == 1.0f);
   f.params.compression_damping = GENERATE(0.0f, 1.0f);
   // Mass scaling: off (auto solve, fixed counts that hold the fluid) and at its full ln 2 / s.
-  CHECK(f.params.stack_scale == 0.0f);
+  CHECK(f.params.mass_scaling_rate == 0.0f);
   CHECK(f.params.up[1] == 1.0f);
-  f.params.stack_scale = static_cast<float>(GENERATE(0.0, 1.0) * std::log(2.0) / f.ref.spacing);
+  f.params.mass_scaling_rate = static_cast<float>(GENERATE(0.0, 1.0) * std::log(2.0) / f.ref.spacing);
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   std::vector<float> density;
   const std::vector<double> lambda = lambdas_on_device(f, nb, &density);
@@ -297,22 +297,22 @@ TEST_CASE("the Jacobi step is damped so its fastest mode on the rest lattice shr
 TEST_CASE("mass scaling is off for the auto solve and ramps in as a fixed count's load grows", "[lambda][stack]") {
   Fixture f(1);
   const double s = f.ref.spacing, full = std::log(2.0) / s;
-  CHECK(stack_mass_scale(f.scene, 1.0 / 60) == 0);  // auto: the solve runs to its error target
+  CHECK(mass_scaling_rate(f.scene, 1.0 / 60) == 0);  // auto: the solve runs to its error target
   Scene fixed = f.scene;
   fixed.solver.iterations = 4;
   const double height = fixed.domain.box.max[1] - fixed.domain.box.min[1];
   // load = |g| dt^2 H / (K s^2): solve for the dt that gives a load
   auto dt_for = [&](double load) { return std::sqrt(load * 4 * s * s / (9.81 * height)); };
-  CHECK(stack_load(fixed, dt_for(0.5)) == Approx(0.5).epsilon(1e-3));
-  CHECK(stack_mass_scale(fixed, dt_for(0.9 * kStackLoadHeld)) == 0);
-  const double mid = stack_mass_scale(fixed, dt_for(1.5 * kStackLoadHeld));
+  CHECK(mass_scaling_load(fixed, dt_for(0.5)) == Approx(0.5).epsilon(1e-3));
+  CHECK(mass_scaling_rate(fixed, dt_for(0.9 * kMassScalingLoadHeld)) == 0);
+  const double mid = mass_scaling_rate(fixed, dt_for(1.5 * kMassScalingLoadHeld));
   CHECK(mid == Approx(0.5 * full).epsilon(1e-3));
-  CHECK(stack_mass_scale(fixed, dt_for(2 * kStackLoadHeld)) == Approx(full).epsilon(1e-6));
-  CHECK(stack_mass_scale(fixed, dt_for(10 * kStackLoadHeld)) == Approx(full).epsilon(1e-6));
+  CHECK(mass_scaling_rate(fixed, dt_for(2 * kMassScalingLoadHeld)) == Approx(full).epsilon(1e-6));
+  CHECK(mass_scaling_rate(fixed, dt_for(10 * kMassScalingLoadHeld)) == Approx(full).epsilon(1e-6));
   fixed.solver.iterations = 40;  // ten times the iterations carry ten times the load
-  CHECK(stack_mass_scale(fixed, dt_for(10 * kStackLoadHeld)) == 0);
+  CHECK(mass_scaling_rate(fixed, dt_for(10 * kMassScalingLoadHeld)) == 0);
   fixed.solver.gravity = {0, 0, 0};
-  CHECK(stack_mass_scale(fixed, 1.0) == 0);
+  CHECK(mass_scaling_rate(fixed, 1.0) == 0);
   CHECK(make_params(fixed, derive_constants(fixed), 1).up[1] == 0.0f);
 }
 
@@ -322,7 +322,7 @@ TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]")
     f.params.neighbor_stride_i = 1;
     f.params.neighbor_stride_k = static_cast<std::uint32_t>(f.x.size());
   }
-  f.params.stack_scale = static_cast<float>(GENERATE(0.0, 1.0) * std::log(2.0) / f.ref.spacing);
+  f.params.mass_scaling_rate = static_cast<float>(GENERATE(0.0, 1.0) * std::log(2.0) / f.ref.spacing);
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   std::vector<double> ref_density, ref_lambda;
   reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, ref_density, ref_lambda);

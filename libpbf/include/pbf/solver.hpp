@@ -52,17 +52,17 @@ std::array<double, 3> up_direction(const Scene& scene);
 /// until the compression erupts. The load, |g| dt^2 H / (K s^2) (H the domain's height, K the
 /// iterations, s the spacing: gravity's displacement per step in spacings, per iteration, times
 /// the layers), says how far a fixed count is from holding the fluid; 0 for the auto solve.
-double stack_load(const Scene& scene, double dt);
-/// Up to kStackLoadHeld the fixed count holds the fluid as the paper solves it (measured: 20-layer
+double mass_scaling_load(const Scene& scene, double dt);
+/// Up to kMassScalingLoadHeld the fixed count holds the fluid as the paper solves it (measured: 20-layer
 /// pools erupted from a load of 0.6 on, 40-layer from 0.5).
-constexpr double kStackLoadHeld = 0.35;
+constexpr double kMassScalingLoadHeld = 0.35;
 /// Beyond it, the solve scales inverse masses by exp(kappa height) (Macklin et al. 2014's stacking
 /// fix), so a correction lifts the particle above rather than pushing down the one below, and the
-/// floor's support reaches the top in a few iterations. kappa ramps from 0 at kStackLoadHeld to
+/// floor's support reaches the top in a few iterations. kappa ramps from 0 at kMassScalingLoadHeld to
 /// ln 2 / s (each layer half the inverse mass of the one above) at twice that; returns kappa, 1/m.
 /// The price: the flow's dynamics are those of a fluid lighter on top (a dam break's front runs
 /// about 40% behind), where the unscaled solve at that load leaves it compressed by tens of percent.
-double stack_mass_scale(const Scene& scene, double dt);
+double mass_scaling_rate(const Scene& scene, double dt);
 
 /// The SDF colliders' distance grids, one after another, as the device holds them (PbfCollider's
 /// dims[3] is each grid's offset); one value when there are none.

@@ -40,7 +40,7 @@ void write_surface(const Scene& scene, const ParticleFrame& frame, const std::fi
 ///  - Spray: each particle's kernel weighted by 1 / its own density (the SPH colour field of
 ///    V_i = m / rho_i): 1 in the bulk and at a lone particle's centre, so spray keeps its volume.
 ///  - Anisotropic: Yu & Turk 2013: smoothed centres, ellipsoids from a weighted PCA of the
-///    neighbours, weighted like Spray and by det G so that each kernel keeps its integral.
+///    neighbors, weighted like Spray and by det G so that each kernel keeps its integral.
 using SurfaceMethod = SurfaceOutput::Method;
 
 /// How the density is turned into a signed distance (see level_set.cpp).
@@ -79,9 +79,9 @@ struct SplatKernels {
 };
 
 /// The kernels of `params.method` for one frame (spheres of the kernel radius but for the
-/// anisotropic method). The anisotropic method's neighbours (for the PCA) come from
+/// anisotropic method). The anisotropic method's neighbors (for the PCA) come from
 /// a uniform grid of kernel-radius cells built here on the host: a ParticleFrame has no access to
-/// the solver's device grid. Deterministic: each particle sums its neighbours in one fixed order.
+/// the solver's device grid. Deterministic: each particle sums its neighbors in one fixed order.
 SplatKernels particle_kernels(const ParticleFrame& frame, const SurfaceParams& params);
 
 /// The splat of one frame: normalised density rho / rho_rest (fog volume, 0 outside, active
