@@ -88,12 +88,26 @@ int run(const RunArgs& args) {
   if (!args.quiet && !summary.already_done) {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
-    std::fprintf(stderr,
-                 "pbf: frames %d..%d (%d written) of %zu particles in %.2f s (%.1f steps/s on %s, peak memory %.0f MiB) "
-                 "-> %s\n",
-                 summary.first_frame, summary.last_frame, summary.frames_written, summary.particles, summary.seconds,
-                 summary.seconds > 0 ? summary.steps / summary.seconds : 0.0, summary.device.c_str(),
-                 usage.ru_maxrss / 1024.0, summary.output_dir.string().c_str());
+    const double steps_per_second = summary.seconds > 0 ? summary.steps / summary.seconds : 0.0;
+    if (args.log_format == "json")
+      std::fprintf(stderr,
+                   "{\"summary\": {\"first_frame\": %d, \"last_frame\": %d, \"frames_written\": %d, "
+                   "\"particles\": %zu, \"seconds\": %.3f, \"steps\": %llu, \"steps_per_second\": %.3f, "
+                   "\"frames_capped\": %d, \"peak_memory_mib\": %.0f}}\n",
+                   summary.first_frame, summary.last_frame, summary.frames_written, summary.particles, summary.seconds,
+                   static_cast<unsigned long long>(summary.steps), steps_per_second, summary.frames_capped,
+                   usage.ru_maxrss / 1024.0);
+    else {
+      const std::string capped = summary.frames_capped > 0 ? ", " + std::to_string(summary.frames_capped) +
+                                                                  " frames capped at the substep limit"
+                                                            : "";
+      std::fprintf(stderr,
+                   "pbf: frames %d..%d (%d written) of %zu particles in %.2f s (%.1f steps/s on %s, peak memory %.0f MiB%s) "
+                   "-> %s\n",
+                   summary.first_frame, summary.last_frame, summary.frames_written, summary.particles, summary.seconds,
+                   steps_per_second, summary.device.c_str(), usage.ru_maxrss / 1024.0, capped.c_str(),
+                   summary.output_dir.string().c_str());
+    }
   }
   return 0;
 }

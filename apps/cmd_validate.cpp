@@ -14,10 +14,12 @@ namespace pbf::app {
 
 namespace {
 
-std::string substeps_text(const SolverSettings& s) {
+std::string substeps_text(const Scene& scene) {
+  const SolverSettings& s = scene.solver;
   if (s.substeps > 0) return std::to_string(s.substeps) + " substeps per frame (fixed)";
   std::ostringstream t;
-  t << "substeps per frame from the flow: max speed x dt <= " << s.cfl << " x spacing, at most " << s.max_substeps;
+  t << "substeps per frame from the flow: max speed x dt <= " << s.cfl << " x spacing, at most " << substep_limit(scene);
+  if (s.max_substeps == 0) t << " (auto: from the spacing, fps and the fastest speed the scene can reach)";
   return t.str();
 }
 
@@ -59,7 +61,7 @@ int validate(const std::string& path, const std::string& device_id) {
             << "  grid:        " << c.grid_dims[0] << " x " << c.grid_dims[1] << " x " << c.grid_dims[2]
             << " cells of " << scene.solver.kernel_radius << " m\n"
             << "  frames:      0.." << scene.output.frames << " at " << scene.output.fps << " fps\n"
-            << "  time step:   " << substeps_text(scene.solver) << "\n"
+            << "  time step:   " << substeps_text(scene) << "\n"
             << "  solve:       " << iterations_text(scene.solver) << "\n"
             << "  memory:      about " << ((memory + (1u << 20) - 1) >> 20) << " MiB of device memory\n";
   for (std::size_t i = 0; i < scene.colliders.size(); ++i) {

@@ -31,10 +31,12 @@ void Progress::frame(const FrameReport& r) {
                   "{\"frame\": %d, \"last_frame\": %d, \"time\": %.6f, \"steps_per_second\": %.3f, "
                   "\"seconds\": %.4f, \"elapsed\": %.3f, \"eta\": %.3f, \"particles\": %zu, "
                   "\"density_error\": %.5f, \"max_speed\": %.5f, \"kinetic_energy\": %.6g, "
-                  "\"substeps\": %d, \"iterations_mean\": %.3f, \"iterations_max\": %d, \"solve_error\": %.5f}\n",
+                  "\"substeps\": %d, \"substeps_wanted\": %d, \"iterations_mean\": %.3f, \"iterations_max\": %d, "
+                  "\"solve_error\": %.5f}\n",
                   r.frame, r.last_frame, r.sim_time, r.steps_per_second, r.seconds, r.elapsed, eta,
                   r.stats.particles, r.stats.density_error, r.stats.max_speed, r.stats.kinetic_energy,
-                  r.stats.substeps, r.stats.iterations_mean, r.stats.iterations_max, r.stats.solve_error);
+                  r.stats.substeps, r.stats.substeps_wanted, r.stats.iterations_mean, r.stats.iterations_max,
+                  r.stats.solve_error);
   } else if (terminal_) {
     const int width = 30;
     const int filled = total > 0 ? width * done / total : width;

@@ -37,6 +37,7 @@ FrameStats frame_stats_row(const Scene& scene, const Solver& solver, const Parti
   FrameStats row = compute_stats(frame, scene.solver.rest_density, solver.constants().particle_mass,
                                  scene.solver.gravity, scene.domain.box.min);
   row.substeps = solve.substeps;
+  row.substeps_wanted = solve.substeps_wanted;
   row.iterations_mean = solve.mean_iterations();
   row.iterations_max = solve.max_iterations;
   row.solve_error = 100 * solve.max_density_error;

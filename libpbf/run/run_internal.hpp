@@ -54,6 +54,9 @@ void check_frame_is_sane(const ParticleFrame& frame, const Scene& scene, int sub
 /// Notes (or warns, when the fluid is deeper than it holds) that a fixed iteration count solves
 /// with masses scaled by height.
 void note_mass_scaling(const Scene& scene, Solver& solver, const Note& note, const Note& warn);
+/// Notes, the first time a frame's CFL substeps were capped by the substep limit (`noted` then
+/// set), what the rule asked for and the CFL number the steps ran at, with what to change.
+void note_substep_cap(const Scene& scene, const FrameStats& row, bool& noted, const Note& note);
 /// Notes when the solver's neighbor lists grew since `noted` (then updated) while reaching `frame`.
 void note_neighbor_growth(const Solver& solver, int frame, std::uint32_t& noted, const Note& note);
 

@@ -45,6 +45,21 @@ void note_mass_scaling(const Scene& scene, Solver& solver, const Note& note, con
     say(note, head + ": the solve scales masses with height, stable but slower than water" + instead);
 }
 
+void note_substep_cap(const Scene& scene, const FrameStats& row, bool& noted, const Note& note) {
+  if (noted || row.substeps_wanted <= row.substeps) return;
+  noted = true;
+  const SolverSettings& s = scene.solver;
+  char what[320];
+  std::snprintf(what, sizeof what,
+                "frame %d: the CFL rule (solver.cfl %g) asks for %d substeps, more than the limit of %d%s: its steps run "
+                "at a CFL number of %.2f, and particles may move past neighbors the lists do not hold; raise "
+                "solver.max_substeps%s (this run's summary counts the capped frames)",
+                row.frame, s.cfl, row.substeps_wanted, row.substeps,
+                s.max_substeps > 0 ? " (solver.max_substeps)" : " (solver.max_substeps: auto)",
+                s.cfl * row.substeps_wanted / row.substeps, s.max_substeps > 0 ? " or set it to auto" : "");
+  say(note, what);
+}
+
 void note_neighbor_growth(const Solver& solver, int frame, std::uint32_t& noted, const Note& note) {
   if (solver.neighbor_capacity() <= noted) return;
   noted = solver.neighbor_capacity();

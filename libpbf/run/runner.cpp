@@ -135,6 +135,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   ParticleFrame frame = solver.read_frame(span.first);
   FrameSolveStats solve = span.first > 0 ? solver.last_frame_stats() : FrameSolveStats{};  // how `frame` was reached
   std::uint32_t neighbors_noted = solver.neighbor_capacity();
+  bool cap_noted = false;
   auto frame_started = Clock::now();
   try {
     for (int f = span.first; f <= span.last; ++f) {
@@ -149,6 +150,8 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
 
       write_frame(scene, frame, paths, manifest, hash);
       FrameStats row = frame_stats_row(scene, solver, frame, solve);
+      note_substep_cap(scene, row, cap_noted, note);
+      if (row.substeps_wanted > row.substeps) ++summary.frames_capped;
       if (state) checkpoints.write(f, std::move(*state));
       if (more) {
         frame = solver.read_frame(f + 1);

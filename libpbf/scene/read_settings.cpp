@@ -218,7 +218,7 @@ SolverSettings read_solver(const MapReader& scene, const Box& domain) {
   opt_auto_integer(m, "substeps", s.substeps, interval(1, 100, "[]"));
   opt_auto_integer(m, "iterations", s.iterations, interval(1, 100, "[]"));
   opt_number(m, "cfl", s.cfl, interval(0, 2, "(]"));
-  opt_integer(m, "max_substeps", s.max_substeps, interval(1, 1000, "[]"));
+  opt_auto_integer(m, "max_substeps", s.max_substeps, interval(1, 1000, "[]"));
   opt_number(m, "max_density_error", s.max_density_error, interval(0, 0.5, "()"));
   opt_integer(m, "max_iterations", s.max_iterations, interval(1, 1000, "[]"));
   opt_integer(m, "min_iterations", s.min_iterations,

@@ -113,7 +113,7 @@ void write_solver(YAML::Emitter& out, const SolverSettings& s) {
   };
   put_auto("substeps", s.substeps);
   put(out, "cfl", s.cfl);
-  put(out, "max_substeps", s.max_substeps);
+  put_auto("max_substeps", s.max_substeps);
   put_auto("iterations", s.iterations);
   put(out, "max_density_error", s.max_density_error);
   put(out, "min_iterations", s.min_iterations);

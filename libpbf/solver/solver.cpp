@@ -53,6 +53,7 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   s.constants = derive_constants(scene);
   s.params = make_params(scene, s.constants, s.n);
   s.frame_dt = 1.0 / scene.output.fps;
+  s.max_substeps = substep_limit(scene);
   // CPUs (PoCL) amortise per-group overhead over larger groups; GPUs like 64-256. A power of
   // two: the error reduction halves it.
   s.work_group = cl.info().is_gpu ? 128 : 256;

@@ -36,6 +36,8 @@ struct Solver::Impl {
   std::uint64_t steps = 0;
   int frame = 0;       // frames advanced: simulated time = frame / fps
   double frame_dt = 0;  // 1 / fps; a step is frame_dt / substeps
+  int max_substeps = 0;     // substep_limit(scene)
+  int substeps_wanted = 0;  // by the CFL rule, for the frame choose_substeps chose last
   std::size_t work_group = 64;
   KernelProfile profile;
   std::uint32_t overflow_seen = 0;

@@ -6,23 +6,52 @@
 
 namespace pbf {
 
+namespace {
+
+double length(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+// The CFL rule: the steps of a frame in which a particle at `speed`, plus what gravity adds over
+// the frame, crosses at most `cfl` particle spacings per step.
+double cfl_substeps(const SolverSettings& s, double frame_dt, double speed) {
+  return std::ceil(frame_dt * (speed + length(s.gravity) * frame_dt) / (s.cfl * s.particle_spacing) - 1e-9);
+}
+
+constexpr int kAutoLimitMin = 32, kAutoLimitMax = 1000;
+
+}  // namespace
+
+int substep_limit(const Scene& scene) {
+  const SolverSettings& s = scene.solver;
+  if (s.max_substeps > 0) return s.max_substeps;
+  double launched = 0;
+  for (const FluidVolume& v : scene.fluid) launched = std::max(launched, length(v.velocity));
+  for (const Emitter& e : scene.emitters) launched = std::max(launched, length(e.velocity));
+  // The domain's extent along gravity: the farthest any particle can fall.
+  const double g = length(s.gravity);
+  double fall = 0;
+  for (int a = 0; a < 3; ++a)
+    if (g > 0) fall += std::abs(s.gravity[a]) / g * (scene.domain.box.max[a] - scene.domain.box.min[a]);
+  // sqrt(v0^2 + 2 g L) <= v0 + sqrt(2 g L): no fluid of the scene gets faster by falling.
+  const double fastest = launched + std::sqrt(2 * g * fall);
+  const double wanted = 2 * cfl_substeps(s, 1 / scene.output.fps, fastest);
+  return static_cast<int>(std::clamp(wanted, double(kAutoLimitMin), double(kAutoLimitMax)));
+}
+
 // Substeps of the next frame, from the state at its start: the fastest particle (or emitter on
-// during the frame), plus what gravity can add over the frame, crosses at most `cfl` particle
-// spacings per step. Emitters' speeds depend on time alone: runs stay reproducible.
+// during the frame) by the CFL rule, at most substep_limit. Emitters' speeds depend on time alone:
+// runs stay reproducible. Records what the rule asked for, so a capped frame can be reported.
 int Solver::Impl::choose_substeps() {
   const SolverSettings& s = scene.solver;
-  if (s.substeps > 0) return s.substeps;
-  const double g = std::sqrt(s.gravity[0] * s.gravity[0] + s.gravity[1] * s.gravity[1] + s.gravity[2] * s.gravity[2]);
+  if (s.substeps > 0) return substeps_wanted = s.substeps;
   // Emitters on during the frame inject at their own speed, whatever the flow does yet.
   double speed = reduce().max_speed;
   const double frame_start = frame * frame_dt, frame_end = frame_start + frame_dt;
   for (const EmitterPlan& plan : plans)
     if (!plan.points.empty() && plan.start < frame_end && plan.end > frame_start)
-      speed = std::max(speed, std::sqrt(plan.velocity[0] * plan.velocity[0] + plan.velocity[1] * plan.velocity[1] +
-                                        plan.velocity[2] * plan.velocity[2]));
-  speed += g * frame_dt;
-  const double wanted = std::ceil(frame_dt * speed / (s.cfl * s.particle_spacing) - 1e-9);
-  return static_cast<int>(std::clamp(wanted, 1.0, static_cast<double>(s.max_substeps)));
+      speed = std::max(speed, length(plan.velocity));
+  const double wanted = std::max(1.0, cfl_substeps(s, frame_dt, speed));
+  substeps_wanted = static_cast<int>(std::min(wanted, 1e9));  // a diverged speed stays an int
+  return std::min(substeps_wanted, max_substeps);
 }
 
 void Solver::Impl::set_dt(double step_dt) {
@@ -43,6 +72,7 @@ void Solver::Impl::set_dt(double step_dt) {
 void Solver::Impl::run_frame(int substeps) {
   frame_stats = FrameSolveStats{};
   frame_stats.substeps = substeps;
+  frame_stats.substeps_wanted = substeps_wanted;
   const double frame_start = frame * frame_dt, step_dt = frame_dt / substeps;
   // The previous frame ended on a blocking read, so no write still reads these.
   if (colliders_move) {

@@ -165,7 +165,7 @@ TEST_CASE("JSON progress prints one object per frame, and bad ranges exit 2", "[
   int objects = 0;
   const std::regex object(
       R"(^\{"frame": [0-9]+, "last_frame": 3, "time": [0-9.]+, .*"kinetic_energy": [-0-9.e+]+, )"
-      R"("substeps": [0-9]+, "iterations_mean": [0-9.]+, "iterations_max": [0-9]+, "solve_error": [0-9.]+\}$)");
+      R"("substeps": [0-9]+, "substeps_wanted": [0-9]+, "iterations_mean": [0-9.]+, "iterations_max": [0-9]+, "solve_error": [0-9.]+\}$)");
   while (std::getline(lines, line))
     if (line.rfind("{\"frame\"", 0) == 0) {
       CHECK(std::regex_match(line, object));

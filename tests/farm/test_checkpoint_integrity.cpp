@@ -12,7 +12,7 @@
 #include "pbf/checkpoint.hpp"
 #include "pbf/io.hpp"
 #include "pbf/run.hpp"
-#include "same_outputs.hpp"
+#include "support/same_outputs.hpp"
 #include "support/files.hpp"
 #include "support/run_into.hpp"
 #include "support/run_pbf.hpp"

@@ -12,7 +12,7 @@
 #include "pbf/scene.hpp"
 #include "pbf/solver.hpp"
 #include "pbf/surface.hpp"
-#include "same_outputs.hpp"
+#include "support/same_outputs.hpp"
 #include "support/files.hpp"
 #include "support/run_into.hpp"
 #include "support/source_path.hpp"

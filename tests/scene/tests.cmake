@@ -11,3 +11,6 @@ add_dependencies(test_emitters pbf)
 add_executable(pbf-update-goldens ${CMAKE_CURRENT_LIST_DIR}/update_goldens.cpp)
 target_link_libraries(pbf-update-goldens PRIVATE pbf_run)
 target_include_directories(pbf-update-goldens PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The adaptive time step's substep limit: auto at fine spacings, chunked runs equal, the cap's note.
+pbf_add_test(test_time_step LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_time_step.cpp LIBS pbf_run)
+add_dependencies(test_time_step pbf)

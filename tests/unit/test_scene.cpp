@@ -313,7 +313,7 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.output.checkpoint_keep == 3);
   CHECK(s.solver.substeps == 0);  // auto: from solver.cfl
   CHECK(s.solver.cfl == 0.4);
-  CHECK(s.solver.max_substeps == 32);
+  CHECK(s.solver.max_substeps == 0);  // auto: substep_limit follows the scene
   CHECK(s.solver.iterations == 0);  // auto: until solver.max_density_error
   CHECK(s.solver.max_density_error == 0.007);
   CHECK(s.solver.min_iterations == 2);

@@ -68,6 +68,7 @@ struct FrameStats {
   double kinetic_energy = 0;  ///< J
   double potential_energy = 0;  ///< J, of gravity, relative to the domain's min corner
   int substeps = 0;             ///< solver steps that led to this frame (0 for frame 0)
+  int substeps_wanted = 0;      ///< what the CFL rule asked for; more than substeps where the limit capped them
   double iterations_mean = 0;   ///< density iterations per step
   int iterations_max = 0;
   double solve_error = 0;       ///< largest mean compression a step's solve ended with, percent (adaptive solve)

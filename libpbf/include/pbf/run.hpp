@@ -54,6 +54,7 @@ struct RunSummary {
   int resumed_from = -1;  ///< checkpoint frame the run started from, -1 for frame 0
   bool already_done = false;  ///< the range was finished before: nothing was simulated
   std::uint64_t steps = 0;    ///< steps this run took
+  int frames_capped = 0;      ///< frames written whose CFL substeps the substep limit capped
   double seconds = 0;
   std::string device;
   std::filesystem::path output_dir;

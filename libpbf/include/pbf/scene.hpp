@@ -194,7 +194,7 @@ struct SolverSettings {
   int substeps = 0;      ///< 0 (auto): chosen per frame from cfl
   int iterations = 0;    ///< 0 (auto): iterate until max_density_error
   double cfl = 0.4;      ///< max speed x dt / particle_spacing
-  int max_substeps = 32;
+  int max_substeps = 0;  ///< 0 (auto): from the spacing, fps and the fastest speed the scene can reach (substep_limit)
   double max_density_error = 0.007;  ///< mean compression the adaptive solve drives below
   int min_iterations = 2;
   int max_iterations = 100;

@@ -90,9 +90,16 @@ std::uint64_t device_capacity(const Scene& scene, const std::vector<EmitterPlan>
 /// The scene with solver-chosen values (relaxation) filled in, as the run writes it.
 Scene resolve_solver_defaults(Scene scene);
 
+/// The most substeps a frame of CFL substeps may take: solver.max_substeps, or when it is auto,
+/// twice what the CFL rule asks for at the fastest speed the scene can reach (its fastest initial
+/// or emitted velocity plus a fall through the whole domain along gravity), at least 32 and at
+/// most 1000. The bound keeps a diverging flow from taking runaway steps.
+int substep_limit(const Scene& scene);
+
 /// What the solve did over one frame's substeps.
 struct FrameSolveStats {
   int substeps = 0;
+  int substeps_wanted = 0;     ///< what the CFL rule asked for: more than `substeps` where substep_limit capped it
   int iterations = 0;          ///< summed over the substeps
   int max_iterations = 0;      ///< of any one substep
   double max_density_error = 0;  ///< largest mean compression a substep's solve ended with (adaptive solve)
