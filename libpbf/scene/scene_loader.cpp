@@ -9,12 +9,15 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <yaml-cpp/anchor.h>
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,10 @@ namespace {
 
 using scene_yaml::Field;
 
+/// Refuses a document whose aliases expand it past kMaxExpandedNodes, at the alias that does,
+/// before yaml-cpp's tree is walked (its nodes share what an alias names, but every walk over
+/// them expands it).
+void check_alias_expansion(const std::string& yaml_text, const std::string& file);
 /// The file's bytes, refusing what is not a regular file and files past kMaxFileBytes.
 std::string read_file(const std::string& path);
 /// Refuses any scalar (key or value) longer than kMaxScalarLength.
@@ -41,6 +48,7 @@ Scene load_scene(const std::string& path) { return load_scene_from_string(read_f
 Scene load_scene_from_string(const std::string& yaml_text, const std::string& display_name) {
   std::vector<YAML::Node> documents;
   try {
+    check_alias_expansion(yaml_text, display_name);
     documents = YAML::LoadAll(yaml_text);
   } catch (const YAML::DeepRecursion& e) {
     // yaml-cpp stops nesting at about 500 levels, with the message "bad file".
@@ -125,6 +133,81 @@ std::string read_file(const std::string& path) {
     if (text.size() > limit) too_large("more than that");
   }
   return text;
+}
+
+// Counts the nodes of the document as its parser's events arrive, with what each anchor expands
+// to, so an alias adds its anchor's whole size at once: linear in the text, however deep the
+// aliases nest.
+class AliasExpansion : public YAML::EventHandler {
+ public:
+  explicit AliasExpansion(const std::string& file) : file_(file) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t anchor) override { leaf(anchor); }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, const std::string&) override {
+    leaf(anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const std::uint64_t size = anchor < sizes_.size() ? sizes_[anchor] : 1;
+    add(size);
+    if (expanded_ > scene_limits::kMaxExpandedNodes)
+      throw SceneError(scene_yaml::file_loc(file_, mark), "",
+                       "expected a scene of at most " + std::to_string(scene_limits::kMaxExpandedNodes) +
+                           " nodes with its aliases expanded, got more at this alias (its anchor expands to " +
+                           std::to_string(size) + " nodes)");
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Open {
+    YAML::anchor_t anchor;
+    std::uint64_t size;
+  };
+  // Adds n expanded nodes to every open collection (each holds them) and to the document.
+  void add(std::uint64_t n) {
+    expanded_ += n;
+    if (!open_.empty()) open_.back().size += n;
+  }
+  void anchored(YAML::anchor_t anchor, std::uint64_t size) {
+    if (anchor == YAML::NullAnchor) return;
+    if (sizes_.size() <= anchor) sizes_.resize(anchor + 1, 1);
+    sizes_[anchor] = size;
+  }
+  void leaf(YAML::anchor_t anchor) {
+    add(1);
+    anchored(anchor, 1);
+  }
+  void open(YAML::anchor_t anchor) {
+    ++expanded_;
+    open_.push_back({anchor, 1});
+  }
+  void close() {
+    const Open done = open_.back();
+    open_.pop_back();
+    anchored(done.anchor, done.size);
+    if (!open_.empty()) open_.back().size += done.size;
+  }
+
+  const std::string& file_;
+  std::vector<Open> open_;
+  std::vector<std::uint64_t> sizes_;  // by anchor id
+  std::uint64_t expanded_ = 0;
+};
+
+void check_alias_expansion(const std::string& yaml_text, const std::string& file) {
+  std::istringstream in(yaml_text);
+  YAML::Parser parser(in);
+  AliasExpansion expansion(file);
+  while (parser.HandleNextDocument(expansion)) {
+  }
 }
 
 // Checked before the scene is read, so no check or message ever handles a huge value. Walks

@@ -15,6 +15,7 @@
 #include "pbf/io.hpp"
 #include "support/files.hpp"
 #include "support/run_pbf.hpp"
+#include "support/source_path.hpp"
 #include "support/spawn_pbf.hpp"
 #include "support/temp_dir.hpp"
 #include "tiny_scene.hpp"
@@ -55,6 +56,20 @@ TEST_CASE("a FIFO, /dev/zero or an oversized file as the scene is refused at onc
       CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
       CHECK_FALSE(fs::exists(dir / "out"));
     }
+  }
+}
+
+TEST_CASE("a 1 KB scene whose aliases expand to 9^12 nodes is refused at its alias, at once", "[cli][limits]") {
+  const fs::path scene = source_path("tests/data/broken/alias_expansion.yaml");
+  const fs::path dir = fresh_dir("alias-expansion");
+  for (const std::string command : {"pbf validate " + shell_arg(scene), "pbf run " + shell_arg(scene) + " -o " + shell_arg(dir / "out")}) {
+    const auto start = std::chrono::steady_clock::now();
+    const CommandResult r = run_shell(command, 20);  // walking the expanded tree takes hours
+    INFO(command << ": " << r.output);
+    CHECK(r.status == 2);
+    CHECK(r.output.rfind(scene.string() + ":10:10: expected a scene of at most 1000000 nodes with its aliases expanded", 0) == 0);
+    CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
+    CHECK_FALSE(fs::exists(dir / "out"));
   }
 }
 

@@ -242,6 +242,9 @@ struct Scene {
 namespace scene_limits {
 constexpr std::size_t kMaxFileBytes = 1 << 20;    ///< scene file size
 constexpr std::size_t kMaxScalarLength = 256;     ///< characters of any one value or key
+/// Nodes of the document with every alias expanded (a 1 MiB file without aliases holds at most
+/// about half a million): what bounds a scene whose aliases refer to aliases ("billion laughs").
+constexpr std::uint64_t kMaxExpandedNodes = 1000000;
 constexpr std::size_t kMaxNameLength = 128;       ///< `name`: leaves room for frame, extension, temporaries
 constexpr std::size_t kMaxFluidVolumes = 256;     ///< entries of `fluid`
 constexpr std::size_t kMaxEmitters = 64;         ///< entries of `emitters`
