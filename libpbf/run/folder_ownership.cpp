@@ -120,16 +120,18 @@ void refuse_other_versions(const Scene& scene, const OutputPaths& paths, const M
                    "scene without --frames and --resume to start the folder clean, or choose another output folder");
 }
 
-/// Every file this run may write that is already there must be one pbf wrote.
+/// Every file this run may write that is already there must be one pbf wrote. A checkpoint pbf
+/// wrote that is now a folder or a link is a bad checkpoint, not a refusal: a resume passes over
+/// it with a warning, and the checkpoint writer warns instead of writing over a folder.
 void refuse_files_in_the_way(const Scene& scene, const OutputPaths& paths, const Manifest& manifest, FrameSpan span) {
-  const auto check = [&](const fs::path& path) {
+  const auto check = [&](const fs::path& path, bool checkpoint = false) {
     std::error_code ec;
     const fs::file_status status = fs::symlink_status(path, ec);
     if (!fs::exists(status)) return;
     if (!manifest.wrote(manifest_path(paths.dir, path)))
       throw InputError(path.string() + ": is in the way and pbf did not write it (it is not listed in " +
                        (paths.dir / ".pbf/run.txt").string() + "); move it away or choose another output folder");
-    if (!fs::is_regular_file(status))
+    if (!fs::is_regular_file(status) && !checkpoint)
       throw InputError(path.string() + ": is in the way: pbf wrote a file there and it is now a folder or a link; "
                        "move it away or choose another output folder");
   };
@@ -141,7 +143,7 @@ void refuse_files_in_the_way(const Scene& scene, const OutputPaths& paths, const
     std::error_code ec;
     for (fs::directory_iterator it(paths.dir / folder, ec), end; !ec && it != end; it.increment(ec)) {
       const int f = frame_of_file_name(it->path().filename().string(), scene.name, ext);
-      if (f >= span.first && f <= span.last) check(it->path());
+      if (f >= span.first && f <= span.last) check(it->path(), std::string(folder) == "checkpoints");
     }
   }
 }

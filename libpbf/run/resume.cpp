@@ -149,6 +149,12 @@ int resume_from(const Scene& scene, const OutputPaths& paths, const Checkpoint& 
 
 void CheckpointWriter::write(int frame, SolverState state) {
   const fs::path path = paths_.checkpoint(scene_, frame);
+  std::error_code ec;
+  if (fs::is_directory(fs::symlink_status(path, ec))) {
+    say(warn_, path.string() + ": is a folder, not a checkpoint: no checkpoint written at frame " +
+                   std::to_string(frame) + " (move the folder away to have it written)");
+    return;
+  }
   manifest_.record_run_files({manifest_path(paths_.dir, path)}, hash_);
   write_checkpoint(path, Checkpoint{frame, hash_, here_, std::move(state)});
   prune_checkpoints(scene_, paths_, frame, manifest_);

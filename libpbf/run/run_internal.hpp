@@ -100,8 +100,10 @@ int resume_from(const Scene& scene, const OutputPaths& paths, const Checkpoint& 
 class CheckpointWriter {
  public:
   CheckpointWriter(const Scene& scene, const OutputPaths& paths, Manifest& manifest, std::uint64_t hash,
-                   DeviceRecord here)
-      : scene_(scene), paths_(paths), manifest_(manifest), hash_(hash), here_(std::move(here)) {}
+                   DeviceRecord here, Note warn)
+      : scene_(scene), paths_(paths), manifest_(manifest), hash_(hash), here_(std::move(here)), warn_(std::move(warn)) {}
+  /// Writes the frame's checkpoint and prunes older ones; where a folder stands at its name (a
+  /// bad checkpoint, which a resume passes over), warns and writes none, so the run goes on.
   void write(int frame, SolverState state);
 
  private:
@@ -110,6 +112,7 @@ class CheckpointWriter {
   Manifest& manifest_;
   std::uint64_t hash_;
   DeviceRecord here_;
+  Note warn_;
 };
 
 // sequence_files.cpp

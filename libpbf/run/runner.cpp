@@ -124,7 +124,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   summary.last_frame = span.last;
   if (summary.already_done) return summary;
 
-  CheckpointWriter checkpoints(scene, paths, manifest, hash, here);
+  CheckpointWriter checkpoints(scene, paths, manifest, hash, here, warn);
   write_folder_files(scene, paths, manifest, hash);
   SequenceFiles sequence(scene, paths, std::move(stats), manifest);
   sequence.rewrite();

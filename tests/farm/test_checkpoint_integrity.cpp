@@ -138,6 +138,42 @@ TEST_CASE("checkpoints that are not files or lie about their size are Checkpoint
   CHECK(any_contains(notes, "not resuming from it"));
 }
 
+TEST_CASE("--resume over the whole run passes over a newest checkpoint that became a folder or a link", "[farm]") {
+  // The files-in-the-way check covers every frame a run writes; for checkpoints it must leave a
+  // bad one to the resume, which warns and takes an older one, as farm.md promises.
+  const Scene scene = chunked_scene(12);
+  const fs::path whole = fresh_dir("whole_link"), dir = fresh_dir("ck_replaced");
+  run_into(scene, whole);
+  run_into(scene, dir, FrameSpan{0, 10});
+  const fs::path ten = checkpoint_path(dir, 10);
+  fs::remove(ten);
+  bool folder = false;
+  SECTION("a folder") {
+    fs::create_directory(ten);
+    folder = true;
+  }
+  SECTION("a link to /dev/zero") { fs::create_symlink("/dev/zero", ten); }
+  SECTION("a dangling link") { fs::create_symlink(dir / "nowhere.pbfck", ten); }
+
+  std::vector<std::string> notes;
+  RunSummary r;
+  REQUIRE_NOTHROW(r = run_into(scene, dir, std::nullopt, true, &notes));
+  CHECK(r.resumed_from == 5);
+  INFO((notes.empty() ? std::string() : notes.front()));
+  CHECK(any_contains(notes, folder ? "chunked.0010.pbfck: not a regular file; not resuming from it"
+                                   : "chunked.0010.pbfck: "));
+  CHECK(any_contains(notes, "; not resuming from it"));
+  CHECK(read_file(dir / "particles/chunked.0012.vtu") == read_file(whole / "particles/chunked.0012.vtu"));
+  if (folder) {
+    // The writer does not write into the operator's folder: it says so and the run goes on.
+    CHECK(any_contains(notes, "is a folder, not a checkpoint: no checkpoint written at frame 10"));
+    CHECK(fs::is_directory(ten));
+  } else {
+    CHECK(fs::is_regular_file(fs::symlink_status(ten)));
+    CHECK_NOTHROW(read_checkpoint(ten));
+  }
+}
+
 TEST_CASE("quiet (-q) drops progress, never warnings", "[farm][hardening]") {
   const fs::path dir = fresh_dir("quiet");
   std::ofstream(dir / "chunked.yaml") << chunked_scene_text(40);
