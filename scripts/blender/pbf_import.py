@@ -9,8 +9,8 @@
 #
 # What it builds, under an empty "pbf" that turns pbf's y-up metres into Blender's z-up:
 #   - the scene's frame range = pbf's frames (Blender frame f shows pbf frame f), fps = output.fps;
-#   - "pbf volume": the VDB sequence surface/<name>.<FFFF>.vdb (velocity grid `vel` in m/s),
-#     hidden: it only feeds the surface;
+#   - "pbf volume": the VDB sequence surface/<name>.<FFFF>.vdb (velocity grid `vel` in m/s, where
+#     written), hidden: it only feeds the surface;
 #   - "pbf surface": Volume to Mesh of the level set `surface` at 0, with a water material; or,
 #     when pbf wrote meshes (mesh/<name>.<FFFF>.ply), "pbf mesh" showing them frame by frame;
 #   - "pbf particles": a point cloud that shows, on each frame, particles/<name>.<FFFF>.ply, with
@@ -493,8 +493,13 @@ def import_folder(folder, context=None):
         volume.frame_duration = max(vdbs) - first + 1
         volume.sequence_mode = "CLIP"
         volume.grids.load()
+        # The velocity grid is named only when the file has one (output.surface.velocity_grid):
+        # Blender prints "Error: Could not find grid with name ..." for a name the file lacks,
+        # the empty name included. A new volume names none, which is right for a file without.
         grid_names = [g.name for g in volume.grids]
-        volume.velocity_grid = "vel" if "vel" in grid_names else ("velocity" if "velocity" in grid_names else "")
+        velocity = next((g for g in ("vel", "velocity") if g in grid_names), None)
+        if velocity:
+            volume.velocity_grid = velocity
         volume.velocity_unit = "SECOND"          # pbf writes m/s; Blender's default is per frame
         volume_object = bpy.data.objects.new("pbf volume", volume)
         volume_object.parent = root
