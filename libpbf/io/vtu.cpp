@@ -17,6 +17,7 @@
 #include <vtkIdTypeArray.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
+#include <vtkLogger.h>
 #include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -136,6 +137,9 @@ void install_quiet_output_window() {
   static const bool installed = [] {
     vtkNew<QuietOutputWindow> window;
     vtkOutputWindow::SetInstance(window);
+    // VTK's logger also prints every error to stderr itself (timestamped, in colour), before and
+    // besides the output window: pbf reports the failure in its own words instead.
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
     return true;
   }();
   (void)installed;
@@ -376,5 +380,7 @@ ParticleFrame read_vtu(const fs::path& path) {
   if (!grid) throw_unreadable(path, "no unstructured grid in the file");
   return frame_of(grid, path);
 }
+
+void quiet_vtk_messages() { install_quiet_output_window(); }
 
 }  // namespace pbf

@@ -158,6 +158,7 @@ void write_vtp(const SurfaceMesh& m, double time, const fs::path& file, const fs
   time_value->InsertNextValue(time);
   data->GetFieldData()->AddArray(time_value);
 
+  quiet_vtk_messages();
   vtkNew<vtkXMLPolyDataWriter> writer;
   writer->SetInputData(data);
   writer->SetFileName(file.c_str());

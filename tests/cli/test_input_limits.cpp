@@ -136,6 +136,27 @@ TEST_CASE("a VTU whose header claims 2e9 points fails that frame at once, in one
   }
 }
 
+TEST_CASE("a VTU with a flipped byte in its compressed data fails that frame in pbf's words alone", "[cli][limits]") {
+  const fs::path dir = fresh_dir("vtu-flip");
+  REQUIRE(run_shell("pbf run " + shell_arg(tiny_scene(dir)) + " -o " + shell_arg(dir / "out") + " -q").status == 0);
+  const fs::path vtu = dir / "out" / "particles" / "tiny.0001.vtu";
+  std::string bytes = read_file(vtu);
+  const std::size_t data = bytes.find('_', bytes.find("<AppendedData"));
+  REQUIRE(data != std::string::npos);
+  bytes[data + 100] ^= 0x40;  // inside the first compressed block: zlib fails, VTK logs it
+  std::ofstream(vtu, std::ios::binary) << bytes;
+  for (const char* tool : {"surface", "preview"}) {
+    const CommandResult r = run_shell(std::string("pbf ") + tool + " " + shell_arg(dir / "out") + " --frames 1", 60);
+    INFO(tool << ": " << r.output);
+    CHECK(r.status == 1);
+    CHECK(r.output.find('\033') == std::string::npos);  // no colour codes
+    CHECK(r.output.find("ERR|") == std::string::npos);   // nor VTK's logger lines
+    CHECK(lines_of(r.output) == 2);
+    CHECK_THAT(r.output, Catch::StartsWith("pbf " + std::string(tool) + ": frame 1 failed: " + vtu.string() +
+                                           ": cannot read VTU ("));
+  }
+}
+
 TEST_CASE("bench refuses a size the device cannot hold before filling any lattice", "[cli][limits]") {
   const auto start = std::chrono::steady_clock::now();
   // The limit keeps a regression (a 10 GB lattice fill) from swapping the machine.

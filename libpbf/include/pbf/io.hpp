@@ -34,6 +34,11 @@ int frame_of_file_name(const std::string& file_name, const std::string& name, co
 /// ascending. Empty when dir is missing.
 std::vector<int> list_frames(const fs::path& dir, const std::string& name, const std::string& ext);
 
+/// Routes VTK's error and warning messages away from the terminal (its output window and its
+/// logger both print to stderr, in colour): pbf's readers and writers report failures in their
+/// own one-line errors. Called by every VTK reader and writer here; idempotent.
+void quiet_vtk_messages();
+
 /// Binary, zlib-compressed appended VTU: points, vertex cells, point data velocity (3), density,
 /// id; field data TimeValue. Written atomically. Throws IoError.
 void write_vtu(const ParticleFrame& frame, const fs::path& path);
