@@ -228,8 +228,10 @@ SolverSettings read_solver(const MapReader& scene, const Box& domain) {
   opt_number(m, "particle_spacing", s.particle_spacing, spacing_range(domain));
   check_float32_resolution(m, s.particle_spacing, domain);
   s.kernel_radius = 2 * s.particle_spacing;
+  // Open below: a kernel of exactly one spacing reaches no neighbor of the rest lattice (r < h),
+  // so the constraint's scale is 0 and the solver's constants (k / scale) are inf or NaN.
   opt_number(m, "kernel_radius", s.kernel_radius,
-             interval(s.particle_spacing, 4 * s.particle_spacing, "[]", "1 to 4 x particle_spacing"));
+             interval(s.particle_spacing, 4 * s.particle_spacing, "(]", "1 to 4 x particle_spacing"));
   opt_number(m, "rest_density", s.rest_density, interval(0.1, 100000, "[]"));
   // Absent, relaxation stays 0: the solver picks it from the kernel (solver/parameters).
   if (auto r = m.get("relaxation")) s.relaxation = to_number(*r, interval(1e-30, 1e30, "[]"));

@@ -546,8 +546,9 @@ TEST_CASE("the broken corpus holds a refused file for every rule of bad input th
       {"an emitter outside the domain", {"emitter_outside_domain.yaml"}, "expected an emitter inside the domain"},
       {"an emitter with more or less than one shape", {"emitter_box_and_disc.yaml", "emitter_no_shape.yaml"},
        "expected exactly one of box, sphere, disc, got "},
-      {"a kernel radius smaller than the particle spacing", {"kernel_radius_below_spacing.yaml"},
-       "solver.kernel_radius: expected a number in [0.02, 0.08] (1 to 4 x particle_spacing)"},
+      {"a kernel radius not larger than the particle spacing",
+       {"kernel_radius_below_spacing.yaml", "kernel_radius_equal_spacing.yaml"},
+       "solver.kernel_radius: expected a number in (0.02, 0.08] (1 to 4 x particle_spacing)"},
   };
   for (const Rule& rule : rules) {
     for (const char* name : rule.files) {

@@ -1,5 +1,5 @@
 # expect-line: 5:18
-# expect-message: solver.kernel_radius: expected a number in [0.02, 0.08] (1 to 4 x particle_spacing), got 0.01
+# expect-message: solver.kernel_radius: expected a number in (0.02, 0.08] (1 to 4 x particle_spacing), got 0.01
 solver:
   particle_spacing: 0.02
   kernel_radius: 0.01
