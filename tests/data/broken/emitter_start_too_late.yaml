@@ -1,0 +1,11 @@
+# expect-line: 11:12
+# expect-message: emitters[0].start: expected a number in [0, 1000000], got 2e6
+domain:
+  min: [0, 0, 0]
+  max: [1.6, 0.8, 0.6]
+fluid:
+  - box: { min: [0, 0, 0], max: [0.4, 0.8, 0.6] }
+emitters:
+  - box: { min: [1, 0.5, 0.2], max: [1.1, 0.6, 0.3] }
+    velocity: [0, -1, 0]
+    start: 2e6

@@ -1,0 +1,10 @@
+# expect-line: 10:16
+# expect-message: emitters[0].velocity[0]: expected a number in [-10000, 10000], got 10001
+domain:
+  min: [0, 0, 0]
+  max: [1.6, 0.8, 0.6]
+fluid:
+  - box: { min: [0, 0, 0], max: [0.4, 0.8, 0.6] }
+emitters:
+  - box: { min: [1, 0.5, 0.2], max: [1.1, 0.6, 0.3] }
+    velocity: [10001, 0, 0]
