@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <new>
 #include <string>
 
 #if PBF_GEOMETRY_AVAILABLE
@@ -133,21 +134,26 @@ openvdb::FloatGrid::Ptr read_level_set(const std::string& path, const std::strin
   require_regular_file(path);
   openvdb::initialize();
   openvdb::io::File file(path);
+  openvdb::GridBase::Ptr base;
+  std::string names;
+  // Opening reads the header and grid descriptors; reading a grid decompresses its data, which
+  // fails on a truncated or corrupt file: both are the file's fault, said at its key.
   try {
     file.open(false);
+    for (auto it = file.beginName(); it != file.endName(); ++it) {
+      names += (names.empty() ? "" : ", ") + it.gridName();
+      if (base) continue;
+      openvdb::GridBase::Ptr g = file.readGrid(it.gridName());
+      const bool wanted = name.empty() ? g->getGridClass() == openvdb::GRID_LEVEL_SET : it.gridName() == name;
+      if (wanted) base = g;
+    }
+    file.close();
+  } catch (const std::bad_alloc&) {
+    throw GeometryError("cannot read OpenVDB file " + describe_file(path) +
+                        ": truncated or corrupt (its grid data asks for more memory than there is)");
   } catch (const std::exception& e) {
     throw GeometryError("cannot read OpenVDB file " + describe_file(path) + ": " + e.what());
   }
-  openvdb::GridBase::Ptr base;
-  std::string names;
-  for (auto it = file.beginName(); it != file.endName(); ++it) {
-    names += (names.empty() ? "" : ", ") + it.gridName();
-    if (base) continue;
-    openvdb::GridBase::Ptr g = file.readGrid(it.gridName());
-    const bool wanted = name.empty() ? g->getGridClass() == openvdb::GRID_LEVEL_SET : it.gridName() == name;
-    if (wanted) base = g;
-  }
-  file.close();
   if (!base) {
     throw GeometryError("OpenVDB file " + describe_file(path) + " has no " +
                         (name.empty() ? std::string("level-set grid") : "grid named \"" + name + "\"") +
