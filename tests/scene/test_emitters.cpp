@@ -1,6 +1,8 @@
 // Emitters and sinks, through whole runs: the injected volume against the requested rate, the
 // particle count against what was injected and what the sinks took, unique ids that are never
-// reused, bitwise determinism and resume identity, and bad input refused with its position.
+// reused, bitwise determinism and resume identity, and bad input refused with its position; each
+// shape against its own geometry: a disc, box and sphere only inside their start..end window, at
+// their velocity, and sinks of both shapes taking exactly what enters them.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -15,12 +17,15 @@
 #include <vector>
 
 #include "pbf/checkpoint.hpp"
+#include "pbf/cl.hpp"
 #include "pbf/io.hpp"
 #include "pbf/preview.hpp"
 #include "pbf/surface.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
+#include "pbf/solver.hpp"
 #include "support/files.hpp"
+#include "support/particles.hpp"
 #include "support/run_into.hpp"
 #include "support/run_pbf.hpp"
 #include "support/temp_dir.hpp"
@@ -52,6 +57,24 @@ emitters:
     speed: 1
 )" + extra, "jet.yaml");
 }
+
+// Frames 0..frames of the scene from the solver itself (no files); `capacity` gets the device's
+// particle capacity.
+std::vector<ParticleFrame> simulate(const Scene& scene, std::size_t* capacity = nullptr) {
+  static ClContext cl("", false);
+  Solver solver(scene, cl);
+  if (capacity) *capacity = solver.capacity();
+  std::vector<ParticleFrame> frames{solver.read_frame(0)};
+  for (int f = 1; f <= scene.output.frames; ++f) {
+    solver.advance_frame();
+    frames.push_back(solver.read_frame(f));
+  }
+  return frames;
+}
+
+double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 minus(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double norm(const Vec3& a) { return std::sqrt(dot3(a, a)); }
 
 }  // namespace
 
@@ -386,5 +409,229 @@ emitters:
     const std::string name = frame_file_name(scene.name, f, "vtu");
     INFO(name);
     CHECK(read_file(a / "particles" / name) == read_file(b / "particles" / name));
+  }
+}
+
+TEST_CASE("a disc injects pi r^2 x speed per second between start and end, nothing outside its window, all along "
+          "its normal at its speed",
+          "[scene][emitters][window]") {
+  // A nozzle of radius 10 spacings tilted 45 degrees, on from 0.1 to 0.3 s, in an empty tank
+  // without gravity: every particle keeps the velocity it left with. One resting particle (id 0)
+  // sits in a far corner, since a scene needs fluid.
+  const Scene scene = load_scene_from_string(R"(name: nozzle
+output: { fps: 30, frames: 15 }
+solver: { particle_spacing: 0.04, gravity: [0, 0, 0], substeps: 4 }
+domain: { min: [0, 0, 0], max: [1.6, 1.6, 1.2] }
+fluid:
+  - box: { min: [1.52, 0, 0], max: [1.56, 0.04, 0.04] }
+emitters:
+  - disc: { center: [0.45, 0.45, 0.6], normal: [1, 1, 0], radius: 0.4 }
+    speed: 1.5
+    start: 0.1
+    end: 0.3
+)",
+                                             "nozzle.yaml");
+  const double s = 0.04, r = 0.4, speed = 1.5, start = 0.1, end = 0.3, fps = 30;
+  const Vec3 centre{0.45, 0.45, 0.6}, normal{std::sqrt(0.5), std::sqrt(0.5), 0};
+  std::size_t capacity = 0;
+  const std::vector<ParticleFrame> frames = simulate(scene, &capacity);
+  const double layer = M_PI * r * r * s;  // m^3
+  for (int f = 0; f <= scene.output.frames; ++f) {
+    const ParticleFrame& frame = frames[static_cast<std::size_t>(f)];
+    const double t = f / fps, on = std::clamp(t - start, 0.0, end - start);
+    const double injected = (static_cast<double>(frame.size()) - 1) * s * s * s, requested = M_PI * r * r * speed * on;
+    INFO("frame " << f << " (t = " << t << "): " << frame.size() << " particles, injected " << injected
+                  << " m^3, requested " << requested << " m^3");
+    if (t <= start) CHECK(frame.size() == 1);  // nothing before start
+    // pi r^2 x speed x time on, within one layer and the lattice's 1% share of the disc's area
+    CHECK(std::abs(injected - requested) <= layer + 0.01 * requested);
+    if (t >= end + 1 / fps) CHECK(frame.size() == frames.back().size());  // nothing after end
+    std::size_t off_axis = 0, off_velocity = 0, off_window = 0, off_layer = 0;
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+      if (frame.ids[i] == 0) continue;
+      const Vec3 x = position(frame, i), d = minus(x, centre);
+      const double along = dot3(d, normal);
+      const Vec3 radial{d[0] - along * normal[0], d[1] - along * normal[1], d[2] - along * normal[2]};
+      off_axis += norm(radial) > r + 1e-4;
+      for (int a = 0; a < 3; ++a) off_velocity += std::abs(frame.velocities[3 * i + a] - speed * normal[a]) > 1e-3 * speed;
+      // Born in [start, end): at speed x its age from the disc, the oldest left at start.
+      off_window += along < speed * (t - std::min(t, end)) - 1e-4 || along > speed * (t - start) + 1e-4;
+      // Layers a spacing apart, counted from the first.
+      const double behind = (speed * (t - start) - along) / s;
+      off_layer += std::abs(behind - std::round(behind)) > 1e-2;
+    }
+    CHECK(off_axis == 0);
+    CHECK(off_velocity == 0);
+    CHECK(off_window == 0);
+    CHECK(off_layer == 0);
+  }
+  // 0.2 s at 1.5 m/s from a disc of 0.5 m^2: about 2,400 particles, all the capacity auto allocated.
+  CHECK(frames.back().size() > 2000);
+  CHECK(capacity == frames.back().size());
+}
+
+TEST_CASE("box and sphere emitters inject their lattice volume every (extent + spacing) / |v| between start and end, "
+          "at their velocity",
+          "[scene][emitters][window]") {
+  struct Case {
+    std::string shape;  // the emitter's YAML shape
+    Vec3 velocity;
+    double batch;       // the shape's volume in particles: lattice points inside it
+    double tolerance;   // of the lattice count against it
+    double interval;    // s between batches: its extent along v, plus a spacing, over |v|
+    bool (*inside)(const Vec3&);
+  };
+  const double s = 0.04, start = 0.05, end = 0.4, fps = 30, dt = 1 / (fps * 4);
+  // A 0.2 m cube on lattice boundaries (5 x 5 x 5 points) and a ball of 0.2 m radius centred on a
+  // lattice point (poles on the lattice, 2 x 0.2 m of extent).
+  const Case box{"box: { min: [0.08, 0.4, 0.4], max: [0.28, 0.6, 0.6] }", {1.5, 0, 0}, 125, 0, 0.2 / 1.5,
+                 [](const Vec3& x) {
+                   return x[0] > 0.08 && x[0] < 0.28 && x[1] > 0.4 && x[1] < 0.6 && x[2] > 0.4 && x[2] < 0.6;
+                 }};
+  const Case sphere{"sphere: { center: [0.3, 0.5, 0.5], radius: 0.2 }", {2, 0, 0}, 4 * M_PI / 3 * 125, 0.03,
+                    (0.4 + s) / 2, [](const Vec3& x) { return norm(minus(x, {0.3, 0.5, 0.5})) <= 0.2 + 1e-4; }};
+  for (const Case& c : {box, sphere}) {
+    const Scene scene = load_scene_from_string(R"(name: volume_source
+output: { fps: 30, frames: 15 }
+solver: { particle_spacing: 0.04, gravity: [0, 0, 0], substeps: 4 }
+domain: { min: [0, 0, 0], max: [2.0, 1.0, 1.0] }
+fluid:
+  - box: { min: [1.92, 0, 0], max: [1.96, 0.04, 0.04] }
+emitters:
+  - )" + c.shape + "\n    velocity: [" + std::to_string(c.velocity[0]) + ", 0, 0]\n    start: 0.05\n    end: 0.4\n",
+                                               "volume_source.yaml");
+    std::size_t capacity = 0;
+    const std::vector<ParticleFrame> frames = simulate(scene, &capacity);
+    // The batches born by each frame's last step: at start + j x interval, before end.
+    auto births_by = [&](double t) {
+      int b = 0;
+      while (start + b * c.interval <= t - dt + 1e-9 && start + b * c.interval < end) ++b;
+      return b;
+    };
+    // One batch's size, from the first frame that has exactly one.
+    int first = 0;
+    while (births_by(first / fps) == 0) ++first;
+    REQUIRE(births_by(first / fps) == 1);
+    const double batch = static_cast<double>(frames[static_cast<std::size_t>(first)].size()) - 1;
+    INFO(c.shape << ": " << batch << " particles a batch, " << c.batch << " inside the shape");
+    CHECK(std::abs(batch - c.batch) <= c.tolerance * c.batch);
+    for (int f = 0; f <= scene.output.frames; ++f) {
+      const ParticleFrame& frame = frames[static_cast<std::size_t>(f)];
+      const double t = f / fps;
+      INFO("frame " << f << " (t = " << t << "): " << frame.size() << " particles, " << births_by(t) << " batches due");
+      CHECK(static_cast<double>(frame.size()) - 1 == batch * births_by(t));
+      std::size_t off_velocity = 0, outside = 0;
+      for (std::size_t i = 0; i < frame.size(); ++i) {
+        if (frame.ids[i] == 0) continue;
+        for (int a = 0; a < 3; ++a) off_velocity += std::abs(frame.velocities[3 * i + a] - c.velocity[a]) > 1e-3;
+        // In one batch's shape, carried from the emitter by the velocity for the batch's age.
+        bool in_a_batch = false;
+        const Vec3 x = position(frame, i);
+        for (int b = 0; b < births_by(t); ++b) {
+          const double age = t - (start + b * c.interval);
+          in_a_batch = in_a_batch || c.inside({x[0] - c.velocity[0] * age, x[1], x[2]});
+        }
+        outside += !in_a_batch;
+      }
+      CHECK(off_velocity == 0);
+      CHECK(outside == 0);
+    }
+    CHECK(births_by(scene.output.frames / fps) >= 2);
+    CHECK(capacity == frames.back().size());  // auto: the initial particle and every batch of the window
+  }
+}
+
+TEST_CASE("a sink, sphere or box, removes every particle whose path enters it and none other, fluid inside it at t = 0 "
+          "included",
+          "[scene][emitters][sinks]") {
+  // A jet (radius 5 spacings, 81 points a layer) along +x without gravity through a sink on its
+  // axis that only its core meets: a sphere of 3.25 spacings (the 37 points within 0.13 m of the
+  // axis pass through it) or a cube of 5 spacings (the 25 within 0.1 m in y and z). The rest fly
+  // past. A second sink, a sphere in a corner, holds 7 lattice points of a resting block at t = 0.
+  struct Case {
+    std::string sink;
+    std::size_t through;                 // points of a layer whose path meets the sink
+    bool (*meets)(double y, double z);   // the path of a particle at (y, z) meets it
+    double (*distance)(const Vec3& x);   // signed distance to its surface, negative inside
+    double back;                         // x of its far side
+  };
+  const Case sphere{"sphere: { center: [0.5, 0.5, 0.5], radius: 0.13 }", 37,
+                    [](double y, double z) { return std::hypot(y - 0.5, z - 0.5) < 0.13; },
+                    [](const Vec3& x) { return norm(minus(x, {0.5, 0.5, 0.5})) - 0.13; }, 0.63};
+  const Case box{"box: { min: [0.4, 0.4, 0.4], max: [0.6, 0.6, 0.6] }", 25,
+                 [](double y, double z) { return std::abs(y - 0.5) < 0.1 && std::abs(z - 0.5) < 0.1; },
+                 [](const Vec3& x) {
+                   double outside = 0, inside = -1e9;
+                   for (int a = 0; a < 3; ++a) {
+                     const double d = std::abs(x[a] - 0.5) - 0.1;
+                     outside += std::max(d, 0.0) * std::max(d, 0.0);
+                     inside = std::max(inside, d);
+                   }
+                   return inside > 0 ? std::sqrt(outside) : inside;
+                 },
+                 0.6};
+  for (const Case& c : {sphere, box}) {
+    const Scene scene = load_scene_from_string(R"(name: sink
+output: { fps: 30, frames: 24 }
+solver: { particle_spacing: 0.04, gravity: [0, 0, 0], substeps: 4 }
+domain: { min: [0, 0, 0], max: [1.0, 1.0, 1.0] }
+fluid:
+  - box: { min: [0.8, 0.8, 0.8], max: [1.0, 1.0, 1.0] }
+emitters:
+  - disc: { center: [0.1, 0.5, 0.5], normal: [1, 0, 0], radius: 0.2 }
+    speed: 1
+sinks:
+  - )" + c.sink + R"(
+  - sphere: { center: [1.0, 1.0, 1.0], radius: 0.1 }
+)",
+                                               "sink.yaml");
+    const double s = 0.04, fps = 30, dt = 1 / (fps * 4);
+    const std::vector<ParticleFrame> frames = simulate(scene);
+    const std::size_t block = 125 - 7, per_layer = 81;  // the block's ids are 0..124, the jet's from 125 on
+    std::set<std::uint32_t> seen, gone;
+    std::map<std::uint32_t, Vec3> last;
+    for (int f = 0; f <= scene.output.frames; ++f) {
+      const ParticleFrame& frame = frames[static_cast<std::size_t>(f)];
+      const double t = f / fps;
+      // Layers are born every s / v from t = 0; the frame holds those of its last step's start.
+      const std::size_t layers = f == 0 ? 0 : static_cast<std::size_t>(std::floor((t - dt) / s + 1e-9)) + 1;
+      std::size_t jet = 0, past_the_sink = 0, deep_inside = 0, beside = 0;
+      std::set<std::uint32_t> here;
+      for (std::size_t i = 0; i < frame.size(); ++i) {
+        const Vec3 x = position(frame, i);
+        here.insert(frame.ids[i]);
+        // The frame's last step may carry one in by a step's travel (1/120 m) before the next takes it.
+        deep_inside += c.distance(x) < -0.5 * s;
+        if (frame.ids[i] < 125) continue;
+        ++jet;
+        beside += !c.meets(x[1], x[2]);
+        past_the_sink += c.meets(x[1], x[2]) && x[0] > c.back;
+      }
+      std::size_t wrongly_taken = 0, taken_far = 0;
+      for (std::uint32_t id : seen)
+        if (!here.count(id) && gone.insert(id).second) {
+          const Vec3 x = last[id];
+          // Its straight path meets the sink, and it was last seen within a frame's travel of it.
+          wrongly_taken += !c.meets(x[1], x[2]);
+          taken_far += c.distance(x) > 1 / fps + 0.1 * s;
+        }
+      for (std::size_t i = 0; i < frame.size(); ++i) {
+        seen.insert(frame.ids[i]);
+        last[frame.ids[i]] = position(frame, i);
+      }
+      INFO(c.sink << ", frame " << f << " (t = " << t << "): " << frame.size() << " particles, " << layers
+                  << " layers injected, " << gone.size() << " taken");
+      CHECK(frame.size() - jet == block);  // the corner sink took its 7 at once (frame 0 is without them), no more
+      CHECK(deep_inside == 0);
+      CHECK(wrongly_taken == 0);
+      CHECK(taken_far == 0);
+      CHECK(past_the_sink == 0);                          // nothing that meets the sink gets through it
+      CHECK(beside == (per_layer - c.through) * layers);  // and everything else flies past it
+      CHECK(jet == per_layer * layers - gone.size());     // what the sink took, and nothing else, is gone
+    }
+    // The layers born by 0.43 s have met the sink everywhere across it (its near side is at most
+    // 0.37 m from the disc): at least 11 layers' worth taken.
+    INFO(c.sink);
+    CHECK(gone.size() >= c.through * 11);
   }
 }

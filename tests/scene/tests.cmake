@@ -3,7 +3,8 @@
 pbf_add_test(test_run LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_run.cpp LIBS pbf_run)
 pbf_add_test(test_motion LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_motion.cpp LIBS pbf_run)
 pbf_add_test(test_colliders LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_colliders.cpp LIBS pbf_run)
-# Emitters and sinks: injected volume, counts and ids, determinism and resume, capacity refusals.
+# Emitters and sinks: injected volume, start/end windows and velocities of every shape, what each
+# sink shape takes, counts and ids, determinism and resume, capacity refusals.
 pbf_add_test(test_emitters LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_emitters.cpp LIBS pbf_run)
 add_dependencies(test_emitters pbf)
 # Writes tests/golden/ deliberately; not a test. tests/CMakeLists.txt include()s this file, so the
