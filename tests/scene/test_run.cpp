@@ -1,6 +1,7 @@
 // Whole runs through the library: physics checks with analytic expectations, determinism, and
 // every scene in scenes/ at reduced resolution against its golden statistics.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -8,6 +9,7 @@
 #include "pbf/run.hpp"
 #include "pbf/geometry.hpp"
 #include "pbf/scene.hpp"
+#include "pbf/solver.hpp"
 #include "golden.hpp"
 #include "support/files.hpp"
 #include "support/run_into.hpp"
@@ -212,4 +214,90 @@ TEST_CASE("two runs of the same scene write bitwise-identical particle files", "
   CHECK(read_file(a / "scene.yaml") == read_file(b / "scene.yaml"));
   fs::remove_all(a);
   fs::remove_all(b);
+}
+
+namespace {
+
+// A pool `layers` deep of 6 x 6 columns (spacing 0.02) in a box as wide, at rest on the lattice
+// at t = 0; `solver` adds settings to the solver section.
+Scene pool(int layers, const std::string& solver = "") {
+  return load_scene_from_string("name: pool\noutput: { fps: 30, frames: 10 }\nsolver: { particle_spacing: 0.02" + solver +
+                                    " }\ndomain: { min: [0, 0, 0], max: [0.12, " + std::to_string(0.02 * layers + 0.2) +
+                                    ", 0.12] }\nfluid:\n  - box: { min: [0, 0, 0], max: [0.12, " +
+                                    std::to_string(0.02 * layers) + ", 0.12] }\n",
+                                "pool.yaml");
+}
+
+struct SolveRecord {
+  std::vector<FrameSolveStats> frames;      // frames 1..
+  double mean_compression = 0, peak_compression = 0;  // the largest of any written frame, from its densities
+  double mean_iterations = 0;                // per step, over the run
+};
+
+// Runs the scene, measuring each written frame's compression from the densities it holds:
+// mean(max(rho / rho0 - 1, 0)) and the largest, as docs/solver.md defines the error.
+SolveRecord solve_record(const Scene& scene) {
+  static ClContext cl("", false);
+  Solver solver(scene, cl);
+  SolveRecord r;
+  for (int f = 1; f <= scene.output.frames; ++f) {
+    solver.advance_frame();
+    r.frames.push_back(solver.last_frame_stats());
+    const ParticleFrame frame = solver.read_frame(f);
+    double sum = 0;
+    for (float rho : frame.densities) {
+      const double c = std::max(rho / scene.solver.rest_density - 1, 0.0);
+      sum += c;
+      r.peak_compression = std::max(r.peak_compression, c);
+    }
+    r.mean_compression = std::max(r.mean_compression, sum / frame.size());
+  }
+  r.mean_iterations = double(solver.totals().iterations) / solver.totals().steps;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("the auto solve leaves every frame within max_density_error, and Chebyshev cuts its iterations 1.6x or more",
+          "[scene][solver][chebyshev]") {
+  // 20 layers: the docs measured 15 iterations a step with the acceleration, 48 without.
+  const SolveRecord accelerated = solve_record(pool(20));
+  const SolveRecord plain = solve_record(pool(20, ", chebyshev: 0"));
+  for (const SolveRecord* r : {&accelerated, &plain}) {
+    INFO((r == &accelerated ? "chebyshev 0.95" : "chebyshev 0") << ": " << r->mean_iterations
+                                                                << " iterations a step, compression up to "
+                                                                << 100 * r->mean_compression << "% (mean), "
+                                                                << 100 * r->peak_compression << "% (peak)");
+    for (const FrameSolveStats& f : r->frames) CHECK(f.max_iterations < 100);  // the target, not the bound, ended each solve
+    CHECK(r->mean_compression <= 0.007 + 1e-6);
+    CHECK(r->peak_compression <= 5 * 0.007 + 1e-6);
+    CHECK(r->mean_compression > 0.001);  // the pool does press on its floor
+  }
+  INFO("iterations a step: " << accelerated.mean_iterations << " accelerated, " << plain.mean_iterations << " without");
+  CHECK(plain.mean_iterations >= 1.6 * accelerated.mean_iterations);
+}
+
+TEST_CASE("max_density_error, min_iterations and max_iterations bound the auto solve", "[scene][solver]") {
+  SECTION("a tighter target is met in every frame") {
+    const SolveRecord r = solve_record(pool(20, ", max_density_error: 0.002"));
+    INFO("compression up to " << 100 * r.mean_compression << "% (mean), " << 100 * r.peak_compression << "% (peak), "
+                              << r.mean_iterations << " iterations a step");
+    for (const FrameSolveStats& f : r.frames) CHECK(f.max_iterations < 100);
+    CHECK(r.mean_compression <= 0.002 + 1e-6);
+    CHECK(r.peak_compression <= 5 * 0.002 + 1e-6);
+  }
+  SECTION("min_iterations: a shallow pool that needs 2 still takes 8") {
+    const SolveRecord r = solve_record(pool(3, ", min_iterations: 8"));
+    for (const FrameSolveStats& f : r.frames) {
+      INFO(f.iterations << " iterations in " << f.substeps << " steps");
+      CHECK(f.iterations >= 8 * f.substeps);
+    }
+  }
+  SECTION("max_iterations: a deep pool stops at it, short of the target") {
+    const SolveRecord r = solve_record(pool(20, ", max_iterations: 4"));
+    INFO("compression up to " << 100 * r.mean_compression << "%");
+    for (const FrameSolveStats& f : r.frames) CHECK(f.max_iterations <= 4);
+    CHECK(r.frames.back().max_iterations == 4);
+    CHECK(r.mean_compression > 0.007);  // four iterations cannot hold 20 layers to the default target
+  }
 }
