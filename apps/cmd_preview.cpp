@@ -35,12 +35,13 @@ int run_preview(const PreviewArgs& args) {
     std::cerr << "pbf preview: " << preview_unavailable_reason() << "\n";
     return 1;
   }
-  return process_frames("preview", folder, frames, args.quiet, [&](const ParticleFrame& frame) {
-    const fs::path png = folder.dir / "preview" / frame_file_name(folder.scene.name, frame.frame, "png");
-    check_outputs_fit_memory(folder.scene, static_cast<double>(frame.size()), host_memory_bytes(), false, true);
-    write_preview(folder.scene, frame, png);  // as `pbf run` does inline; keeps its renderer between frames
-    return png;
-  });
+  const auto png = [&](int f) { return folder.dir / "preview" / frame_file_name(folder.scene.name, f, "png"); };
+  return process_frames(
+      "preview", folder, frames, args.quiet, [&](int f) { return std::vector<fs::path>{png(f)}; },
+      [&](const ParticleFrame& frame) {
+        check_outputs_fit_memory(folder.scene, static_cast<double>(frame.size()), host_memory_bytes(), false, true);
+        write_preview(folder.scene, frame, png(frame.frame));  // as `pbf run` does inline; keeps its renderer between frames
+      });
 }
 
 }  // namespace

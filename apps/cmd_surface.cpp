@@ -105,11 +105,14 @@ int run_surface(const SurfaceOptions& o) {
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
 #endif
 
-  return process_frames(o.vdb ? "surface" : "mesh", folder, frames, o.quiet, [&](const ParticleFrame& frame) {
-    // Before the splat allocates: a voxel size too fine for this machine stops the command (exit 2).
-    check_outputs_fit_memory(folder.scene, static_cast<double>(frame.size()), host_memory_bytes(), true, false);
-    return write_surface_outputs(folder.scene, frame, folder.dir, o.vdb, o.mesh).front();
-  });
+  return process_frames(
+      o.vdb ? "surface" : "mesh", folder, frames, o.quiet,
+      [&](int f) { return surface_output_paths(folder.scene, f, folder.dir, o.vdb, o.mesh); },
+      [&](const ParticleFrame& frame) {
+        // Before the splat allocates: a voxel size too fine for this machine stops the command (exit 2).
+        check_outputs_fit_memory(folder.scene, static_cast<double>(frame.size()), host_memory_bytes(), true, false);
+        write_surface_outputs(folder.scene, frame, folder.dir, o.vdb, o.mesh);
+      });
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <set>
 
 #include "commands.hpp"
 #include "pbf/checkpoint.hpp"
@@ -57,8 +58,10 @@ std::vector<int> frames_to_process(const FrameFolder& folder, const std::string&
 }
 
 int process_frames(const std::string& tool, const FrameFolder& folder, const std::vector<int>& frames, bool quiet,
-                   const std::function<fs::path(const ParticleFrame&)>& process) {
+                   const std::function<std::vector<fs::path>(int frame)>& outputs,
+                   const std::function<void(const ParticleFrame&)>& process) {
   std::size_t failed = 0;
+  std::set<std::string> listed;  // a series every frame rewrites (mesh/<name>.pvd) is listed once
   const std::uint64_t hash = scene_hash(resolve_solver_defaults(folder.scene));
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const int f = frames[k];
@@ -75,12 +78,16 @@ int process_frames(const std::string& tool, const FrameFolder& folder, const std
       }
       ParticleFrame frame = folder.format == "ply" ? read_ply(file) : read_vtu(file);
       frame.frame = f;  // the file's number is the frame, whatever else the file says
-      const fs::path written = process(frame);
-      Manifest::record_tool_file(folder.dir, tool, manifest_path(folder.dir, written), hash);
+      const std::vector<fs::path> written = outputs(f);
+      for (const fs::path& path : written) {
+        const std::string listed_as = manifest_path(folder.dir, path);
+        if (listed.insert(listed_as).second) Manifest::record_tool_file(folder.dir, tool, listed_as, hash);
+      }
+      process(frame);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (!quiet)
         std::fprintf(stderr, "%s: frame %d (%zu/%zu): %zu particles, %.2f s -> %s\n", tool.c_str(), f, k + 1,
-                     frames.size(), frame.size(), seconds, written.string().c_str());
+                     frames.size(), frame.size(), seconds, written.empty() ? "" : written.front().string().c_str());
     } catch (const SceneError&) {
       throw;  // a scene setting refused (too fine for this machine's memory) fails every frame alike: exit 2
     } catch (const std::exception& e) {

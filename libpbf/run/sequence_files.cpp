@@ -63,6 +63,7 @@ bool sequence_enabled(const Scene& scene, const std::string& folder, const std::
 void write_folder_files(const Scene& scene, const OutputPaths& paths, Manifest& manifest, std::uint64_t hash) {
   std::vector<std::string> folder_files{"scene.yaml", "stats.csv"};
   if (scene.output.particles && scene.output.particle_formats.vtu) folder_files.push_back("particles/" + scene.name + ".pvd");
+  if (sequence_enabled(scene, "mesh", "vtp")) folder_files.push_back("mesh/" + scene.name + ".pvd");  // rewritten each frame
   const std::string motion = collider_motion_table(scene);
   if (!motion.empty()) folder_files.push_back("colliders.csv");
   manifest.record_run_files(folder_files, hash);

@@ -94,28 +94,22 @@ void write_surface(const Scene& scene, const ParticleFrame& frame, const std::fi
 
 std::vector<std::filesystem::path> write_surface_outputs(const Scene& scene, const ParticleFrame& frame,
                                                          const std::filesystem::path& dir, bool vdb, bool mesh) {
-  std::vector<std::filesystem::path> written;
-  if (!vdb && !mesh) return written;
+  if (!vdb && !mesh) return {};
   const SurfaceParams params = surface_params(scene);
   SurfaceGrids grids = build_surface(frame, params, mesh);
   grids.metadata = surface_file_metadata(scene, frame);
   if (mesh) {
     const SurfaceMesh m = level_set_to_mesh(*grids.surface, grids.velocity.get(), scene.output.mesh.adaptivity);
-    static const char* const kExt[] = {"ply", "vtp", "obj"};
     for (MeshOutput::Format format : scene.output.mesh.formats) {
-      const auto path = dir / "mesh" / frame_file_name(scene.name, frame.frame, kExt[static_cast<int>(format)]);
-      write_mesh(m, format, frame.time, path);
-      written.push_back(path);
+      write_mesh(m, format, frame.time, dir / "mesh" / frame_file_name(scene.name, frame.frame, mesh_extension(format)));
       if (format == MeshOutput::Format::Vtp) write_pvd(dir / "mesh", scene.name, scene.output.fps, "vtp");
     }
   }
   if (vdb) {
     if (!params.velocity_grid) grids.velocity = nullptr;  // sampled for the mesh only
-    const auto path = dir / "surface" / frame_file_name(scene.name, frame.frame, "vdb");
-    write_vdb(grids, params, path);
-    written.insert(written.begin(), path);
+    write_vdb(grids, params, dir / "surface" / frame_file_name(scene.name, frame.frame, "vdb"));
   }
-  return written;
+  return surface_output_paths(scene, frame.frame, dir, vdb, mesh);
 }
 
 }  // namespace pbf

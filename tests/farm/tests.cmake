@@ -15,3 +15,6 @@ add_test(NAME farm_slurm_recipe
          COMMAND ${CMAKE_CURRENT_LIST_DIR}/slurm_test.sh $<TARGET_FILE:pbf> ${PROJECT_SOURCE_DIR})
 set_tests_properties(farm_slurm_recipe PROPERTIES
                      LABELS farm SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+# What pbf records about the files it writes (.pbf/run.txt, .pbf/files/) against what it wrote.
+pbf_add_test(test_records LABEL farm SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_records.cpp LIBS pbf_run)
+add_dependencies(test_records pbf)

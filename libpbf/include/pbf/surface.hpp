@@ -16,6 +16,7 @@
 
 #include "pbf/errors.hpp"
 #include "pbf/frame.hpp"
+#include "pbf/io.hpp"
 #include "pbf/scene.hpp"
 
 #if defined(PBF_WITH_OPENVDB) && PBF_WITH_OPENVDB
@@ -149,7 +150,7 @@ void write_mesh(const SurfaceMesh& mesh, MeshFormat format, double time, const s
 
 /// The surface and mesh outputs one scene asks for on one frame, to the files of the output
 /// folder `dir` (surface/<name>.<FFFF>.vdb when `vdb`, mesh/<name>.<FFFF>.<ext> when `mesh`),
-/// from one level set. Returns the files written.
+/// from one level set. Returns the files written: surface_output_paths().
 std::vector<std::filesystem::path> write_surface_outputs(const Scene& scene, const ParticleFrame& frame,
                                                          const std::filesystem::path& dir, bool vdb, bool mesh);
 /// "+y" for gravity along -y (pbf's default), generally the axis opposite the largest
@@ -182,5 +183,29 @@ inline std::vector<std::filesystem::path> write_surface_outputs(const Scene&, co
 }
 
 #endif
+
+/// The file extension of a mesh format: ply, vtp or obj.
+inline const char* mesh_extension(MeshOutput::Format format) {
+  static const char* const kExtensions[] = {"ply", "vtp", "obj"};
+  return kExtensions[static_cast<int>(format)];
+}
+
+/// The files write_surface_outputs() writes for frame `frame` into the output folder `dir`:
+/// surface/<name>.<FFFF>.vdb when `vdb`; when `mesh`, mesh/<name>.<FFFF>.<ext> for each of
+/// output.mesh.formats and, with vtp among them, the series mesh/<name>.pvd it rewrites. `pbf
+/// surface` and `pbf mesh` list them in DIR/.pbf/files/ before writing them.
+inline std::vector<std::filesystem::path> surface_output_paths(const Scene& scene, int frame,
+                                                               const std::filesystem::path& dir, bool vdb, bool mesh) {
+  std::vector<std::filesystem::path> paths;
+  if (vdb) paths.push_back(dir / "surface" / frame_file_name(scene.name, frame, "vdb"));
+  if (!mesh) return paths;
+  bool vtp = false;
+  for (MeshOutput::Format format : scene.output.mesh.formats) {
+    paths.push_back(dir / "mesh" / frame_file_name(scene.name, frame, mesh_extension(format)));
+    vtp = vtp || format == MeshOutput::Format::Vtp;
+  }
+  if (vtp) paths.push_back(dir / "mesh" / (scene.name + ".pvd"));
+  return paths;
+}
 
 }  // namespace pbf
