@@ -138,7 +138,7 @@ TEST_CASE("checkpoints that are not files or lie about their size are Checkpoint
   CHECK(any_contains(notes, "not resuming from it"));
 }
 
-TEST_CASE("--resume over the whole run passes over a newest checkpoint that became a folder or a link", "[farm]") {
+TEST_CASE("a resume over the whole run passes over a newest checkpoint that became a folder or a link", "[farm]") {
   // The files-in-the-way check covers every frame a run writes; for checkpoints it must leave a
   // bad one to the resume, which warns and takes an older one, as farm.md promises.
   const Scene scene = chunked_scene(12);

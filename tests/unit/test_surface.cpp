@@ -911,7 +911,9 @@ TEST_CASE("meshes: closed, manifold, outward, with fluid velocity, PLY, VTP and 
   frame.frame = 3;
   frame.time = 0.1;
   const auto written = pbf::write_surface_outputs(scene, frame, tmp, true, true);
-  CHECK(written.size() == 4);
+  CHECK(written == std::vector<fs::path>{tmp / "surface/test.0003.vdb", tmp / "mesh/test.0003.ply",
+                                         tmp / "mesh/test.0003.vtp", tmp / "mesh/test.0003.obj", tmp / "mesh/test.pvd"});
+  for (const fs::path& file : written) CHECK(fs::is_regular_file(file));
   const fs::path mesh_dir = tmp / "mesh";
   const double expected = frame.size() * std::pow(kSpacing, 3);
   const auto level_set = find_grid<openvdb::FloatGrid>(read_all(tmp / "surface" / "test.0003.vdb"), "surface");
