@@ -9,6 +9,7 @@
 # Cycles on the CPU. Any failed check raises, so Blender exits 1.
 import importlib.util
 import math
+import numpy as np
 import os
 import sys
 import time
@@ -94,6 +95,20 @@ def to_blender(p):  # pbf y-up -> Blender z-up, what the importer's rotation mus
     return Vector((p[0], -p[2], p[1]))
 
 
+def ply_vertex_records(path):
+    """The PLY's vertices as its header declares them (docs/outputs.md): x y z vx vy vz density
+    as float32 and id as uint32, little endian, read here without the importer's code."""
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    header = data[:end].decode()
+    count = int(next(l.split()[2] for l in header.splitlines() if l.startswith("element vertex")))
+    names = [l.split()[2] for l in header.splitlines() if l.startswith("property")]
+    check(names == ["x", "y", "z", "vx", "vy", "vz", "density", "id"], "%s: vertex properties %s" % (path, names))
+    return np.frombuffer(data, dtype=np.dtype([(n, "<f4") for n in names[:7]] + [("id", "<u4")]),
+                         count=count, offset=end)
+
+
 particles = made["particles"]
 check(sorted(made["particle_frames"]) == list(range(last + 1)), "particle frames 0..%d" % last)
 for f in range(last + 1):
@@ -121,11 +136,25 @@ for f in range(last + 1):
           "frame %d: %d particles where Blender's PLY importer puts them (to %.1g m)" % (f, len(got), error))
     speed = [a.value for a in points.attributes["speed"].data]
     velocity = [a.vector.copy() for a in points.attributes["velocity"].data]
+    density = [a.value for a in points.attributes["density"].data]
     ids = [a.value for a in points.attributes["particle_id"].data]
     moving = f == 0 or max(speed) > 0  # the block starts at rest
     check(len(speed) == len(got) and all(abs(s - v.length) < 1e-5 for s, v in zip(speed, velocity)) and
           ids == sorted(ids) and moving, "frame %d: attributes speed = |velocity| (max %.3f m/s), ids in order"
           % (f, max(speed) if speed else 0))
+    # Each vertex's attributes are the file's values for that vertex: velocity in the object's
+    # space, which its rotation turns into Blender's axes as it does the positions; density in
+    # kg/m^3; the particle's id.
+    records = ply_vertex_records(ply)
+    rotation = shown.matrix_world.to_3x3()
+    want_velocity = [to_blender((r["vx"], r["vy"], r["vz"])) for r in records]
+    velocity_error = max(((rotation @ a - b).length for a, b in zip(velocity, want_velocity)), default=math.inf)
+    check(len(velocity) == len(records) and velocity_error < 1e-6,
+          "frame %d: velocity attribute is the file's, in Blender's axes (to %.1g m/s)" % (f, velocity_error))
+    check(len(density) == len(records) and all(abs(a - float(r)) <= 1e-3 for a, r in zip(density, records["density"]))
+          and min(density) > 0, "frame %d: density attribute is the file's (%.1f-%.1f kg/m^3)"
+          % (f, min(density) if density else 0, max(density) if density else 0))
+    check(ids == [int(i) for i in records["id"]], "frame %d: particle_id attribute is the file's id" % f)
     shown.to_mesh_clear()
     particles.modifiers["points"].show_viewport = True
     p_lo, p_hi = world_bounds(expected)

@@ -5,6 +5,7 @@
 # PLY reader reads the PLY particles where the VTU has them. Exits 1 on a failed check.
 import math
 import os
+import struct
 import sys
 
 from paraview import servermanager
@@ -22,6 +23,16 @@ def check(ok, what):
     print(("ok      " if ok else "FAILED  ") + what)
     if not ok:
         failures.append(what)
+
+
+def ply_vertex_records(path):
+    """(vx, vy, vz, density, id) of each vertex of pbf's PLY (x y z vx vy vz density as float32, id
+    as uint32, little endian), read here with struct, apart from ParaView and pbf."""
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    count = int(next(l.split()[2] for l in data[:end].decode().splitlines() if l.startswith("element vertex")))
+    return [struct.unpack_from("<7fI", data, end + 32 * i)[3:] for i in range(count)]
 
 
 scene = pbf_paraview.read_scene(folder)
@@ -48,6 +59,14 @@ for f, t in enumerate(times):
     worst = max(abs(s.GetValue(i) - math.sqrt(sum(c * c for c in v.GetTuple3(i)))) for i in range(data.GetNumberOfPoints()))
     top = max(top, s.GetRange()[1])
     check(data.GetNumberOfPoints() > 0 and worst < 1e-5, "frame %d: %d points, speed = |velocity|" % (f, data.GetNumberOfPoints()))
+    # What ParaView shows of each point is the file's: its velocity, density and id, as the PLY
+    # written beside the VTU holds them.
+    records = ply_vertex_records(os.path.join(folder, "particles", "%s.%04d.ply" % (name, f)))
+    density, ids = data.GetPointData().GetArray("density"), data.GetPointData().GetArray("id")
+    same = len(records) == data.GetNumberOfPoints() and density is not None and ids is not None and all(
+        v.GetTuple3(i) == r[:3] and density.GetValue(i) == r[3] and ids.GetValue(i) == r[4]
+        for i, r in enumerate(records))
+    check(same, "frame %d: velocity, density and id are the particle file's, point by point" % f)
     ply = PLYReader(FileNames=[os.path.join(folder, "particles", "%s.%04d.ply" % (name, f))])
     ply.UpdatePipeline()
     ply_data = servermanager.Fetch(ply)
