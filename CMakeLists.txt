@@ -21,7 +21,9 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
 
 find_package(OpenCL REQUIRED)
-find_package(yaml-cpp REQUIRED)
+find_package(yaml-cpp REQUIRED)  # writing scenes (scene.yaml in each output folder)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBYAML REQUIRED IMPORTED_TARGET yaml-0.1)  # reading them: libyaml's event parser
 find_package(CLI11 REQUIRED)
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel CommonMisc IOCore IOXML IOXMLParser
                                      IOPLY IOGeometry)  # the last two: tests read meshes back
@@ -38,10 +40,7 @@ if(PBF_WITH_OPENVDB)
 endif()
 
 if(PBF_WITH_OSMESA)
-  find_package(PkgConfig QUIET)
-  if(PkgConfig_FOUND)
-    pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
-  endif()
+  pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
   find_package(PNG QUIET)
   if(NOT OSMESA_FOUND OR NOT PNG_FOUND)
     message(WARNING "OSMesa or libpng not found: building without preview rendering")

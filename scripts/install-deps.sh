@@ -9,7 +9,7 @@ packages=(
   libopenvdb-dev libtbb-dev libblosc-dev libboost-iostreams-dev
   libassimp-dev            # mesh colliders and fluid: OBJ, PLY, STL
   libvtk9-dev
-  libyaml-cpp-dev
+  libyaml-cpp-dev libyaml-dev
   libcli11-dev
   libosmesa6-dev libpng-dev
   catch2

@@ -1,5 +1,6 @@
 add_library(pbf_scene STATIC
   scene_loader.cpp    # load_scene: the file's limits, then the sections in dependency order
+  yaml_document.cpp   # the file's YAML as a compact tree (libyaml), within the format's bounds
   yaml_fields.cpp     # the typed field reader: file:line:col, types, ranges, known keys
   read_settings.cpp   # domain, solver, output
   read_shapes.cpp     # box, sphere, mesh and vdb shapes; the fluid list
@@ -13,4 +14,4 @@ add_library(pbf_scene STATIC
   memory.cpp          # host memory, and what the lattice fill, surfacing and previews need
 )
 target_include_directories(pbf_scene PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include PRIVATE ${PROJECT_SOURCE_DIR}/kernels)
-target_link_libraries(pbf_scene PUBLIC yaml-cpp pbf_geometry)
+target_link_libraries(pbf_scene PUBLIC yaml-cpp pbf_geometry PRIVATE PkgConfig::LIBYAML)

@@ -1,11 +1,11 @@
 /// @file key_location.cpp
 /// @brief Key path -> file:line:col: Scene::where from the positions the loader recorded, and
-/// locate_key by reading the scene file again with yaml-cpp.
+/// locate_key by reading the scene file again.
 #include "pbf/key_location.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <system_error>
 #include <vector>
 
@@ -33,17 +33,12 @@ std::vector<std::string> path_steps(const std::string& key_path) {
   return steps;
 }
 
-/// The child of node at one step, or a null node when it is not there.
-YAML::Node child(const YAML::Node& node, const std::string& step) {
-  if (step.front() == '[') {
-    if (!node.IsSequence()) return YAML::Node(YAML::NodeType::Undefined);
-    const std::size_t index = std::stoul(step.substr(1, step.size() - 2));
-    return index < node.size() ? node[index] : YAML::Node(YAML::NodeType::Undefined);
-  }
-  if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-  for (const auto& entry : node)
-    if (entry.first.IsScalar() && entry.first.Scalar() == step) return entry.second;
-  return YAML::Node(YAML::NodeType::Undefined);
+/// The child of node at one step, or an undefined node when it is not there.
+scene_yaml::Node child(const scene_yaml::Node& node, const std::string& step) {
+  if (step.front() == '[') return node[std::stoul(step.substr(1, step.size() - 2))];
+  for (std::size_t i = 0; i < node.size(); ++i)
+    if (node.key(i).IsScalar() && node.key(i).Scalar() == step) return node.value(i);
+  return {};
 }
 
 }  // namespace
@@ -62,19 +57,23 @@ FileLoc Scene::where(const std::string& key_path) const {
 FileLoc locate_key(const Scene& scene, const std::string& key_path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(scene.source, ec)) return FileLoc{scene.source};
-  YAML::Node node;
+  if (std::filesystem::file_size(scene.source, ec) > scene_limits::kMaxFileBytes || ec) return FileLoc{scene.source};
+  std::ifstream in(scene.source, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  scene_yaml::ParsedDocument parsed;
   try {
-    node.reset(YAML::LoadFile(scene.source));
-  } catch (const YAML::Exception&) {
+    parsed = scene_yaml::parse_document(text, scene.source, scene_limits::kMaxScalarLength, scene_limits::kMaxAliasNodes);
+  } catch (const SceneError&) {
     return FileLoc{scene.source};  // changed since it was loaded: no better answer
   }
+  scene_yaml::Node node = parsed.document.root();
   FileLoc loc{scene.source, 1, 1};
   for (const std::string& step : path_steps(key_path)) {
     if (!node.IsDefined() || node.IsNull()) break;
-    if (!node.Mark().is_null()) loc = scene_yaml::file_loc(scene.source, node.Mark());
-    node.reset(child(node, step));  // reset rebinds; operator= would overwrite the node itself
+    loc = scene_yaml::file_loc(scene.source, node.GetMark());
+    node = child(node, step);
   }
-  if (node.IsDefined() && !node.Mark().is_null()) loc = scene_yaml::file_loc(scene.source, node.Mark());
+  if (node.IsDefined()) loc = scene_yaml::file_loc(scene.source, node.GetMark());
   return loc;
 }
 

@@ -77,8 +77,10 @@ Offset keyed_offset(const ColliderAnimation& anim, double t) {
   if (keys.empty()) return {};
   if (t <= keys.front().time) return {keys.front().translate, keys.front().rotate};
   if (t >= keys.back().time) return {keys.back().translate, keys.back().rotate};
-  std::size_t k = 0;
-  while (t > keys[k + 1].time) ++k;
+  // The segment [k, k + 1] holding t: k + 1 is the first key at or past t.
+  const auto next = std::lower_bound(keys.begin() + 1, keys.end(), t,
+                                     [](const ColliderAnimation::Key& key, double time) { return key.time < time; });
+  const std::size_t k = static_cast<std::size_t>(next - keys.begin()) - 1;
   const double t0 = keys[k].time, t1 = keys[k + 1].time, span = t1 - t0, u = (t - t0) / span;
   Offset o;
   for (int rotate = 0; rotate < 2; ++rotate)

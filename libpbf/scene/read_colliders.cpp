@@ -11,8 +11,8 @@ namespace {
 
 constexpr std::size_t kMaxColliders = PBF_MAX_COLLIDERS;  // what the kernels hold
 
-/// At most this many keys per collider animation.
-constexpr std::size_t kMaxAnimationKeys = 10000;
+/// At most this many keys per collider animation: a key on every frame of an hour at 240 fps.
+constexpr std::size_t kMaxAnimationKeys = 1000000;
 
 /// `animation:` of a collider: keyed offsets (type keys) or a sine, ramp or compress motion.
 ColliderAnimation read_collider_animation(const Field& f) {

@@ -142,30 +142,25 @@ std::optional<bool> parse_bool(const std::string& s) {
 
 }  // namespace
 
-bool is_plain_scalar(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Map:
-      return "a map";
-    case YAML::NodeType::Sequence:
-      if (n.size() == 0) return "an empty sequence";
-      return "a sequence of " + std::to_string(n.size()) + (n.size() == 1 ? " item" : " items");
-    case YAML::NodeType::Scalar: {
-      const std::string& s = n.Scalar();
-      if (is_plain_scalar(n) && (looks_numeric(s) || parse_bool(s))) return s;
-      return scene_yaml::quoted(s);
-    }
-    default:
-      return "nothing";
+std::string describe(const Node& n) {
+  if (n.IsMap()) return "a map";
+  if (n.IsSequence()) {
+    if (n.size() == 0) return "an empty sequence";
+    return "a sequence of " + std::to_string(n.size()) + (n.size() == 1 ? " item" : " items");
   }
+  if (n.IsScalar()) {
+    const std::string s = n.Scalar();
+    if (is_plain_scalar(n) && (looks_numeric(s) || parse_bool(s))) return s;
+    return scene_yaml::quoted(s);
+  }
+  return "nothing";
 }
 
 // ------------------------------------------------------------------------------ fields
 
 Field Field::item(std::size_t i) const {
-  const YAML::Node element = node[i];
-  const YAML::Mark at = element.Mark().is_null() ? mark : element.Mark();
+  const Node element = node[i];
+  const Mark at = element.IsDefined() ? element.GetMark() : mark;
   Field f{file, element, at, path + "[" + std::to_string(i) + "]", locations};
   f.record();
   return f;
@@ -185,24 +180,25 @@ std::string Range::text() const {
 }
 
 double to_number(const Field& f, const Range& range) {
-  const std::string what = "a number" + range.text();
-  if (!is_plain_scalar(f.node)) f.expected(what);
-  const std::string& s = f.node.Scalar();
-  if (is_non_finite_form(s)) f.expected("a finite number" + range.text());
-  if (!is_number_form(s)) f.expected(what);
+  // The message is made only on a refusal: a baked animation reads a million numbers.
+  auto refuse = [&](const char* what) { f.expected(what + range.text()); };
+  if (!is_plain_scalar(f.node)) refuse("a number");
+  const std::string s = f.node.Scalar();
+  if (is_non_finite_form(s)) refuse("a finite number");
+  if (!is_number_form(s)) refuse("a number");
   const char* first = s.c_str() + (s[0] == '+' ? 1 : 0);  // from_chars takes no '+'
   double v = 0;
   if (std::from_chars(first, s.c_str() + s.size(), v).ec != std::errc()) {
-    f.expected("a finite number" + range.text());  // 1e999 and the like
+    refuse("a finite number");  // 1e999 and the like
   }
-  if (!range.contains(v)) f.expected(what);
+  if (!range.contains(v)) refuse("a number");
   return v;
 }
 
 int to_integer(const Field& f, const Range& range) {
-  const std::string what = "an integer" + range.text();
-  if (!is_plain_scalar(f.node) || !is_integer_form(f.node.Scalar())) f.expected(what);
-  const std::string& s = f.node.Scalar();
+  auto refuse = [&](const char* beyond) { f.expected("an integer" + range.text() + beyond); };
+  if (!is_plain_scalar(f.node) || !is_integer_form(f.node.Scalar())) refuse("");
+  const std::string s = f.node.Scalar();
   const char* first = s.c_str() + (s[0] == '+' ? 1 : 0);
   long long v = 0;
   const bool parsed = std::from_chars(first, s.c_str() + s.size(), v).ec == std::errc();
@@ -210,9 +206,9 @@ int to_integer(const Field& f, const Range& range) {
   if (!fits) {
     // Past int: say so where the stated range alone would not explain the refusal.
     const bool bounded = range.lo > INT_MIN && range.hi < INT_MAX;
-    f.expected(bounded ? what : what + " that fits in 32 bits");
+    refuse(bounded ? "" : " that fits in 32 bits");
   }
-  if (!range.contains(static_cast<double>(v))) f.expected(what);
+  if (!range.contains(static_cast<double>(v))) refuse("");
   return static_cast<int>(v);
 }
 
@@ -262,7 +258,7 @@ std::string to_name(const Field& f) {
 MapReader::MapReader(Field self, std::vector<std::string> known)
     : self_(std::move(self)), known_(std::move(known)) {
   if (!self_.node.IsMap()) self_.expected("a map");
-  for (const auto& pair : self_.node) add(pair.first, pair.second);
+  for (std::size_t i = 0; i < self_.node.size(); ++i) add(self_.node.key(i), self_.node.value(i));
 }
 
 std::optional<Field> MapReader::get(const std::string& key) const {
@@ -286,7 +282,7 @@ Field MapReader::key_of(const std::string& key) const {
 
 Field MapReader::at(const std::string& key) const {
   if (auto f = get(key)) return *f;
-  return Field{self_.file, YAML::Node(), self_.mark, child_path(key), self_.locations};
+  return Field{self_.file, Node(), self_.mark, child_path(key), self_.locations};
 }
 
 MapReader MapReader::map(const std::string& key, std::vector<std::string> known) const {
@@ -298,8 +294,8 @@ std::string MapReader::child_path(const std::string& key) const {
   return self_.path.empty() ? key : self_.path + "." + key;
 }
 
-void MapReader::add(const YAML::Node& key_node, const YAML::Node& value) {
-  Field key{self_.file, key_node, key_node.Mark(), self_.path, self_.locations};
+void MapReader::add(const Node& key_node, const Node& value) {
+  Field key{self_.file, key_node, key_node.GetMark(), self_.path, self_.locations};
   if (!key_node.IsScalar()) key.expected("a key name");
   const std::string name = key_node.Scalar();
   key.path = child_path(name);
@@ -313,10 +309,10 @@ void MapReader::add(const YAML::Node& key_node, const YAML::Node& value) {
                std::to_string(e.key.mark.column + 1));
     }
   }
-  // yaml-cpp gives an empty value (`key:` and nothing) the mark of the next token, often on
-  // a later line; report such a value at its key instead.
-  YAML::Mark at = value.Mark();
-  if (value.IsNull() && (at.is_null() || at.line != key_node.Mark().line)) at = key_node.Mark();
+  // An empty value (`key:` and nothing) is reported at its key: there is nothing to point at.
+  Mark at = value.GetMark();
+  if (value.IsNull() && (at.is_null() || value.Scalar().empty() || at.line != key_node.GetMark().line))
+    at = key_node.GetMark();
   const Field field{self_.file, value, at, key.path, self_.locations};
   field.record();
   entries_.push_back(Entry{key, field});
@@ -364,7 +360,7 @@ std::string require_one_of(const MapReader& m, const std::vector<std::string>& k
   if (given.empty()) m.self().fail(one_of + "none");
   if (given.size() > 1) {
     const Field a = m.key_of(given[0]), b = m.key_of(given[1]);
-    (a.mark.pos > b.mark.pos ? a : b).fail(one_of + given[0] + " and " + given[1]);
+    (b.mark < a.mark ? a : b).fail(one_of + given[0] + " and " + given[1]);
   }
   return given[0];
 }

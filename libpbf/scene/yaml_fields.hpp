@@ -5,8 +5,6 @@
 ///
 /// Every refusal is a SceneError naming file:line:col, the key path, what was expected and what
 /// was found ("expected a number in (0, 1], got 2"). Private to libpbf/scene/.
-#include <yaml-cpp/yaml.h>
-
 #include <cstddef>
 #include <limits>
 #include <map>
@@ -17,13 +15,14 @@
 
 #include "pbf/errors.hpp"
 #include "pbf/scene.hpp"
+#include "yaml_document.hpp"
 
 namespace pbf::scene_yaml {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// A yaml-cpp mark (0-based) as a FileLoc (1-based); a null mark gives the file alone.
-inline FileLoc file_loc(const std::string& file, const YAML::Mark& mark) {
+/// A mark (0-based) as a FileLoc (1-based); a null mark gives the file alone.
+inline FileLoc file_loc(const std::string& file, const Mark& mark) {
   return mark.is_null() ? FileLoc{file, 0, 0} : FileLoc{file, mark.line + 1, mark.column + 1};
 }
 
@@ -37,10 +36,10 @@ std::string join(const std::vector<std::string>& words);  ///< "a, b, c"
 /// The choice nearest to `word`, ignoring case, when it is near enough to be a plausible typo of it.
 std::optional<std::string> nearest(const std::string& word, const std::vector<std::string>& choices);
 
-/// yaml-cpp tags plain scalars "?" and quoted or block scalars "!": a quoted "30" is a string.
-bool is_plain_scalar(const YAML::Node& n);
+/// A scalar written without quotes, block style or tag: a quoted "30" is a string.
+inline bool is_plain_scalar(const Node& n) { return n.IsPlain(); }
 /// What was found, for "got ...": the scalar as written (quoted if it is a string), or its kind.
-std::string describe(const YAML::Node& n);
+std::string describe(const Node& n);
 
 // ------------------------------------------------------------------------------ fields
 
@@ -51,8 +50,8 @@ using Locations = std::map<std::string, FileLoc>;
 /// against a device) can still point at the key they are about.
 struct Field {
   const std::string* file = nullptr;
-  YAML::Node node;
-  YAML::Mark mark;
+  Node node;
+  Mark mark;
   std::string path;
   Locations* locations = nullptr;
 
@@ -61,8 +60,11 @@ struct Field {
   [[noreturn]] void expected(const std::string& what) const {
     fail("expected " + what + ", got " + describe(node));
   }
+  /// Records the position of a section, a setting or an item of a top-level list; what lies in
+  /// a list within a list item (animation keys, a box's corner) is found through its nearest
+  /// recorded parent, so a baked animation's million values cost no records.
   void record() const {
-    if (locations) (*locations)[path] = loc();
+    if (locations && path.find('[') == path.rfind('[')) (*locations)[path] = loc();
   }
   /// Element i of a sequence, path `path[i]`.
   Field item(std::size_t i) const;
@@ -133,7 +135,7 @@ class MapReader {
   };
 
   std::string child_path(const std::string& key) const;
-  void add(const YAML::Node& key_node, const YAML::Node& value);
+  void add(const Node& key_node, const Node& value);
 
   Field self_;
   std::vector<std::string> known_;

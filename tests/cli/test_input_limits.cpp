@@ -6,6 +6,8 @@
 
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cstring>
+#include <fstream>
 
 #if PBF_WITH_OPENVDB
 #include <openvdb/openvdb.h>
@@ -13,6 +15,7 @@
 #endif
 
 #include "pbf/io.hpp"
+#include "pbf/scene.hpp"
 #include "support/files.hpp"
 #include "support/run_pbf.hpp"
 #include "support/source_path.hpp"
@@ -39,11 +42,11 @@ TEST_CASE("a FIFO, /dev/zero or an oversized file as the scene is refused at onc
   const fs::path fifo = dir / "scene.yaml";
   REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
   const fs::path big = dir / "big.yaml";
-  std::ofstream(big) << kTinyScene << "# " << std::string(1 << 20, 'x') << "\n";
+  std::ofstream(big) << kTinyScene << "# " << std::string(pbf::scene_limits::kMaxFileBytes, 'x') << "\n";
   const std::pair<fs::path, std::string> cases[] = {
       {fifo, "cannot read scene file (not a regular file)"},
       {"/dev/zero", "cannot read scene file (not a regular file)"},
-      {big, "expected a scene file of at most 1048576 bytes (1 MiB), got " + std::to_string(fs::file_size(big)) +
+      {big, "expected a scene file of at most 33554432 bytes (32 MiB), got " + std::to_string(fs::file_size(big)) +
                 " bytes"},
   };
   for (const auto& [path, message] : cases) {
@@ -67,7 +70,7 @@ TEST_CASE("a 1 KB scene whose aliases expand to 9^12 nodes is refused at its ali
     const CommandResult r = run_shell(command, 20);  // walking the expanded tree takes hours
     INFO(command << ": " << r.output);
     CHECK(r.status == 2);
-    CHECK(r.output.rfind(scene.string() + ":10:10: expected a scene of at most 1000000 nodes with its aliases expanded", 0) == 0);
+    CHECK(r.output.rfind(scene.string() + ":10:10: expected aliases to add at most 1000000 nodes to the scene, got more at this alias", 0) == 0);
     CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
     CHECK_FALSE(fs::exists(dir / "out"));
   }
@@ -289,4 +292,81 @@ fluid:
   INFO(command << ": " << resumed.output);
   CHECK(resumed.status == 0);
   CHECK(list_frames(out / "particles", "long", "vtu").back() == 40);
+}
+
+namespace {
+
+/// A scene as a DCC exports one: a box collider keyed on every frame (240 fps) of a long shot,
+/// `keys` keys of time, translate and rotate, one flow map a line. Key k moves by k mm along x.
+std::string baked_scene(std::size_t keys) {
+  std::string text = R"(# Exported with baked animation: one key a frame.
+name: baked
+output: { fps: 24, frames: 2 }
+solver: { particle_spacing: 0.05 }
+domain: { min: [0, 0, 0], max: [1, 1, 1] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.3, 0.3, 0.3] }
+colliders:
+  - box: { min: [0.5, 0, 0.4], max: [0.7, 0.2, 0.6] }
+    animation:
+      interpolation: linear
+      keys:
+)";
+  char line[160];
+  for (std::size_t k = 0; k < keys; ++k) {
+    std::snprintf(line, sizeof line,
+                  "        - { time: %.6f, translate: [%.6f, 0.000000, 0.000000], rotate: [0.000000, %.6f, 0.000000] }\n",
+                  k / 240.0, 1e-3 * double(k % 200), 0.01 * double(k % 360));
+    text += line;
+  }
+  return text;
+}
+
+/// The process's resident memory now and at its peak since reset_peak_memory(), in bytes.
+std::size_t status_bytes(const char* field) {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(field, 0) == 0) return std::stoull(line.substr(std::strlen(field))) * 1024;
+  return 0;
+}
+void reset_peak_memory() { std::ofstream("/proc/self/clear_refs") << "5"; }
+
+}  // namespace
+
+TEST_CASE("a 20 MB scene with 180,000 baked collider keys validates in seconds and loads every key in bounded memory",
+          "[cli][limits]") {
+  const fs::path dir = fresh_dir("baked");
+  const fs::path scene = dir / "baked.yaml";
+  const std::size_t keys = 180000;
+  std::ofstream(scene) << baked_scene(keys);
+  const std::size_t bytes = fs::file_size(scene);
+  REQUIRE(bytes > 20000000);
+  REQUIRE(bytes < scene_limits::kMaxFileBytes);
+
+  const auto start = std::chrono::steady_clock::now();
+  const CommandResult r = run_shell("pbf validate " + shell_arg(scene), 120);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  INFO(r.output);
+  CHECK(r.status == 0);
+  std::printf("pbf validate, %zu bytes, %zu keys: %.2f s\n", bytes, keys, seconds);
+
+  // Every key as written, in memory a few times the file's (a yaml-cpp tree took 50x).
+  const std::size_t before = status_bytes("VmRSS:");
+  reset_peak_memory();
+  const Scene loaded = load_scene(scene.string());
+  const std::size_t peak = status_bytes("VmHWM:");
+  REQUIRE(loaded.colliders.size() == 1);
+  REQUIRE(loaded.colliders[0].animation);
+  const auto& anim = loaded.colliders[0].animation->keys;
+  REQUIRE(anim.size() == keys);
+  for (std::size_t k : {std::size_t(0), std::size_t(1), keys / 2 + 7, keys - 1}) {
+    INFO("key " << k);
+    CHECK(anim[k].time == Approx(k / 240.0).margin(1e-6));
+    CHECK(anim[k].translate[0] == Approx(1e-3 * double(k % 200)).margin(1e-6));
+    CHECK(anim[k].rotate[1] == Approx(0.01 * double(k % 360)).margin(1e-6));
+    CHECK(anim[k].translate[2] == 0);
+  }
+  std::printf("load_scene: %.0f MB resident at its peak beyond the %.0f MB before (file %.0f MB)\n",
+              (peak - std::min(peak, before)) / 1e6, before / 1e6, bytes / 1e6);
+  CHECK(peak - std::min(peak, before) < 8 * bytes);
 }

@@ -443,7 +443,7 @@ TEST_CASE("messages carry the exact file:line:col, key path, expected and found"
   }
 }
 
-TEST_CASE("invalid YAML reports yaml-cpp's position and message once", "[scene]") {
+TEST_CASE("invalid YAML reports the parser's position and message once", "[scene]") {
   const SceneError e = error_of("domain:\n  min: [0, 0, 0\n  max: [1, 1, 1]\n", "bad.yaml");
   const std::string what = e.what();
   CHECK(starts_with(what, "bad.yaml:" + std::to_string(e.loc().line) + ":"));
@@ -518,7 +518,9 @@ TEST_CASE("the broken corpus holds a refused file for every rule of bad input th
     const char* message;
   };
   const std::vector<Rule> rules = {
-      {"a file that is not valid YAML", {"invalid_yaml_bad_indent.yaml", "invalid_yaml_unclosed_flow.yaml"}, "invalid YAML"},
+      {"a file that is not valid YAML",
+       {"invalid_yaml_bad_indent.yaml", "invalid_yaml_unclosed_flow.yaml", "alias_unknown.yaml", "nested_too_deep.yaml"},
+       "invalid YAML"},
       {"not a single scene map", {"top_level_scalar.yaml", "top_level_sequence.yaml", "two_documents.yaml", "empty_file.yaml"}, ""},
       {"a missing required key",
        {"missing_domain.yaml", "missing_fluid.yaml", "missing_domain_max.yaml", "missing_sphere_radius.yaml",
@@ -642,7 +644,7 @@ TEST_CASE("a scene file that is not a regular file or is too large is refused wi
     pbf::load_scene(big.string());
     FAIL("loaded a file over the limit");
   } catch (const SceneError& e) {
-    CHECK(std::string(e.what()) == big.string() + ": expected a scene file of at most 1048576 bytes (1 MiB), got " +
+    CHECK(std::string(e.what()) == big.string() + ": expected a scene file of at most 33554432 bytes (32 MiB), got " +
                                        std::to_string(fs::file_size(big)) + " bytes");
   }
 }

@@ -240,11 +240,14 @@ struct Scene {
 
 /// Limits of the scene format (docs/scene-format.md): what the loader refuses beyond them.
 namespace scene_limits {
-constexpr std::size_t kMaxFileBytes = 1 << 20;    ///< scene file size
+/// Scene file size: room for an exported scene with baked animation (a collider keyed on every
+/// frame of a long shot, 100,000+ keys), read in seconds.
+constexpr std::size_t kMaxFileBytes = std::size_t(32) << 20;
 constexpr std::size_t kMaxScalarLength = 256;     ///< characters of any one value or key
-/// Nodes of the document with every alias expanded (a 1 MiB file without aliases holds at most
-/// about half a million): what bounds a scene whose aliases refer to aliases ("billion laughs").
-constexpr std::uint64_t kMaxExpandedNodes = 1000000;
+/// Nodes that aliases may add to the document when expanded (each alias adds all its anchor
+/// holds): what bounds a scene whose aliases refer to aliases ("billion laughs"), apart from
+/// the file's own size.
+constexpr std::uint64_t kMaxAliasNodes = 1000000;
 constexpr std::size_t kMaxNameLength = 128;       ///< `name`: leaves room for frame, extension, temporaries
 constexpr std::size_t kMaxFluidVolumes = 256;     ///< entries of `fluid`
 constexpr std::size_t kMaxEmitters = 64;         ///< entries of `emitters`

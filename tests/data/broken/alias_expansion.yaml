@@ -1,5 +1,5 @@
 # expect-line: 10:10
-# expect-message: expected a scene of at most 1000000 nodes with its aliases expanded, got more at this alias (its anchor expands to 597871 nodes)
+# expect-message: expected aliases to add at most 1000000 nodes to the scene, got more at this alias (its anchor expands to 597871 nodes)
 # Aliases of aliases ("billion laughs"): 9^12 nodes from 1 KB.
 a0: &a0 [x, x, x, x, x, x, x, x, x]
 a1: &a1 [*a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0]

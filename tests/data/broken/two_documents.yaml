@@ -1,4 +1,4 @@
-# expect-line: 9:1
+# expect-line: 8:1
 # expect-message: expected a single YAML document, got a second one
 domain:
   min: [0, 0, 0]
