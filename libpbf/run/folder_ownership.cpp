@@ -1,12 +1,9 @@
 // How `pbf run` takes over its output folder: what it refuses, what it cleans, and how a fresh run starts clean.
 #include <algorithm>
 #include <map>
-#include <set>
 #include <string>
 #include <system_error>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "pbf/io.hpp"
 #include "run_internal.hpp"
@@ -39,30 +36,11 @@ void remove_stale_temporaries_of(const OutputPaths& paths, const Note& note) {
   if (removed) say(note, "removed " + std::to_string(removed) + " temporary files left by killed jobs in " + paths.dir.string());
 }
 
-void differing_keys(const YAML::Node& a, const YAML::Node& b, const std::string& path, std::vector<std::string>& keys) {
-  if (a.IsMap() && b.IsMap()) {
-    std::set<std::string> names;
-    for (const auto& entry : a) names.insert(entry.first.as<std::string>());
-    for (const auto& entry : b) names.insert(entry.first.as<std::string>());
-    for (const std::string& name : names) {
-      const std::string key = path.empty() ? name : path + "." + name;
-      const YAML::Node x = a[name], y = b[name];
-      if (!x.IsDefined() || !y.IsDefined()) keys.push_back(key);
-      else differing_keys(x, y, key, keys);
-    }
-  } else if (a.IsSequence() && b.IsSequence() && a.size() == b.size()) {
-    for (std::size_t i = 0; i < a.size(); ++i) differing_keys(a[i], b[i], path + "[" + std::to_string(i) + "]", keys);
-  } else if (YAML::Dump(a) != YAML::Dump(b)) {
-    keys.push_back(path);
-  }
-}
-
 /// " (keys that differ from DIR/scene.yaml: a, b)", or "" when DIR/scene.yaml cannot say.
 std::string keys_that_differ(const Scene& scene, const OutputPaths& paths) {
   try {
     const Scene before = resolve_solver_defaults(load_scene((paths.dir / "scene.yaml").string()));
-    std::vector<std::string> keys;
-    differing_keys(YAML::Load(to_yaml(physics_of(before))), YAML::Load(to_yaml(physics_of(scene))), "", keys);
+    const std::vector<std::string> keys = differing_keys(physics_of(before), physics_of(scene));
     if (keys.empty()) return "";
     std::string list;
     for (std::size_t i = 0; i < keys.size() && i < 8; ++i) list += (i ? ", " : "") + keys[i];

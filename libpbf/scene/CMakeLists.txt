@@ -7,6 +7,7 @@ add_library(pbf_scene STATIC
   read_colliders.cpp  # colliders and their animation
   read_sources.cpp    # emitters and sinks
   scene_writer.cpp
+  scene_diff.cpp      # the keys in which two scenes differ
   key_location.cpp    # key path -> file:line:col
   motion.cpp          # the domain wall and the colliders at time t
   lattice.cpp

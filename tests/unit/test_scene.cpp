@@ -728,3 +728,30 @@ TEST_CASE("surface sizes in particle spacings: resolution and kernel_scale resol
   CHECK(again.output.surface.voxel_size == s.output.surface.voxel_size);
   CHECK(again.output.surface.kernel_scale == s.output.surface.kernel_scale);
 }
+
+TEST_CASE("differing_keys names the keys in which two scenes differ, down to one animation key", "[scene]") {
+  const std::string base = R"(name: diff
+output: { fps: 30, frames: 2 }
+solver: { particle_spacing: 0.05 }
+domain: { min: [0, 0, 0], max: [1, 1, 1] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.3, 0.3, 0.3] }
+colliders:
+  - box: { min: [0.5, 0, 0.4], max: [0.7, 0.2, 0.6] }
+    animation: { keys: [{ time: 0 }, { time: 1, translate: [0.1, 0, 0] }] }
+)";
+  auto changed = [&](const std::string& from, const std::string& to) {
+    std::string text = base;
+    text.replace(text.find(from), from.size(), to);
+    return pbf::load_scene_from_string(text, "changed.yaml");
+  };
+  const pbf::Scene scene = pbf::load_scene_from_string(base, "base.yaml");
+  using Keys = std::vector<std::string>;
+  CHECK(pbf::differing_keys(scene, scene).empty());
+  CHECK(pbf::differing_keys(scene, changed("0.05 }", "0.05, viscosity: 0.05 }")) == Keys{"solver.viscosity"});
+  CHECK(pbf::differing_keys(scene, changed("translate: [0.1, 0, 0]", "translate: [0.2, 0, 0]")) ==
+        Keys{"colliders[0].animation.keys[1].translate[0]"});
+  CHECK(pbf::differing_keys(scene, changed("0.3, 0.3] }\n", "0.3, 0.3] }\n  - sphere: { center: [0.3, 0.6, 0.3], radius: 0.1 }\n")) ==
+        Keys{"fluid"});
+  CHECK(pbf::differing_keys(scene, changed("fps: 30, frames: 2", "fps: 24, frames: 2")) == Keys{"output.fps"});
+}

@@ -268,6 +268,11 @@ Scene load_scene_from_string(const std::string& yaml_text, const std::string& di
 /// The scene as YAML with every default filled in; load_scene of it gives the same Scene.
 std::string to_yaml(const Scene& scene);
 
+/// The key paths ("solver.viscosity", "fluid[1]") whose values differ between two scenes, by
+/// their to_yaml texts: a key in one only, a value of another kind or text, a list of another
+/// length. Sorted by key within each map.
+std::vector<std::string> differing_keys(const Scene& a, const Scene& b);
+
 }  // namespace pbf
 
 namespace pbf {
