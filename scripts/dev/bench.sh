@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Solver benchmark. Prints, for the dam break with fixed settings (4 iterations, 2 substeps per
-# frame at 30 fps, no output):
-#  1. the whole `pbf run` process on the 10K scene (start-up and kernel compilation included),
-#  2. `pbf bench` at 10K, 100K and 1M particles: steps/s, particle-steps/s, kernel shares, memory.
+# Solver benchmark. Prints:
+#  1. the whole `pbf run` process on the 10K dam break with fixed settings (4 iterations, 2
+#     substeps per frame at 30 fps, no output; start-up and kernel compilation included),
+#  2. `pbf bench` with the arguments given (default: the accuracy mode at 10K, 100K and 1M).
 # Timings on a shared machine are noisy: compare ratios within one run.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)

@@ -370,3 +370,19 @@ TEST_CASE("a 20 MB scene with 180,000 baked collider keys validates in seconds a
               (peak - std::min(peak, before)) / 1e6, before / 1e6, bytes / 1e6);
   CHECK(peak - std::min(peak, before) < 8 * bytes);
 }
+
+TEST_CASE("pbf bench times water in both modes and says whether the flow held", "[cli]") {
+  // Tiny sizes: what is printed, not how fast. The accuracy mode is the default.
+  const CommandResult accuracy = run_shell("pbf bench --sizes 2000 --seconds 0.1", 120);
+  INFO(accuracy.output);
+  CHECK(accuracy.status == 0);
+  for (const char* field : {"wall s per simulated s", "particle-steps/s", "steps,", "iterations a step",
+                            "peak compression", "bytes a particle", "flow: energy", ": held"})
+    CHECK(accuracy.output.find(field) != std::string::npos);
+  const CommandResult fixed = run_shell("pbf bench --mode fixed --sizes 10k --frames 4", 120);
+  INFO(fixed.output);
+  CHECK(fixed.status == 0);
+  for (const char* field : {"steps/s", "compute_lambda", "bytes a particle", "flow: energy", ": held"})
+    CHECK(fixed.output.find(field) != std::string::npos);
+  CHECK(run_shell("pbf bench --mode fast --sizes 2000").status == 2);
+}
