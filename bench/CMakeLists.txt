@@ -16,3 +16,8 @@ endif()
 # (scripts/dev/bench_emitters.sh).
 add_executable(pbf-bench-emitters bench_emitters.cpp)
 target_link_libraries(pbf-bench-emitters PRIVATE pbf_solver pbf_scene pbf_cl)
+
+# The device's peak fp32 rate and streaming bandwidth, and each solver kernel's achieved rates
+# against them (docs/performance.md's roofline table).
+add_executable(pbf-bench-roofline bench_roofline.cpp)
+target_link_libraries(pbf-bench-roofline PRIVATE pbf_solver pbf_scene pbf_cl)
