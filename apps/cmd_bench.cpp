@@ -59,23 +59,6 @@ struct FlowRecord {
   }
 };
 
-// The accuracy benchmark's dam break: a 0.8 x 1.0 x 1.0 m block in a 2 x 1.5 x 1 m tank at the
-// defaults, the spacing chosen for about `particles` particles.
-Scene accuracy_dam_break(std::size_t particles) {
-  Scene s;
-  s.name = "bench_accuracy";
-  s.source = "bench";
-  s.domain.box = {{0, 0, 0}, {2.0, 1.5, 1.0}};
-  FluidVolume block;
-  block.box = {{0, 0, 0}, {0.8, 1.0, 1.0}};
-  s.fluid = {block};
-  s.output.fps = 30;
-  s.output.particles = false;
-  s.solver.particle_spacing = std::cbrt(0.8 / static_cast<double>(particles));
-  s.solver.kernel_radius = 2 * s.solver.particle_spacing;
-  return resolve_solver_defaults(s);
-}
-
 /// The scene's particle count, as the solver will fill it, after checking that the device and
 /// this machine's memory hold it before any lattice is filled (100m would fill 10 GB first).
 std::size_t particles_that_fit(const Scene& scene, std::size_t target, const std::string& device) {
@@ -88,7 +71,7 @@ std::size_t particles_that_fit(const Scene& scene, std::size_t target, const std
 
 // One simulated second (or --seconds) as a user runs it: whole frames, the solver's choices.
 void bench_accuracy(std::size_t target, double sim_seconds, const std::string& device) {
-  const Scene scene = accuracy_dam_break(target);
+  const Scene scene = block_in_tank(target);
   particles_that_fit(scene, target, device);
   ClContext cl(device, false);
   Solver solver(scene, cl);

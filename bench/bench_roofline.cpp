@@ -172,19 +172,7 @@ int main(int argc, char** argv) {
     std::printf("%s: peak %.1f GFLOP/s fp32 (FMA chains on float8), %.1f GB/s streaming (triad)\n",
                 cl.info().name.c_str(), peaks.gflops, peaks.gbytes);
 
-    // The accuracy benchmark's block in a tank (apps/cmd_bench.cpp), the default solver.
-    Scene s;
-    s.name = "roofline";
-    s.source = "roofline";
-    s.domain.box = {{0, 0, 0}, {2.0, 1.5, 1.0}};
-    FluidVolume block;
-    block.box = {{0, 0, 0}, {0.8, 1.0, 1.0}};
-    s.fluid = {block};
-    s.output.fps = 30;
-    s.output.particles = false;
-    s.solver.particle_spacing = std::cbrt(0.8 / static_cast<double>(particles));
-    s.solver.kernel_radius = 2 * s.solver.particle_spacing;
-    const Scene scene = resolve_solver_defaults(s);
+    const Scene scene = block_in_tank(particles);  // pbf bench's, at the default solver
     Solver solver(scene, cl);
     solver.advance_frame();  // kernels compiled, the collapse under way
     solver.read_frame(1);

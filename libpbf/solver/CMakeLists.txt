@@ -8,6 +8,7 @@ add_library(pbf_solver STATIC
   time_step.cpp
   kernel_args.cpp
   prefix_sum.cpp
+  bench_scenes.cpp  # the benchmarks' block in a tank
 )
 target_include_directories(pbf_solver PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include ${PROJECT_SOURCE_DIR}/kernels)
 target_link_libraries(pbf_solver PUBLIC pbf_scene pbf_cl)

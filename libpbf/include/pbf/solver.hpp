@@ -90,6 +90,11 @@ std::uint64_t device_capacity(const Scene& scene, const std::vector<EmitterPlan>
 /// The scene with solver-chosen values (relaxation) filled in, as the run writes it.
 Scene resolve_solver_defaults(Scene scene);
 
+/// The benchmarks' block in a tank (pbf bench, pbf-bench-roofline, the peer comparison in
+/// docs/performance.md): a 0.8 x 1.0 x 1.0 m block of water in a 2 x 1.5 x 1 m tank at 30 fps,
+/// the spacing chosen for about `particles` particles, no output; solver defaults resolved.
+Scene block_in_tank(std::size_t particles);
+
 /// The most substeps a frame of CFL substeps may take: solver.max_substeps, or when it is auto,
 /// twice what the CFL rule asks for at the fastest speed the scene can reach (its fastest initial
 /// or emitted velocity plus a fall through the whole domain along gravity), at least 32 and at
