@@ -316,7 +316,7 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.solver.max_substeps == 0);  // auto: substep_limit follows the scene
   CHECK(s.solver.iterations == 0);  // auto: until solver.max_density_error
   CHECK(s.solver.max_density_error == 0.007);
-  CHECK(s.solver.min_iterations == 2);
+  CHECK(s.solver.min_iterations == 1);
   CHECK(s.solver.max_iterations == 100);
   CHECK(s.solver.chebyshev == 0.95);
   check_vec(s.solver.gravity, {0, -9.81, 0});

@@ -196,7 +196,7 @@ struct SolverSettings {
   double cfl = 0.4;      ///< max speed x dt / particle_spacing
   int max_substeps = 0;  ///< 0 (auto): from the spacing, fps and the fastest speed the scene can reach (substep_limit)
   double max_density_error = 0.007;  ///< mean compression the adaptive solve drives below
-  int min_iterations = 2;
+  int min_iterations = 1;
   int max_iterations = 100;
   double chebyshev = 0.95;  ///< spectral-radius estimate of the auto solve's Chebyshev acceleration; 0: off
   Vec3 gravity{0, -9.81, 0};
