@@ -55,12 +55,13 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  *   inverse masses by exp(kappa height), and compute_delta_p gives i the inverse ratio of j's
  *   multiplier: a correction lifts the particle above instead of pushing down the one below, so
  *   the floor's support climbs the column in a few iterations.
- * - Positions do not move between this kernel and compute_delta_p: this one stores the per-pair
- *   terms (spiky gradient, s_corr) beside the neighbor list, and the solids' gradient per
- *   particle, so delta p needs no sqrt (and, unscaled, no positions). */
+ * - The per-pair terms (spiky gradient, s_corr) are not stored: compute_delta_p computes them
+ *   again from the same positions (they do not move in between), which costs an rsqrt a pair and
+ *   saves 16 bytes a neighbor slot, written here and read there. The solids' gradient is kept per
+ *   particle. */
 __kernel void compute_lambda(Params p, __global const float4* predicted, __global const uint* neighbor_count,
                              __global const uint* neighbors, __global const uint* ids, __global float* density,
-                             __global float* lambda, __global float4* pair_terms, __global float4* boundary_gradient,
+                             __global float* lambda, __global float4* boundary_gradient,
                              float4 box_min, float4 box_max, __global const PbfPose* poses,
                              __global const float* sdf) {
   const uint i = get_global_id(0);
@@ -81,16 +82,11 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
     rho += p->mass * spiky_and_gradient(p, r, r2, &gradient);  /* 0 beyond h */
     /* Two particles on one point have no direction between them: the ids give one. */
     if (r2 <= p->coincident_r2) gradient = coincident_gradient(p, ids[i], ids[neighbors[slot]]);
-    const float w = poly6(p, r2);
     const float3 grad_j = grad_scale * gradient;
     grad_i += grad_j;
     /* j's inverse mass relative to i's: j stands dot(up, -r) higher */
     const float inv_mass_ratio = p->mass_scaling_rate != 0.0f ? mass_scaling_weight(p->mass_scaling_rate * dot(up, -r)) : 1.0f;
     sum_grad2 += inv_mass_ratio * dot(grad_j, grad_j);
-    /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
-     * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
-     * it pushes the free surface of a pool at rest upward every iteration). */
-    pair_terms[slot] = (float4)(gradient, -p->scorr_k * power(fmax(w - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n));
   }
   float3 wall_gradient;
   rho += boundary_density(p, &solids, xi, &wall_gradient);
@@ -109,7 +105,7 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
  * particle squeezed between fluid and a solid can get a lambda whose full step would throw it
  * across the domain; the limit leaves ordinary corrections untouched. */
 __kernel void compute_delta_p(Params p, __global const float4* predicted, __global const uint* neighbor_count, __global const uint* neighbors,
-                              __global const float4* pair_terms, __global const float4* boundary_gradient,
+                              __global const uint* ids, __global const float4* boundary_gradient,
                               __global const float* lambda, __global float4* delta) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
@@ -118,13 +114,21 @@ __kernel void compute_delta_p(Params p, __global const float4* predicted, __glob
   const uint count = neighbor_count[i];
   const float3 up = (float3)(p->up[0], p->up[1], p->up[2]);
   const float3 xi = predicted[i].xyz;
-  const bool scaled = p->mass_scaling_rate != 0.0f;  /* the same for every work-item; unscaled reads no positions */
+  const bool scaled = p->mass_scaling_rate != 0.0f;  /* the same for every work-item */
   for (uint k = 0; k < count; ++k) {
-    const uint slot = neighbor_slot(p, i, k);
-    const float4 term = pair_terms[slot];
-    const uint j = neighbors[slot];
-    const float inv_mass_ratio = scaled ? mass_scaling_weight(p->mass_scaling_rate * dot(up, xi - predicted[j].xyz)) : 1.0f;
-    dp += (lambda_i + inv_mass_ratio * lambda[j] + term.w) * term.xyz;
+    const uint j = neighbors[neighbor_slot(p, i, k)];
+    /* The pair's terms as compute_lambda had them, from the same positions. */
+    const float3 r = xi - predicted[j].xyz;
+    const float r2 = dot(r, r);
+    float3 gradient;
+    spiky_and_gradient(p, r, r2, &gradient);
+    if (r2 <= p->coincident_r2) gradient = coincident_gradient(p, ids[i], ids[j]);
+    /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
+     * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
+     * it pushes the free surface of a pool at rest upward every iteration). */
+    const float scorr = -p->scorr_k * power(fmax(poly6(p, r2) - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n);
+    const float inv_mass_ratio = scaled ? mass_scaling_weight(p->mass_scaling_rate * dot(up, r)) : 1.0f;
+    dp += (lambda_i + inv_mass_ratio * lambda[j] + scorr) * gradient;
   }
   dp = p->mass * p->inv_rest_density * dp + lambda_i * p->inv_rest_density * boundary_gradient[i].xyz;
   const float limit = 0.5f * p->h, len = length(dp);

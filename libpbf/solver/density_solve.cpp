@@ -27,12 +27,12 @@ double chebyshev_omega(int k, double rho, double previous_omega) {
 // Lines 9-11: density and lambda of the current positions (the error reads this density).
 void Solver::Impl::compute_lambda(const Solids& solids) {
   launch(n_bound, kernels->compute_lambda(params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda,
-                                          pair_terms, boundary_gradient, solids));
+                                          boundary_gradient, solids));
 }
 
-// Lines 12-13: the position correction, from compute_lambda's lambda, pair terms and solids' gradients.
+// Lines 12-13: the position correction, from compute_lambda's lambda and solids' gradients.
 void Solver::Impl::compute_delta_p() {
-  launch(n_bound, kernels->compute_delta_p(params_buffer, predicted, neighbor_count, neighbors, pair_terms,
+  launch(n_bound, kernels->compute_delta_p(params_buffer, predicted, neighbor_count, neighbors, ids,
                                            boundary_gradient, lambda, delta));
 }
 

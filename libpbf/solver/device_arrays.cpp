@@ -46,7 +46,6 @@ void Solver::Impl::allocate() {
 
 void Solver::Impl::allocate_neighbor_lists() {
   neighbors = buffer(sizeof(std::uint32_t) * capacity * params.max_neighbors);
-  pair_terms = buffer(kFloat4 * capacity * params.max_neighbors);
 }
 
 void Solver::Impl::fill_zero(cl::Buffer& b, std::size_t bytes) {

@@ -49,18 +49,16 @@ cl::Kernel& SolverKernels::predict_positions(const cl::Buffer& params, const cl:
 cl::Kernel& SolverKernels::compute_lambda(const cl::Buffer& params, const cl::Buffer& predicted,
                                           const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
                                           const cl::Buffer& ids, const cl::Buffer& density, const cl::Buffer& lambda,
-                                          const cl::Buffer& pair_terms, const cl::Buffer& boundary_gradient,
-                                          const Solids& solids) {
-  return bind(compute_lambda_, params, predicted, neighbor_count, neighbors, ids, density, lambda, pair_terms,
-              boundary_gradient, solids.box_min, solids.box_max, solids.poses, solids.distance_grids);
+                                          const cl::Buffer& boundary_gradient, const Solids& solids) {
+  return bind(compute_lambda_, params, predicted, neighbor_count, neighbors, ids, density, lambda, boundary_gradient,
+              solids.box_min, solids.box_max, solids.poses, solids.distance_grids);
 }
 
 cl::Kernel& SolverKernels::compute_delta_p(const cl::Buffer& params, const cl::Buffer& predicted,
                                            const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
-                                           const cl::Buffer& pair_terms, const cl::Buffer& boundary_gradient,
+                                           const cl::Buffer& ids, const cl::Buffer& boundary_gradient,
                                            const cl::Buffer& lambda, const cl::Buffer& delta) {
-  return bind(compute_delta_p_, params, predicted, neighbor_count, neighbors, pair_terms, boundary_gradient, lambda,
-              delta);
+  return bind(compute_delta_p_, params, predicted, neighbor_count, neighbors, ids, boundary_gradient, lambda, delta);
 }
 
 cl::Kernel& SolverKernels::apply_delta_p(const cl::Buffer& params, const cl::Buffer& predicted,

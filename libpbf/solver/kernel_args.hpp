@@ -33,10 +33,9 @@ class SolverKernels {
                                 const cl::Buffer& predicted, const Solids& solids);
   cl::Kernel& compute_lambda(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& neighbor_count,
                              const cl::Buffer& neighbors, const cl::Buffer& ids, const cl::Buffer& density,
-                             const cl::Buffer& lambda, const cl::Buffer& pair_terms,
-                             const cl::Buffer& boundary_gradient, const Solids& solids);
+                             const cl::Buffer& lambda, const cl::Buffer& boundary_gradient, const Solids& solids);
   cl::Kernel& compute_delta_p(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& neighbor_count,
-                              const cl::Buffer& neighbors, const cl::Buffer& pair_terms,
+                              const cl::Buffer& neighbors, const cl::Buffer& ids,
                               const cl::Buffer& boundary_gradient, const cl::Buffer& lambda, const cl::Buffer& delta);
   cl::Kernel& apply_delta_p(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& delta,
                             const Solids& solids);

@@ -362,7 +362,7 @@ std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particl
       + 2 * word                 // ids and their reorder target
       + 3 * word                 // particle cell, sorted index, neighbor count
       + 4 * word / 256 + 1       // error partials per work-group
-      + slots * (word + float4);  // neighbor lists and their pair terms
+      + slots * word;            // neighbor lists
   const double per_cell = 2 * word + word / 128 + 1;  // start table, fill counters, scan sums
   double distance_grids = 0;  // SDF colliders
   for (const Collider& col : scene.colliders)
@@ -374,7 +374,7 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
   const SolverConstants c = derive_constants(scene);
   const double cells = cell_count(c);
   const std::uint64_t need = estimate_device_memory(scene, num_particles);
-  const std::uint64_t largest = saturate(static_cast<double>(num_particles) * c.max_neighbors * 16);  // pair terms
+  const std::uint64_t largest = saturate(static_cast<double>(num_particles) * c.max_neighbors * 4);  // neighbor lists
   auto mib = [](std::uint64_t b) { return std::to_string((b >> 20) + ((b & 0xfffff) != 0)) + " MiB"; };
   const std::string spacing = "solver.particle_spacing";
   const FileLoc at = scene.where(spacing);

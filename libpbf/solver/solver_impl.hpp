@@ -52,7 +52,7 @@ struct Solver::Impl {
   cl::Buffer delta, vorticity, velocity_smoothed, density, lambda;
   cl::Buffer previous;  // the iterate before the last, for Chebyshev acceleration
   cl::Buffer particle_cell, sorted_index, neighbor_count, neighbors;
-  cl::Buffer pair_terms, boundary_gradient;  // per neighbor slot / per particle, from compute_lambda
+  cl::Buffer boundary_gradient;  // per particle, from compute_lambda
   cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
   cl::Buffer error_partials;         // per work-group (compression sum, max speed^2, max compression)
   cl::Buffer poses, distance_grids;  // colliders where they are at the step's end; SDF colliders' grids

@@ -114,9 +114,8 @@ std::vector<double> lambdas_on_device(Fixture& f, const reference::Neighbors& nb
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
              lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
-             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
              boundary_gradient = upload(std::vector<float>(4 * n));
-  run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, pairs, boundary_gradient, f.resting_solids()),
+  run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, boundary_gradient, f.resting_solids()),
       n);
   if (density_out) *density_out = download<float>(density, n);
   return as_double(download<float>(lambda, n));
@@ -333,15 +332,15 @@ TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]")
   for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
              lists = upload(device_neighbor_lists(nb, f.params)), lambda = upload(lambda_f), ids = upload(identity_ids(n)),
-             density = upload(std::vector<float>(n)), pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
+             density = upload(std::vector<float>(n)),
              boundary_gradient = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
-  // compute_lambda leaves the pair terms and solids' gradients delta p reads; then the reference's
+  // compute_lambda leaves the solids' gradients delta p reads; then the reference's
   // lambdas replace the device's, so this test sees delta p alone.
   cl::Buffer scratch = upload(std::vector<float>(n));
-  run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, scratch, pairs, boundary_gradient,
+  run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, scratch, boundary_gradient,
                                f.resting_solids()),
       n);
-  run(kernels().compute_delta_p(params, pos, cnt, lists, pairs, boundary_gradient, lambda, delta), n);
+  run(kernels().compute_delta_p(params, pos, cnt, lists, ids, boundary_gradient, lambda, delta), n);
   check_vectors(from_float4(download<float>(delta, 4 * n)), reference::delta_p(f.params, f.ref, f.x, nb, lambda_d, f.walls),
                 1e-3);
 }
@@ -442,12 +441,11 @@ TEST_CASE("particles on one point are pushed apart, opposite ways, the same way 
     cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
                lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
                density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
-               pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
-               boundary_gradient = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
-    run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, pairs, boundary_gradient,
+                 boundary_gradient = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
+    run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, boundary_gradient,
                                  f.resting_solids()),
         n);
-    run(kernels().compute_delta_p(params, pos, cnt, lists, pairs, boundary_gradient, lambda, delta), n);
+    run(kernels().compute_delta_p(params, pos, cnt, lists, ids, boundary_gradient, lambda, delta), n);
     return from_float4(download<float>(delta, 4 * n));
   };
   const std::vector<V3> dp = delta_p_on_device();
@@ -485,12 +483,11 @@ TEST_CASE("moving colliders: density, collision, drag and friction match the ref
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
              lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
-             pairs = upload(std::vector<float>(4 * n * f.params.max_neighbors)),
              boundary_gradient = upload(std::vector<float>(4 * n));
   const Solids posed{f.box_min, f.box_max, upload(poses), upload(std::vector<float>(1))};
 
   SECTION("density and lambda") {
-    run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, pairs, boundary_gradient, posed), n);
+    run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, boundary_gradient, posed), n);
     std::vector<double> ref_density, ref_lambda;
     reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, ref_density, ref_lambda);
     const std::vector<float> got = download<float>(density, n);
