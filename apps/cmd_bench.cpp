@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include "commands.hpp"
@@ -59,22 +60,24 @@ struct FlowRecord {
   }
 };
 
-/// The scene's particle count, as the solver will fill it, after checking that the device and
-/// this machine's memory hold it before any lattice is filled (100m would fill 10 GB first).
-std::size_t particles_that_fit(const Scene& scene, std::size_t target, const std::string& device) {
-  try {
-    return fill_lattice_for_device(scene, choose_device(device)).positions.size();
-  } catch (const SceneError& e) {
-    throw InputError("--sizes: " + std::to_string(target) + " particles: " + e.problem());
-  }
+/// A size the device or this machine's memory cannot hold, refused as the user's --sizes. The
+/// lattice fill checks before it fills (100m would fill 10 GB first).
+InputError size_refused(std::size_t target, const SceneError& e) {
+  return InputError("--sizes: " + std::to_string(target) + " particles: " + e.problem());
 }
 
 // One simulated second (or --seconds) as a user runs it: whole frames, the solver's choices.
 void bench_accuracy(std::size_t target, double sim_seconds, const std::string& device) {
   const Scene scene = block_in_tank(target);
-  particles_that_fit(scene, target, device);
   ClContext cl(device, false);
-  Solver solver(scene, cl);
+  const std::unique_ptr<Solver> made = [&] {
+    try {
+      return std::make_unique<Solver>(scene, cl);
+    } catch (const SceneError& e) {
+      throw size_refused(target, e);
+    }
+  }();
+  Solver& solver = *made;
   const int frames = std::max(1, static_cast<int>(std::lround(sim_seconds * scene.output.fps)));
   FlowRecord flow;
   flow.add(scene, solver, solver.read_frame(0));
@@ -130,7 +133,13 @@ Scene dam_break_with(std::size_t particles) {
 
 void bench_fixed(std::size_t target, int frames_arg, const std::string& device) {
   const Scene scene = dam_break_with(target);
-  const std::size_t n = particles_that_fit(scene, target, device);
+  // The count as the solver will fill it, for the frames to time (the fill checks first).
+  std::size_t n = 0;
+  try {
+    n = fill_lattice_for_device(scene, choose_device(device)).positions.size();
+  } catch (const SceneError& e) {
+    throw size_refused(target, e);
+  }
   // One frame (2 steps) before measuring: the collapse starts, kernels are compiled and cached.
   // The timed pass reads nothing back between frames; the profiled pass reads each frame to
   // record the flow (device times do not count the reads).

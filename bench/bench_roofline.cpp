@@ -145,8 +145,8 @@ std::map<std::string, Cost> kernel_costs(double n, double c) {
   // division as 1; float4 loads and stores as 16 bytes, indices and scalars as 4.
   return {
       {"find_neighbors", {8 * c, 16 + 4 + 4 * n}},                               // r, r2, test; list written
-      {"compute_lambda", {48 * n + 30, 16 + 4 + 4 * n + 16 * n + 4 + 4 + 16}},  // spiky, poly6, s_corr; pair terms written
-      {"compute_delta_p", {9 * n + 15, 16 + 4 + 4 * n + 16 * n + 4 * n + 16 + 4 + 16}},  // lambda_j gathered
+      {"compute_lambda", {36 * n + 30, 16 + 4 + 4 * n + 4 + 4 + 16}},          // spiky and its gradient
+      {"compute_delta_p", {41 * n + 15, 16 + 4 + 4 * n + 4 * n + 16 + 4 + 16}},  // spiky again, poly6, s_corr; lambda_j
       {"apply_delta_p", {12, 16 + 16 + 16}},
       {"apply_delta_p_accelerated", {18, 16 + 16 + 16 + 16 + 16}},
       {"predict_positions", {12, 16 + 16 + 16 + 16}},

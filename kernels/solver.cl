@@ -55,10 +55,10 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  *   inverse masses by exp(kappa height), and compute_delta_p gives i the inverse ratio of j's
  *   multiplier: a correction lifts the particle above instead of pushing down the one below, so
  *   the floor's support climbs the column in a few iterations.
- * - The per-pair terms (spiky gradient, s_corr) are not stored: compute_delta_p computes them
- *   again from the same positions (they do not move in between), which costs an rsqrt a pair and
- *   saves 16 bytes a neighbor slot, written here and read there. The solids' gradient is kept per
- *   particle. */
+ * - The per-pair terms (spiky gradient, s_corr) are not stored: compute_delta_p takes them from
+ *   the same positions (they do not move in between) with the same pair_spiky, which costs an
+ *   rsqrt a pair and spares a 16-byte store and load per neighbor slot. The solids' gradient is
+ *   kept per particle. */
 __kernel void compute_lambda(Params p, __global const float4* predicted, __global const uint* neighbor_count,
                              __global const uint* neighbors, __global const uint* ids, __global float* density,
                              __global float* lambda, __global float4* boundary_gradient,
@@ -75,13 +75,11 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   float sum_grad2 = 0.0f;
   const uint count = neighbor_count[i];
   for (uint k = 0; k < count; ++k) {
-    const uint slot = neighbor_slot(p, i, k);
-    const float3 r = xi - predicted[neighbors[slot]].xyz;
+    const uint j = neighbors[neighbor_slot(p, i, k)];
+    const float3 r = xi - predicted[j].xyz;
     const float r2 = dot(r, r);
     float3 gradient;
-    rho += p->mass * spiky_and_gradient(p, r, r2, &gradient);  /* 0 beyond h */
-    /* Two particles on one point have no direction between them: the ids give one. */
-    if (r2 <= p->coincident_r2) gradient = coincident_gradient(p, ids[i], ids[neighbors[slot]]);
+    rho += p->mass * pair_spiky(p, r, r2, ids, i, j, &gradient);  /* 0 beyond h */
     const float3 grad_j = grad_scale * gradient;
     grad_i += grad_j;
     /* j's inverse mass relative to i's: j stands dot(up, -r) higher */
@@ -121,8 +119,7 @@ __kernel void compute_delta_p(Params p, __global const float4* predicted, __glob
     const float3 r = xi - predicted[j].xyz;
     const float r2 = dot(r, r);
     float3 gradient;
-    spiky_and_gradient(p, r, r2, &gradient);
-    if (r2 <= p->coincident_r2) gradient = coincident_gradient(p, ids[i], ids[j]);
+    pair_spiky(p, r, r2, ids, i, j, &gradient);
     /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
      * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
      * it pushes the free surface of a pool at rest upward every iteration). */

@@ -49,4 +49,13 @@ static inline float3 coincident_gradient(Params p, uint id_i, uint id_j) {
   return (sign * p->spiky_grad * p->h * p->h) * normalize(d);
 }
 
+/* The spiky W and grad W of the pair (i, j), r = x_i - x_j, as the density constraint uses them:
+ * coincident_gradient's direction where the two are (almost) on one point (their ids are read
+ * only then). compute_lambda and compute_delta_p both take a pair's terms from here. */
+static inline float pair_spiky(Params p, float3 r, float r2, __global const uint* ids, uint i, uint j, float3* gradient) {
+  const float w = spiky_and_gradient(p, r, r2, gradient);
+  if (r2 <= p->coincident_r2) *gradient = coincident_gradient(p, ids[i], ids[j]);
+  return w;
+}
+
 #endif /* PBF_SPH_H */

@@ -3,10 +3,6 @@
 /// locate_key by reading the scene file again.
 #include "pbf/key_location.hpp"
 
-#include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <system_error>
 #include <vector>
 
 #include "yaml_fields.hpp"
@@ -55,16 +51,11 @@ FileLoc Scene::where(const std::string& key_path) const {
 }
 
 FileLoc locate_key(const Scene& scene, const std::string& key_path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(scene.source, ec)) return FileLoc{scene.source};
-  if (std::filesystem::file_size(scene.source, ec) > scene_limits::kMaxFileBytes || ec) return FileLoc{scene.source};
-  std::ifstream in(scene.source, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   scene_yaml::ParsedDocument parsed;
   try {
-    parsed = scene_yaml::parse_document(text, scene.source, scene_limits::kMaxScalarLength, scene_limits::kMaxAliasNodes);
+    parsed = scene_yaml::parse_document(scene_yaml::read_scene_file(scene.source), scene.source);
   } catch (const SceneError&) {
-    return FileLoc{scene.source};  // changed since it was loaded: no better answer
+    return FileLoc{scene.source};  // not a file (a scene from a string), or changed since it was loaded
   }
   scene_yaml::Node node = parsed.document.root();
   FileLoc loc{scene.source, 1, 1};

@@ -42,10 +42,8 @@ void compare(const Node& a, const Node& b, const std::string& path, std::vector<
 
 std::vector<std::string> differing_keys(const Scene& a, const Scene& b) {
   // to_yaml's own output: within every bound parse_document checks.
-  const auto limits = [](const std::string& text) {
-    return scene_yaml::parse_document(text, "scene", scene_limits::kMaxScalarLength, scene_limits::kMaxAliasNodes);
-  };
-  const scene_yaml::ParsedDocument x = limits(to_yaml(a)), y = limits(to_yaml(b));
+  const scene_yaml::ParsedDocument x = scene_yaml::parse_document(to_yaml(a), "scene"),
+                                   y = scene_yaml::parse_document(to_yaml(b), "scene");
   std::vector<std::string> keys;
   compare(x.document.root(), y.document.root(), "", keys);
   return keys;

@@ -26,20 +26,17 @@ namespace {
 
 using scene_yaml::Field;
 
-/// The file's bytes, refusing what is not a regular file and files past kMaxFileBytes.
-std::string read_file(const std::string& path);
 /// The scene the document's root map describes.
 Scene read_scene(const Field& root);
 
 }  // namespace
 
-Scene load_scene(const std::string& path) { return load_scene_from_string(read_file(path), path); }
+Scene load_scene(const std::string& path) { return load_scene_from_string(scene_yaml::read_scene_file(path), path); }
 
 Scene load_scene_from_string(const std::string& yaml_text, const std::string& display_name) {
   // Every bound on the text (nesting, aliases, scalar lengths, one document) is checked as it is
   // parsed, so no reader or message ever handles a huge value or an exponential tree.
-  const scene_yaml::ParsedDocument parsed =
-      scene_yaml::parse_document(yaml_text, display_name, scene_limits::kMaxScalarLength, scene_limits::kMaxAliasNodes);
+  const scene_yaml::ParsedDocument parsed = scene_yaml::parse_document(yaml_text, display_name);
   if (parsed.empty) {
     throw SceneError(FileLoc{display_name, 1, 1}, "",
                      R"(empty scene file; expected a map with at least "domain" and "fluid")");
@@ -78,9 +75,13 @@ Scene read_scene(const Field& root) {
   return scene;
 }
 
+}  // namespace
+
+namespace scene_yaml {
+
 // A FIFO would block and /dev/zero never ends: both are refused before reading. Opened
 // non-blocking so that even opening a FIFO without a writer returns at once.
-std::string read_file(const std::string& path) {
+std::string read_scene_file(const std::string& path) {
   auto refuse = [&](const std::string& reason) {
     throw SceneError(FileLoc{path, 0, 0}, "", "cannot read scene file (" + reason + ")");
   };
@@ -114,5 +115,5 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
-}  // namespace
+}  // namespace scene_yaml
 }  // namespace pbf

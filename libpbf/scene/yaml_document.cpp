@@ -5,7 +5,10 @@
 
 #include <yaml.h>
 
+#include <string_view>
 #include <unordered_map>
+
+#include "pbf/scene.hpp"
 
 namespace pbf::scene_yaml {
 
@@ -73,10 +76,7 @@ FileLoc loc_of_offset(const std::string& file, const std::string& text, std::siz
   return FileLoc{file, line, column};
 }
 
-bool is_null_form(const char* s, std::size_t n) {
-  const std::string v(s, n);
-  return v.empty() || v == "~" || v == "null" || v == "Null" || v == "NULL";
-}
+bool is_null_form(std::string_view v) { return v.empty() || v == "~" || v == "null" || v == "Null" || v == "NULL"; }
 
 }  // namespace
 
@@ -103,7 +103,7 @@ class DocumentBuilder {
     }
     const char* text = reinterpret_cast<const char*>(s.value);
     const bool plain = s.style == YAML_PLAIN_SCALAR_STYLE && s.tag == nullptr;
-    Document::Record r = record(plain && is_null_form(text, s.length) ? Document::Kind::Null : Document::Kind::Scalar,
+    Document::Record r = record(plain && is_null_form(std::string_view(text, s.length)) ? Document::Kind::Null : Document::Kind::Scalar,
                                 plain, e.start_mark);
     r.first = static_cast<std::uint32_t>(doc_.text_.size());
     r.count = static_cast<std::uint32_t>(s.length);
@@ -152,8 +152,6 @@ class DocumentBuilder {
     child(it->second.index, size);
   }
 
-  bool complete() const { return open_.empty() && has_root_; }
-
  private:
   struct Open {
     Document::Record record{};
@@ -180,7 +178,6 @@ class DocumentBuilder {
   void child(std::uint32_t index, std::uint64_t expanded) {
     if (open_.empty()) {
       doc_.root_ = index;
-      has_root_ = true;
       return;
     }
     pending_.push_back(index);
@@ -216,11 +213,9 @@ class DocumentBuilder {
   };
   std::unordered_map<std::string, Anchored> anchors_;
   std::uint64_t added_by_aliases_ = 0;
-  bool has_root_ = false;
 };
 
-ParsedDocument parse_document(const std::string& text, const std::string& file, std::size_t max_scalar,
-                              std::uint64_t max_alias_nodes) {
+ParsedDocument parse_document(const std::string& text, const std::string& file) {
   yaml_parser_t parser;
   if (!yaml_parser_initialize(&parser)) throw SceneError(FileLoc{file, 0, 0}, "", "cannot start the YAML parser");
   struct ParserCloser {
@@ -231,7 +226,8 @@ ParsedDocument parse_document(const std::string& text, const std::string& file, 
 
   ParsedDocument parsed;
   parsed.empty = true;
-  DocumentBuilder builder(parsed.document, text.size(), file, max_scalar, max_alias_nodes);
+  DocumentBuilder builder(parsed.document, text.size(), file, scene_limits::kMaxScalarLength,
+                          scene_limits::kMaxAliasNodes);
   for (;;) {
     yaml_event_t event;
     if (!yaml_parser_parse(&parser, &event)) {

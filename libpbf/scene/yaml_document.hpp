@@ -85,17 +85,21 @@ class Document {
   std::uint32_t root_ = 0;
 };
 
-/// The one document of `text`, as libyaml reads it. Throws SceneError (at file:line:col, with no
-/// key path) on invalid YAML ("invalid YAML: ..."), on nesting past kMaxDepth, on an alias of
-/// an anchor not yet complete, when aliases would add more than `max_alias_nodes` nodes to the
-/// document, on a scalar longer than `max_scalar` characters, and on a second document.
+/// The bytes of the scene file at `path`: a regular file of at most scene_limits::kMaxFileBytes,
+/// read without blocking (a FIFO or /dev/zero is refused at once). Throws SceneError.
+std::string read_scene_file(const std::string& path);
+
+/// The one document of `text`, as libyaml reads it, within the scene format's limits. Throws
+/// SceneError (at file:line:col, with no key path) on invalid YAML ("invalid YAML: ..."), on
+/// nesting past kMaxDepth, on an alias of an anchor not yet complete, when aliases would add more
+/// than scene_limits::kMaxAliasNodes nodes to the document, on a scalar longer than
+/// scene_limits::kMaxScalarLength characters (with its key path), and on a second document.
 /// An empty file (comments alone) has no document: `empty` is set and the root is undefined.
 struct ParsedDocument {
   Document document;
   bool empty = false;
 };
-ParsedDocument parse_document(const std::string& text, const std::string& file, std::size_t max_scalar,
-                              std::uint64_t max_alias_nodes);
+ParsedDocument parse_document(const std::string& text, const std::string& file);
 
 constexpr int kMaxDepth = 64;  ///< nested collections; a scene needs 6
 

@@ -101,13 +101,13 @@ std::vector<std::filesystem::path> write_surface_outputs(const Scene& scene, con
   if (mesh) {
     const SurfaceMesh m = level_set_to_mesh(*grids.surface, grids.velocity.get(), scene.output.mesh.adaptivity);
     for (MeshOutput::Format format : scene.output.mesh.formats) {
-      write_mesh(m, format, frame.time, dir / "mesh" / frame_file_name(scene.name, frame.frame, mesh_extension(format)));
+      write_mesh(m, format, frame.time, mesh_file(scene, frame.frame, dir, format));
       if (format == MeshOutput::Format::Vtp) write_pvd(dir / "mesh", scene.name, scene.output.fps, "vtp");
     }
   }
   if (vdb) {
     if (!params.velocity_grid) grids.velocity = nullptr;  // sampled for the mesh only
-    write_vdb(grids, params, dir / "surface" / frame_file_name(scene.name, frame.frame, "vdb"));
+    write_vdb(grids, params, surface_file(scene, frame.frame, dir));
   }
   return surface_output_paths(scene, frame.frame, dir, vdb, mesh);
 }

@@ -184,10 +184,16 @@ inline std::vector<std::filesystem::path> write_surface_outputs(const Scene&, co
 
 #endif
 
-/// The file extension of a mesh format: ply, vtp or obj.
-inline const char* mesh_extension(MeshOutput::Format format) {
+/// Frame `frame`'s level set in the output folder `dir`: surface/<name>.<FFFF>.vdb.
+inline std::filesystem::path surface_file(const Scene& scene, int frame, const std::filesystem::path& dir) {
+  return dir / "surface" / frame_file_name(scene.name, frame, "vdb");
+}
+
+/// Frame `frame`'s mesh in `format` in the output folder `dir`: mesh/<name>.<FFFF>.<ply|vtp|obj>.
+inline std::filesystem::path mesh_file(const Scene& scene, int frame, const std::filesystem::path& dir,
+                                       MeshOutput::Format format) {
   static const char* const kExtensions[] = {"ply", "vtp", "obj"};
-  return kExtensions[static_cast<int>(format)];
+  return dir / "mesh" / frame_file_name(scene.name, frame, kExtensions[static_cast<int>(format)]);
 }
 
 /// The files write_surface_outputs() writes for frame `frame` into the output folder `dir`:
@@ -197,11 +203,11 @@ inline const char* mesh_extension(MeshOutput::Format format) {
 inline std::vector<std::filesystem::path> surface_output_paths(const Scene& scene, int frame,
                                                                const std::filesystem::path& dir, bool vdb, bool mesh) {
   std::vector<std::filesystem::path> paths;
-  if (vdb) paths.push_back(dir / "surface" / frame_file_name(scene.name, frame, "vdb"));
+  if (vdb) paths.push_back(surface_file(scene, frame, dir));
   if (!mesh) return paths;
   bool vtp = false;
   for (MeshOutput::Format format : scene.output.mesh.formats) {
-    paths.push_back(dir / "mesh" / frame_file_name(scene.name, frame, mesh_extension(format)));
+    paths.push_back(mesh_file(scene, frame, dir, format));
     vtp = vtp || format == MeshOutput::Format::Vtp;
   }
   if (vtp) paths.push_back(dir / "mesh" / (scene.name + ".pvd"));
