@@ -11,13 +11,18 @@
 #   - the scene's frame range = pbf's frames (Blender frame f shows pbf frame f), fps = output.fps;
 #   - "pbf volume": the VDB sequence surface/<name>.<FFFF>.vdb (velocity grid `vel` in m/s, where
 #     written), hidden: it only feeds the surface;
-#   - "pbf surface": Volume to Mesh of the level set `surface` at 0, with a water material; or,
-#     when pbf wrote meshes (mesh/<name>.<FFFF>.ply), "pbf mesh" showing them frame by frame;
+#   - "pbf surface": Volume to Mesh of the level set `surface` at 0, with the material "pbf water"
+#     (clear: Principled BSDF, transmission 1, IOR 1.333, roughness 0.02, a blue-green Volume
+#     Absorption inside); or, when pbf wrote meshes (mesh/<name>.<FFFF>.ply), "pbf mesh" showing
+#     them frame by frame;
 #   - "pbf particles": a point cloud that shows, on each frame, particles/<name>.<FFFF>.ply, with
 #     attributes velocity (m/s), speed, density and particle_id, as spheres of radius spacing / 2
 #     (shown in the viewport, not rendered until its camera icon is turned on);
 #   - the colliders, and the domain box as a wireframe;
-#   - a camera, a sun and Cycles settings for a first render.
+#   - "pbf stage", the look of a first render: the domain drawn as a tank of white tiles (floor,
+#     back and side walls; the front open to the camera) on a dark ground, a sun, a Nishita sky
+#     world, a camera framing the tank; Cycles on the CPU, Filmic (Medium High Contrast). Hide or
+#     delete the collection (and change the world) to light the scene your own way.
 # Per-frame data sits in excluded "... frames" collections; a Geometry Nodes modifier picks the
 # current frame's, so the saved .blend plays without this add-on.
 
@@ -329,14 +334,38 @@ def sequence_object(name, frames, make_data, parent, collection, material=None):
     return obj, per_frame
 
 
-def water_material():
-    mat = bpy.data.materials.get("pbf water") or bpy.data.materials.new("pbf water")
+def _principled(mat):
     mat.use_nodes = True
-    bsdf = mat.node_tree.nodes.get("Principled BSDF")
-    bsdf.inputs["Base Color"].default_value = (0.8, 0.92, 1.0, 1.0)
+    return mat.node_tree.nodes.get("Principled BSDF")
+
+
+def water_material():
+    """Clear water: glass-like Principled BSDF (IOR 1.33), a faint blue-green absorption inside the
+    closed surface, and shadows that let light through (Cycles cannot sample a sun's caustics through
+    glass in a few samples: without this, everything under the water would lie in black shadow)."""
+    mat = bpy.data.materials.get("pbf water")
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new("pbf water")
+    bsdf = _principled(mat)
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    bsdf.inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
     bsdf.inputs["Roughness"].default_value = 0.02
     bsdf.inputs["IOR"].default_value = 1.333
     bsdf.inputs["Transmission"].default_value = 1.0
+    output = nodes.get("Material Output")
+    shadow = nodes.new("ShaderNodeBsdfTransparent")
+    shadow.inputs["Color"].default_value = (0.82, 0.93, 0.92, 1.0)
+    path = nodes.new("ShaderNodeLightPath")
+    mix = nodes.new("ShaderNodeMixShader")
+    links.new(path.outputs["Is Shadow Ray"], mix.inputs["Fac"])
+    links.new(bsdf.outputs["BSDF"], mix.inputs[1])
+    links.new(shadow.outputs["BSDF"], mix.inputs[2])
+    links.new(mix.outputs["Shader"], output.inputs["Surface"])
+    absorb = nodes.new("ShaderNodeVolumeAbsorption")
+    absorb.inputs["Color"].default_value = (0.45, 0.85, 0.8, 1.0)
+    absorb.inputs["Density"].default_value = 2.5  # per metre
+    links.new(absorb.outputs["Volume"], output.inputs["Volume"])
     mat.diffuse_color = (0.3, 0.55, 0.9, 1.0)  # viewport
     return mat
 
@@ -451,6 +480,186 @@ def new_collection(name, parent):
     collection = bpy.data.collections.new(name)
     parent.children.link(collection)
     return collection
+
+
+# ------------------------------------------------------------------------------ the look
+
+def nice_length(x):
+    """x rounded down to 1, 2 or 5 times a power of ten (tile sizes: 0.1 m, 0.05 m, ...)."""
+    power = 10 ** math.floor(math.log10(x))
+    return max(m for m in (1, 2, 5, 10) if m * power <= x * (1 + 1e-9)) * power
+
+
+def tile_material(name, color, grout, tile):
+    """Square tiles of side `tile` (m) on the mesh's UVs (which are in metres), with grout lines."""
+    mat = bpy.data.materials.new(name)  # the tile size is this import's
+    bsdf = _principled(mat)
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    uv = nodes.new("ShaderNodeTexCoord")
+    brick = nodes.new("ShaderNodeTexBrick")
+    brick.offset = 0.0
+    brick.squash = 1.0
+    brick.inputs["Scale"].default_value = 1.0
+    brick.inputs["Brick Width"].default_value = tile
+    brick.inputs["Row Height"].default_value = tile
+    brick.inputs["Mortar Size"].default_value = tile * 0.04
+    brick.inputs["Mortar Smooth"].default_value = 0.3
+    brick.inputs["Bias"].default_value = 0.0
+    brick.inputs["Color1"].default_value = color
+    brick.inputs["Color2"].default_value = color
+    brick.inputs["Mortar"].default_value = grout
+    links.new(uv.outputs["UV"], brick.inputs["Vector"])
+    links.new(brick.outputs["Color"], bsdf.inputs["Base Color"])
+    bsdf.inputs["Roughness"].default_value = 0.35
+    bsdf.inputs["Specular"].default_value = 0.3
+    mat.diffuse_color = color
+    return mat
+
+
+def matte_material(name, color, roughness=0.8):
+    mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
+    bsdf = _principled(mat)
+    bsdf.inputs["Base Color"].default_value = color
+    bsdf.inputs["Roughness"].default_value = roughness
+    bsdf.inputs["Specular"].default_value = 0.2
+    mat.diffuse_color = color
+    return mat
+
+
+def slab_object(name, lo, hi, material, collection):
+    """A box lo..hi (world axes) whose faces carry UVs in metres: each face's two in-plane axes."""
+    lo, hi = Vector(lo), Vector(hi)
+    mesh = bpy.data.meshes.new(name)
+    corners = [(x, y, z) for x in (lo.x, hi.x) for y in (lo.y, hi.y) for z in (lo.z, hi.z)]
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    mesh.from_pydata(corners, [], faces)
+    uvs = mesh.uv_layers.new(name="UVMap")
+    for poly in mesh.polygons:
+        normal = max(range(3), key=lambda a: abs(poly.normal[a]))
+        a, b = [axis for axis in range(3) if axis != normal]
+        for loop in poly.loop_indices:
+            co = mesh.vertices[mesh.loops[loop].vertex_index].co
+            uvs.data[loop].uv = (co[a], co[b])
+    mesh.materials.append(material)
+    obj = bpy.data.objects.new(name, mesh)
+    collection.objects.link(obj)
+    return obj
+
+
+def frame_camera(camera, target_points, direction, aspect, margin=0.9):
+    """Places the camera along direction (from the target towards the camera) at the distance where
+    every target point lies inside the frame, scaled by margin."""
+    centre = sum(target_points, Vector()) / len(target_points)
+    direction = Vector(direction).normalized()
+    rotation = (-direction).to_track_quat("-Z", "Y")
+    camera.rotation_euler = rotation.to_euler()
+    lens, sensor = camera.data.lens, camera.data.sensor_width
+    half_w = sensor / 2 / lens if aspect >= 1 else sensor / 2 / lens * aspect
+    half_h = half_w / aspect
+    to_camera = rotation.to_matrix().inverted()
+    near, far = 0.0, 1e3 * max((p - centre).length for p in target_points) + 1.0
+
+    def fits(distance):
+        eye = centre + direction * distance
+        for p in target_points:
+            q = to_camera @ (p - eye)
+            depth = -q.z
+            if depth <= 0 or abs(q.x) > margin * half_w * depth or abs(q.y) > margin * half_h * depth:
+                return False
+        return True
+    for _ in range(60):
+        mid = (near + far) / 2
+        near, far = (near, mid) if fits(mid) else (mid, far)
+    camera.location = centre + direction * far
+    camera.data.clip_end = max(camera.data.clip_end, 50 * far)
+
+
+def build_stage(scene, root, domain, parent):
+    """The default look (see the header): "pbf stage" with the tank, the ground, the sun and the
+    camera; the sky world; Cycles and colour management settings."""
+    stage = new_collection("pbf stage", parent)
+    corners = [root.matrix_world @ Vector((x, y, z))
+               for x in (domain["min"][0], domain["max"][0]) for y in (domain["min"][1], domain["max"][1])
+               for z in (domain["min"][2], domain["max"][2])]
+    lo = Vector([min(c[a] for c in corners) for a in range(3)])
+    hi = Vector([max(c[a] for c in corners) for a in range(3)])
+    size = hi - lo
+    extent = max(size.length, 1e-3)
+    tile = nice_length(max(size.x, size.y) / 16)
+    wall = tile / 2  # thickness
+
+    # The tank: the domain's floor, back (+y, away from the camera) and side walls, their inner
+    # faces on the domain's faces (what the simulation's walls are). The surface pbf meshes may poke
+    # half a spacing into them: hidden inside.
+    tiles = tile_material("pbf tiles", (0.82, 0.84, 0.84, 1.0), (0.25, 0.28, 0.3, 1.0), tile)
+    tank = [
+        slab_object("pbf tank floor", (lo.x - wall, lo.y, lo.z - wall), (hi.x + wall, hi.y + wall, lo.z), tiles, stage),
+        slab_object("pbf tank back", (lo.x - wall, hi.y, lo.z), (hi.x + wall, hi.y + wall, hi.z), tiles, stage),
+        slab_object("pbf tank left", (lo.x - wall, lo.y, lo.z), (lo.x, hi.y, hi.z), tiles, stage),
+        slab_object("pbf tank right", (hi.x, lo.y, lo.z), (hi.x + wall, hi.y, hi.z), tiles, stage),
+    ]
+    for side in tank[2:]:
+        side.visible_shadow = False  # a sun from the side would darken the water along the wall
+    ground_size = 40 * extent
+    centre = (lo + hi) / 2
+    ground = slab_object("pbf ground", (centre.x - ground_size, centre.y - ground_size, lo.z - wall - 0.01 * tile),
+                         (centre.x + ground_size, centre.y + ground_size, lo.z - wall),
+                         matte_material("pbf ground", (0.07, 0.068, 0.065, 1.0)), stage)
+
+    # Sun and sky, the sun high over the camera's right shoulder.
+    sun_elevation, sun_azimuth = math.radians(60), math.radians(10)  # azimuth from -y (the camera side)
+    to_sun = Vector((math.sin(sun_azimuth) * math.cos(sun_elevation), -math.cos(sun_azimuth) * math.cos(sun_elevation),
+                     math.sin(sun_elevation)))
+    sun = bpy.data.objects.new("pbf sun", bpy.data.lights.new("pbf sun", "SUN"))
+    sun.rotation_euler = (-to_sun).to_track_quat("-Z", "Y").to_euler()
+    sun.data.energy = 2.5
+    sun.data.angle = math.radians(3)
+    stage.objects.link(sun)
+    world = scene.world or bpy.data.worlds.new("World")
+    scene.world = world
+    world.use_nodes = True
+    nodes, links = world.node_tree.nodes, world.node_tree.links
+    background = nodes.get("Background") or nodes.new("ShaderNodeBackground")
+    if not any(l.from_node == background for l in links):
+        output = next((n for n in nodes if n.type == "OUTPUT_WORLD"), None) or nodes.new("ShaderNodeOutputWorld")
+        links.new(background.outputs["Background"], output.inputs["Surface"])
+    sky = nodes.get("pbf sky") or nodes.new("ShaderNodeTexSky")
+    sky.name = "pbf sky"
+    sky.sky_type = "NISHITA"
+    sky.sun_disc = False  # the sun lamp is the sun (sampled directly: less noise)
+    sky.sun_elevation = sun_elevation
+    sky.sun_rotation = math.atan2(-to_sun.x, to_sun.y)  # Nishita: rotation 0 puts the sun towards +y
+    sky.altitude = 0.0
+    sky.air_density, sky.dust_density, sky.ozone_density = 1.0, 1.5, 1.0
+    links.new(sky.outputs["Color"], background.inputs["Color"])
+    background.inputs["Strength"].default_value = 0.3
+    world.color = (0.55, 0.6, 0.65)  # viewport
+
+    camera = bpy.data.objects.new("pbf camera", bpy.data.cameras.new("pbf camera"))
+    camera.data.lens = 40
+    aspect = scene.render.resolution_x / max(scene.render.resolution_y, 1)
+    frame_camera(camera, [Vector(c) for t in tank for c in t.bound_box], (0.3, -1.6, 0.85), aspect, margin=0.88)
+    stage.objects.link(camera)
+    scene.camera = camera
+
+    scene.render.engine = "CYCLES"
+    cycles = scene.cycles
+    cycles.device = "CPU"
+    cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise
+    cycles.max_bounces = 16
+    cycles.transmission_bounces = 16  # water: a ray crosses many surfaces in the splash
+    cycles.transparent_max_bounces = 16
+    cycles.glossy_bounces = 4
+    cycles.diffuse_bounces = 2
+    cycles.volume_bounces = 0
+    cycles.caustics_reflective = False
+    cycles.caustics_refractive = False
+    cycles.blur_glossy = 1.0
+    cycles.sample_clamp_indirect = 4.0
+    scene.view_settings.view_transform = "Filmic"
+    scene.view_settings.look = "Medium High Contrast"
+    scene.view_settings.exposure = 0.0
+    return {"camera": camera, "sun": sun, "stage": stage, "tank": tank, "ground": ground}
 
 
 # ------------------------------------------------------------------------------ the import
@@ -576,6 +785,8 @@ def import_folder(folder, context=None):
     made["colliders"] = []
     for i, c in enumerate(resolved.get("colliders") or []):
         obj, pivot = collider_object("pbf collider %d" % i, c, solids)
+        if obj.type == "MESH" and not obj.data.materials:
+            obj.data.materials.append(matte_material("pbf collider", (0.3, 0.32, 0.36, 1.0), 0.5))
         holder = bpy.data.objects.new("pbf collider %d motion" % i, None)
         holder.parent = root
         holder.location = pivot
@@ -593,27 +804,11 @@ def import_folder(folder, context=None):
     box.hide_render = True
     made["domain"] = box
 
-    # Camera, light, render settings.
-    lo, hi = Vector(domain["min"]), Vector(domain["max"])
-    world_lo, world_hi = root.matrix_world @ lo, root.matrix_world @ hi
-    centre = (world_lo + world_hi) / 2
-    extent = max((world_hi - world_lo).length, 1e-3)
-    camera = bpy.data.objects.new("pbf camera", bpy.data.cameras.new("pbf camera"))
-    camera.location = centre + Vector((0.25, -1.45, 0.75)) * extent
-    camera.rotation_euler = (centre - camera.location).to_track_quat("-Z", "Y").to_euler()
-    top.objects.link(camera)
-    scene.camera = camera
-    sun = bpy.data.objects.new("pbf sun", bpy.data.lights.new("pbf sun", "SUN"))
-    sun.rotation_euler = (math.radians(40), math.radians(10), math.radians(30))
-    sun.data.energy = 3
-    top.objects.link(sun)
-    if scene.world is None:
-        scene.world = bpy.data.worlds.new("World")
-    scene.world.color = (0.55, 0.6, 0.65)
-    scene.render.engine = "CYCLES"
-    scene.cycles.device = "CPU"
-    scene.cycles.use_denoising = False  # Debian's Blender is built without OpenImageDenoise
-    made["camera"] = camera
+    # The look of a first render: the domain drawn as a tiled tank (floor, back and side walls; the
+    # front is open to the camera) on a ground plane, under a sky, lit by a sun; a camera that frames
+    # the tank; Cycles with Filmic. All of it lives in "pbf stage": delete or hide it to light the
+    # scene yourself.
+    made.update(build_stage(scene, root, domain, top))
     context.view_layer.update()  # world matrices of the parented objects
     return made
 
@@ -672,17 +867,18 @@ def _main(argv):
     # A fresh scene: drop the startup file's cube, camera and light.
     for obj in list(bpy.context.scene.collection.all_objects):
         bpy.data.objects.remove(obj)
-    made = import_folder(args.folder)
     scene = bpy.context.scene
+    if args.render:  # before the import: the camera frames the tank for this aspect
+        width, height = (int(x) for x in args.size.lower().split("x"))
+        scene.render.resolution_x, scene.render.resolution_y = width, height
+        scene.render.resolution_percentage = 100
+    made = import_folder(args.folder)
     print("pbf: loaded %s: frames 0..%d at %g fps; %d particle frames; surface: %s; %d colliders"
           % (made["name"], made["frames"], made["fps"], len(made.get("particle_frames", {})),
              made.get("surface_kind", "none"), len(made["colliders"])))
     if "note" in made:
         print("pbf: note: " + made["note"])
     if args.render:
-        width, height = (int(x) for x in args.size.lower().split("x"))
-        scene.render.resolution_x, scene.render.resolution_y = width, height
-        scene.render.resolution_percentage = 100
         scene.cycles.samples = args.samples
         scene.frame_set(int(args.render[0]))
         scene.render.filepath = os.path.abspath(args.render[1])

@@ -5,8 +5,9 @@
 # Loads a pbf output folder with the importer and checks, frame by frame, what a user would see:
 # every frame's VDB and particles load, the particles sit where the PLY says (read with Blender's
 # own PLY importer), the surface mesh is closed, with the volume and bounds of OpenVDB's own mesh
-# of the level set, the fluid is upright and plays at the scene's fps; then renders one frame with
-# Cycles on the CPU. Any failed check raises, so Blender exits 1.
+# of the level set, the fluid is upright and plays at the scene's fps; the default look (water
+# material, sky, tank, camera); then renders one frame with Cycles on the CPU, lit. Any failed check
+# raises, so Blender exits 1.
 import importlib.util
 import math
 import numpy as np
@@ -186,6 +187,31 @@ for f in range(last + 1):
               "frame 0: block's free faces %.4f, %.4f m beyond the outer particles (half a spacing: %.4f)"
               % (out_hi.z, out_hi.x, spacing / 2))
 
+# The default look (docs/dcc.md): clear water (Principled BSDF, transmission 1, IOR 1.33, smooth,
+# with an absorbing volume inside), a Nishita sky world, a tiled tank on the domain's floor, back and
+# sides on a ground plane, a sun, Filmic, and a camera that sees the whole domain.
+water = bpy.data.materials["pbf water"]
+bsdf = water.node_tree.nodes["Principled BSDF"]
+output = water.node_tree.nodes["Material Output"]
+check(bsdf.inputs["Transmission"].default_value == 1 and abs(bsdf.inputs["IOR"].default_value - 1.333) < 1e-3 and
+      bsdf.inputs["Roughness"].default_value < 0.1 and output.inputs["Volume"].is_linked and
+      made["surface"].data.materials[:] == [water], "the surface's water material: transmission 1, IOR 1.333, smooth, absorbing")
+world = scene.world.node_tree
+sky = world.nodes.get("pbf sky")
+background = world.nodes["Background"]
+check(sky is not None and sky.sky_type == "NISHITA" and [l.from_node for l in background.inputs["Color"].links] == [sky] and
+      background.inputs["Strength"].default_value > 0.05, "a Nishita sky world")
+tank = {o.name for o in made["tank"]}
+check(tank == {"pbf tank floor", "pbf tank back", "pbf tank left", "pbf tank right"} and made["ground"] and
+      all(not o.hide_render for o in made["tank"]) and made["sun"].data.energy > 0, "a tank, the ground and a sun: %s" % sorted(tank))
+floor = made["tank"][0]
+floor_top = max((floor.matrix_world @ Vector(c)).z for c in floor.bound_box)
+check(abs(floor_top - min(c.z for c in corners)) < 1e-6, "the tank's floor is the domain's (z %.3f)" % floor_top)
+from bpy_extras.object_utils import world_to_camera_view  # noqa: E402
+seen = [world_to_camera_view(scene, made["camera"], c) for c in corners]
+check(all(0 <= v.x <= 1 and 0 <= v.y <= 1 and v.z > 0 for v in seen), "the camera sees the whole domain")
+check(scene.view_settings.view_transform == "Filmic" and scene.render.engine == "CYCLES", "Filmic, Cycles")
+
 colliders = made["colliders"]
 check(len(colliders) == len(resolved.get("colliders", [])), "%d colliders" % len(colliders))
 for obj, c in zip(colliders, resolved.get("colliders", [])):
@@ -209,6 +235,11 @@ values = set(round(v, 3) for v in pixels[0::4])
 check(tuple(image.size) == (64, 36) and len(values) > 10,
       "Cycles CPU render 64x36 of frame %d in %.1f s (%d distinct red levels)" %
       (scene.frame_current, time.time() - render_started, len(values)))
+# Lit, not grey on grey (the look before: all of it 0.24-0.28): its bright parts are bright, and it
+# spans a range of brightness (PNG values, 0-1).
+luminance = sorted(0.2126 * r + 0.7152 * g + 0.0722 * b for r, g, b in zip(pixels[0::4], pixels[1::4], pixels[2::4]))
+low, high = luminance[len(luminance) // 20], luminance[len(luminance) * 19 // 20]
+check(high > 0.65 and high - low > 0.2, "the render is lit: luminance 5%%-95%% %.2f-%.2f" % (low, high))
 
 def world_vertices(obj):
     return [obj.matrix_world @ v.co for v in obj.data.vertices]
