@@ -18,6 +18,9 @@
 #   - "pbf particles": a point cloud that shows, on each frame, particles/<name>.<FFFF>.ply, with
 #     attributes velocity (m/s), speed, density and particle_id, as spheres of radius spacing / 2
 #     (shown in the viewport, not rendered until its camera icon is turned on);
+#   - "pbf whitewater", where pbf wrote whitewater/<name>.<FFFF>.ply: each frame's spray, foam and
+#     bubbles as white spheres of radius spacing / 4 (spray and foam bright, bubbles faint), with
+#     attributes type (0 spray, 1 foam, 2 bubble), age (s), velocity (m/s) and particle_id; rendered;
 #   - the colliders, and the domain box as a wireframe;
 #   - "pbf stage", the look of a first render: the domain drawn as a tank of white tiles (floor,
 #     back and side walls; the front open to the camera) on a dark ground, a sun, a Nishita sky
@@ -191,14 +194,17 @@ def frames_in(folder, name, ext):
 
 PLY_PROPERTIES = [("float", "x"), ("float", "y"), ("float", "z"), ("float", "vx"), ("float", "vy"),
                   ("float", "vz"), ("float", "density"), ("uint", "id")]
+WHITEWATER_PLY_PROPERTIES = [("float", "x"), ("float", "y"), ("float", "z"), ("float", "vx"), ("float", "vy"),
+                             ("float", "vz"), ("uchar", "type"), ("float", "age"), ("uint", "id")]
+WHITEWATER_TYPES = ("spray", "foam", "bubble")  # the values 0, 1, 2 of `type`
 
 
-def read_particles_ply(path):
-    """pbf's particle PLY -> (positions n x 3, velocities n x 3, density n, id n), numpy."""
+def read_ply_records(path, properties, what, record):
+    """The vertices of a binary little-endian PLY whose vertex properties are exactly properties."""
     with open(path, "rb") as f:
         if f.readline() != b"ply\n":
             raise RuntimeError(path + ": not a PLY file")
-        properties, count = [], None
+        found, count = [], None
         while True:
             line = f.readline()
             if not line:
@@ -211,14 +217,28 @@ def read_particles_ply(path):
             if words[:2] == ["element", "vertex"]:
                 count = int(words[2])
             if words[:1] == ["property"]:
-                properties.append((words[1], words[2]))
-        if properties != PLY_PROPERTIES or count is None:
-            raise RuntimeError(path + ": not a pbf particle PLY (x y z vx vy vz density id)")
-        record = np.dtype([("p", "<f4", 3), ("v", "<f4", 3), ("density", "<f4"), ("id", "<u4")])
+                found.append((words[1], words[2]))
+        if found != properties or count is None:
+            raise RuntimeError(path + ": not a pbf %s PLY (%s)" % (what, " ".join(n for _, n in properties)))
         data = np.fromfile(f, dtype=record, count=count)
         if len(data) != count:
-            raise RuntimeError(path + ": truncated: %d particles announced, %d present" % (count, len(data)))
+            raise RuntimeError(path + ": truncated: %d points announced, %d present" % (count, len(data)))
+    return data
+
+
+def read_particles_ply(path):
+    """pbf's particle PLY -> (positions n x 3, velocities n x 3, density n, id n), numpy."""
+    record = np.dtype([("p", "<f4", 3), ("v", "<f4", 3), ("density", "<f4"), ("id", "<u4")])
+    data = read_ply_records(path, PLY_PROPERTIES, "particle", record)
     return tuple(np.ascontiguousarray(data[k]) for k in ("p", "v", "density", "id"))
+
+
+def read_whitewater_ply(path):
+    """pbf's whitewater PLY -> (positions n x 3, velocities n x 3, type n (0 spray, 1 foam,
+    2 bubble), age n (s), id n), numpy. A frame without whitewater has n = 0."""
+    record = np.dtype([("p", "<f4", 3), ("v", "<f4", 3), ("type", "u1"), ("age", "<f4"), ("id", "<u4")])
+    data = read_ply_records(path, WHITEWATER_PLY_PROPERTIES, "whitewater", record)
+    return tuple(np.ascontiguousarray(data[k]) for k in ("p", "v", "type", "age", "id"))
 
 
 # ------------------------------------------------------------------------------ helpers
@@ -292,9 +312,9 @@ def translate_group(name, offset):
     return group
 
 
-def points_group(radius, material):
+def points_group(radius, material, name="pbf points"):
     """Geometry Nodes: vertices -> points of one radius (Cycles renders them as spheres)."""
-    group = bpy.data.node_groups.new("pbf points", "GeometryNodeTree")
+    group = bpy.data.node_groups.new(name, "GeometryNodeTree")
     group.inputs.new("NodeSocketGeometry", "Geometry")
     group.outputs.new("NodeSocketGeometry", "Geometry")
     nodes, links = group.nodes, group.links
@@ -388,6 +408,58 @@ def particle_material(max_speed):
     links.new(scale.outputs[0], ramp.inputs["Fac"])
     links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
     return mat
+
+
+def whitewater_material():
+    """White points, weighted by the `type` attribute: spray (0) and foam (1) opaque and faintly
+    glowing white, bubbles (2) mostly see-through (WHITEWATER_WEIGHTS)."""
+    mat = bpy.data.materials.get("pbf whitewater")
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new("pbf whitewater")
+    bsdf = _principled(mat)
+    nodes, links = mat.node_tree.nodes, mat.node_tree.links
+    bsdf.inputs["Base Color"].default_value = (0.95, 0.97, 1.0, 1.0)
+    bsdf.inputs["Roughness"].default_value = 0.5
+    bsdf.inputs["Emission"].default_value = (1.0, 1.0, 1.0, 1.0)
+    attribute = nodes.new("ShaderNodeAttribute")
+    attribute.attribute_name = "type"
+    # weight = spray's, foam's or bubble's by type: two steps at 0.5 and 1.5
+    is_foam = nodes.new("ShaderNodeMath")
+    is_foam.operation = "GREATER_THAN"
+    is_foam.inputs[1].default_value = 0.5
+    is_bubble = nodes.new("ShaderNodeMath")
+    is_bubble.operation = "GREATER_THAN"
+    is_bubble.inputs[1].default_value = 1.5
+    spray, foam, bubble = WHITEWATER_WEIGHTS
+    step1 = nodes.new("ShaderNodeMath")
+    step1.operation = "MULTIPLY_ADD"  # is_foam * (foam - spray) + spray
+    step1.inputs[1].default_value = foam - spray
+    step1.inputs[2].default_value = spray
+    weight = nodes.new("ShaderNodeMath")
+    weight.operation = "MULTIPLY_ADD"  # is_bubble * (bubble - foam) + step1
+    weight.inputs[1].default_value = bubble - foam
+    glow = nodes.new("ShaderNodeMath")
+    glow.operation = "MULTIPLY"
+    glow.inputs[1].default_value = 0.6
+    links.new(attribute.outputs["Fac"], is_foam.inputs[0])
+    links.new(attribute.outputs["Fac"], is_bubble.inputs[0])
+    links.new(is_foam.outputs[0], step1.inputs[0])
+    links.new(is_bubble.outputs[0], weight.inputs[0])
+    links.new(step1.outputs[0], weight.inputs[2])
+    links.new(weight.outputs[0], glow.inputs[0])
+    links.new(glow.outputs[0], bsdf.inputs["Emission Strength"])
+    clear = nodes.new("ShaderNodeBsdfTransparent")
+    mix = nodes.new("ShaderNodeMixShader")
+    links.new(weight.outputs[0], mix.inputs["Fac"])
+    links.new(clear.outputs["BSDF"], mix.inputs[1])
+    links.new(bsdf.outputs["BSDF"], mix.inputs[2])
+    links.new(mix.outputs["Shader"], nodes.get("Material Output").inputs["Surface"])
+    mat.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+    return mat
+
+
+WHITEWATER_WEIGHTS = (0.9, 1.0, 0.3)  # opacity (and glow) of spray, foam, bubbles
 
 
 def volume_voxel_size(output):
@@ -776,6 +848,36 @@ def import_folder(folder, context=None):
         made["note"] = ("particles: only VTU frames here, which Blender cannot read; add ply to "
                         "output.particles.format (e.g. format: [vtu, ply]) and run again")
 
+    # Whitewater (spray, foam, bubbles), where pbf wrote it: small white points, rendered.
+    whitewater_dir = os.path.join(folder, "whitewater")
+    spray_plys = frames_in(whitewater_dir, name, "ply")
+    if spray_plys:
+        loaded_ww = {f: read_whitewater_ply(path) for f, path in spray_plys.items()}
+
+        def whitewater_mesh(f):
+            p, v, kind, age, ids = loaded_ww[f]
+            mesh = bpy.data.meshes.new("pbf whitewater %04d" % f)
+            mesh.vertices.add(len(p))
+            mesh.vertices.foreach_set("co", p.ravel())
+            # `type` (0 spray, 1 foam, 2 bubble; Cycles' Attribute node reads it too), velocity (m/s),
+            # age (s) and the whitewater particle's id (Blender reserves the name `id`).
+            for attr, kind_name, values in (("type", "INT", kind.astype(np.int32)),
+                                            ("velocity", "FLOAT_VECTOR", v.ravel()), ("age", "FLOAT", age),
+                                            ("particle_id", "INT", ids.astype(np.int32))):
+                a = mesh.attributes.new(attr, kind_name, "POINT")
+                a.data.foreach_set("vector" if kind_name == "FLOAT_VECTOR" else "value", values)
+            mesh.update()
+            return mesh
+
+        whitewater, ww_frames = sequence_object("pbf whitewater", sorted(spray_plys), whitewater_mesh, root, top)
+        whitewater.modifiers.new("points", "NODES").node_group = points_group(
+            spacing / 4, whitewater_material(), "pbf whitewater points")
+        made["whitewater"] = whitewater
+        made["whitewater_frames"] = ww_frames
+    elif frames_in(whitewater_dir, name, "vtu"):
+        made.setdefault("note", "whitewater: only VTU frames here, which Blender cannot read; "
+                                "pbf writes whitewater PLY beside them when output.particles.format has ply")
+
     # Colliders and the domain box. Each collider turns about its centre at rest (its pivot): a
     # mesh object whose vertices sit relative to the pivot (or, for mesh files, the file placed
     # by the scene's scale, rotate and translate), under an empty at the pivot that the motion
@@ -873,9 +975,10 @@ def _main(argv):
         scene.render.resolution_x, scene.render.resolution_y = width, height
         scene.render.resolution_percentage = 100
     made = import_folder(args.folder)
-    print("pbf: loaded %s: frames 0..%d at %g fps; %d particle frames; surface: %s; %d colliders"
-          % (made["name"], made["frames"], made["fps"], len(made.get("particle_frames", {})),
-             made.get("surface_kind", "none"), len(made["colliders"])))
+    print("pbf: loaded %s: frames 0..%d at %g fps; %d particle frames; %d whitewater frames; surface: %s; "
+          "%d colliders" % (made["name"], made["frames"], made["fps"], len(made.get("particle_frames", {})),
+                            len(made.get("whitewater_frames", {})), made.get("surface_kind", "none"),
+                            len(made["colliders"])))
     if "note" in made:
         print("pbf: note: " + made["note"])
     if args.render:

@@ -187,6 +187,8 @@ for f in range(last + 1):
               "frame 0: block's free faces %.4f, %.4f m beyond the outer particles (half a spacing: %.4f)"
               % (out_hi.z, out_hi.x, spacing / 2))
 
+check("whitewater" not in made and "pbf whitewater" not in bpy.data.objects, "no whitewater/ folder: no whitewater object")
+
 # The default look (docs/dcc.md): clear water (Principled BSDF, transmission 1, IOR 1.33, smooth,
 # with an absorbing volume inside), a Nishita sky world, a tiled tank on the domain's floor, back and
 # sides on a ground plane, a sun, Filmic, and a camera that sees the whole domain.

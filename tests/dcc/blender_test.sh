@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # CTest: simulate tests/data/dcc/small_dam.yaml, load it with scripts/blender/pbf_import.py in a
 # headless Blender and run tests/dcc/blender_check.py; load frame 0 of scenes/dam_break.yaml (the
-# quickstart's scene) from the command line. Fails where Blender prints an "Error:" line. Exit 77
+# quickstart's scene) from the command line; add a synthetic whitewater sequence
+# (tests/dcc/make_whitewater.py) and check it (tests/dcc/blender_whitewater.py). Fails where Blender prints an "Error:" line. Exit 77
 # (CTest SKIP) without blender.
 set -euo pipefail
 pbf=$1 source=$2 measure=$3
@@ -31,6 +32,9 @@ status=${PIPESTATUS[0]}
 echo "blender: $(python3 -c "import time; print(f'{time.time() - $start:.1f}')") s, exit $status"
 [ "$status" -eq 0 ] || exit 1
 
+# Whitewater (spray, foam, bubbles) as pbf writes it, synthetic: from here on the folder has it.
+python3 "$source/tests/dcc/make_whitewater.py" "$work/out"
+
 # The command-line use the docs give: saves <name>.blend into the folder.
 blender -b --factory-startup --python-exit-code 1 --python "$source/scripts/blender/pbf_import.py" -- \
   "$work/out" 2>&1 | tee -a "$log" | grep '^pbf: '
@@ -57,6 +61,12 @@ mkdir -p "$work/out/mesh"
 blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_meshes.py" -- \
   "$work/out" "$source/scripts/blender/pbf_import.py" "$work/reference.txt" 2>&1 | tee -a "$log" |
   grep -E '^(ok|FAILED|meshes)'
+
+# The whitewater: one object, per frame the file's points and attributes, rendered; none without
+# the folder (the dam break's).
+blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_whitewater.py" -- \
+  "$work/out" "$source/scripts/blender/pbf_import.py" "$work/dam" 2>&1 | tee -a "$log" |
+  grep -E '^(ok|FAILED|whitewater)'
 
 if grep -E 'Error:|Could not find grid' "$log"; then
   echo "FAILED: Blender printed the error lines above while the importer ran"
