@@ -6,6 +6,7 @@ pbf_embed_kernels(TARGET pbf_kernels SOURCES
   grid.cl
   prefix_sum.cl
   solver.cl
+  surface_tension.cl
   emit.cl
   layout.cl
 )

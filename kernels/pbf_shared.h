@@ -42,7 +42,7 @@ typedef struct PbfCollider {
   pbf_int type;
   pbf_float friction;  /* fraction of the tangential velocity (relative to the solid) lost per 1/60 s of contact */
   pbf_int no_slip;     /* 1: XSPH drags the fluid along with the solid; 0: only across its surface */
-  pbf_int pad;
+  pbf_float adhesion;  /* pull towards the solid, m/s^2 per unit of PbfParams.adhesion_table (0: none) */
 } PbfCollider;
 
 /* Where a collider is at the end of a step, and how fast it moves: world = R (rest - pivot) + origin,
@@ -97,6 +97,14 @@ typedef struct PbfParams {
   pbf_float scorr_inv_w_dq;   /* 1 / (W(dq h) - W(s)) */
   pbf_float vorticity;        /* confinement epsilon */
   pbf_float viscosity;        /* XSPH c */
+  /* Surface tension (Akinci et al. 2013; kernels/surface_tension.cl), 0 where solver.surface_tension is:
+   * cohesion = gamma m 32 / (pi h^9), curvature = gamma, gamma from sigma (solver/surface_tension.cpp). */
+  pbf_float cohesion;
+  pbf_float curvature;
+  pbf_float wall_adhesion;    /* the domain walls' pull, m/s^2 per unit of adhesion_table */
+  /* Akinci's adhesion kernel summed over a solid half-space at distance d: its pull along the normal,
+   * at PBF_WALL_SAMPLES + 1 distances over [0, h] (dimensionless). */
+  pbf_float adhesion_table[PBF_WALL_SAMPLES + 1];
   pbf_float contact_margin;   /* particles keep this distance (half a spacing) from every solid */
   pbf_float coincident_r2;    /* below this squared distance a pair's direction comes from ids */
   pbf_float dt;
@@ -131,7 +139,7 @@ typedef struct PbfCounters {
   X(num_particles) X(max_neighbors) X(neighbor_stride_i) X(neighbor_stride_k) X(num_cells) X(num_colliders) X(grid_dims) X(grid_origin) \
   X(cell_size) X(h) X(h2) X(mass) X(rest_density) X(inv_rest_density) X(poly6) X(spiky) X(spiky_grad) \
   X(wall_density_table) X(wall_gradient_table) X(wall_pair_density_table) X(wall_pair_gradient_table) X(relaxation) X(jacobi_weight) X(compression_damping) X(scorr_k) X(scorr_n) X(scorr_w_rest) X(scorr_inv_w_dq) X(vorticity) \
-  X(viscosity) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(mass_scaling_rate) X(gravity) X(up) X(colliders)
+  X(viscosity) X(cohesion) X(curvature) X(wall_adhesion) X(adhesion_table) X(contact_margin) X(coincident_r2) X(dt) X(inv_dt) X(mass_scaling_rate) X(gravity) X(up) X(colliders)
 
 #ifdef __OPENCL_VERSION__
 /* The kernels' view of the run's PbfParams (a __constant buffer), their first argument. */

@@ -2,7 +2,8 @@
  * A solid stands for fluid at rest continuing the particle lattice past its surface: its density
  * and that density's gradient come from the tabulated wall sums at the signed distance to it
  * (boundary_density), its term of the XSPH sum from the same tables (solid_drag). collide keeps
- * positions out of the solids; apply_friction slows the tangential motion of particles in contact. */
+ * positions out of the solids; apply_friction slows the tangential motion of particles in contact;
+ * solid_adhesion pulls the fluid onto solids that it wets. */
 #ifndef PBF_SOLID_BOUNDARY_H
 #define PBF_SOLID_BOUNDARY_H
 
@@ -215,6 +216,29 @@ static inline float3 apply_friction(Params p, const Solids* s, float3 x, float3 
     v = vs + normal_part + keep * (relative - normal_part);
   }
   return v;
+}
+
+/* Adhesion (Akinci et al. 2013): each solid with a pull pulls a particle within h of it towards
+ * itself by its coefficient times the adhesion kernel summed over the solid (adhesion_table at the
+ * distance), as fluid would that wets it. Returns the acceleration. */
+static inline float3 solid_adhesion(Params p, const Solids* s, float3 x) {
+  float3 a = (float3)(0.0f);
+  if (p->wall_adhesion > 0.0f) {
+    const float lo[3] = {x.x - s->box_min.x, x.y - s->box_min.y, x.z - s->box_min.z};
+    const float hi[3] = {s->box_max.x - x.x, s->box_max.y - x.y, s->box_max.z - x.z};
+    float pull[3];
+    for (int k = 0; k < 3; ++k)
+      pull[k] = wall_lookup(p, p->adhesion_table, hi[k]) - wall_lookup(p, p->adhesion_table, lo[k]);
+    a += p->wall_adhesion * (float3)(pull[0], pull[1], pull[2]);
+  }
+  for (uint c = 0; c < p->num_colliders; ++c) {
+    const float strength = p->colliders[c].adhesion;
+    if (strength <= 0.0f) continue;
+    float3 n;
+    const float dist = collider_distance(p, s, c, x, &n);
+    if (dist < p->h) a -= (strength * wall_lookup(p, p->adhesion_table, fmax(dist, 0.0f))) * n;
+  }
+  return a;
 }
 
 /* Projects a position out of the colliders and into the (possibly animated) domain box, keeping

@@ -1,11 +1,13 @@
 // pbf-physics: the physics figures of the solver at any size, printed (scripts/dev/validate_physics.sh
 // runs the big cases). key=value arguments override the case's defaults.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <string>
 
+#include "drop_cases.hpp"
 #include "physics_cases.hpp"
 
 using namespace pbf::validation;
@@ -31,11 +33,13 @@ SolverChoice solver_choice(const std::map<std::string, std::string>& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || (std::string(argv[1]) != "pool" && std::string(argv[1]) != "dam")) {
+  const std::string which = argc >= 2 ? argv[1] : "";
+  if (which != "pool" && which != "dam" && which != "drop") {
     std::fprintf(stderr,
                  "usage: pbf-physics pool [layers=20 spacing=0.015 width=8 seconds=3 first_step=N]\n"
                  "       pbf-physics dam  [a=0.1 spacing=0.01 depth=0.05 seconds=0 quantile=0.95]\n"
-                 "  both: substeps= iterations= error= cfl= fps= chebyshev=   (absent: the scene defaults)\n");
+                 "  both: substeps= iterations= error= cfl= fps= chebyshev=   (absent: the scene defaults)\n"
+                 "       pbf-physics drop [length=0.016 width=0.008 spacing=0.0005 sigma=0.0728 seconds=0.3 fps=500]\n");
     return 2;
   }
   std::map<std::string, std::string> o;
@@ -44,7 +48,36 @@ int main(int argc, char** argv) {
     const auto eq = arg.find('=');
     if (eq != std::string::npos) o[arg.substr(0, eq)] = arg.substr(eq + 1);
   }
-  if (std::string(argv[1]) == "pool") {
+  if (which == "drop") {
+    DropCase c;
+    c.length = num(o, "length", c.length);
+    c.width = num(o, "width", c.width);
+    c.spacing = num(o, "spacing", c.spacing);
+    c.sigma = num(o, "sigma", c.sigma);
+    c.seconds = num(o, "seconds", c.seconds);
+    c.fps = num(o, "fps", c.fps);
+    c.max_density_error = num(o, "error", 0);
+    c.viscosity = num(o, "viscosity", -1);
+    const DropResult r = run_drop(c);
+    std::printf("drop %gx%gx%g mm, %zu particles, spacing %g mm, sigma %g N/m, zero gravity, %g s: R %.3f mm\n",
+                1e3 * c.length, 1e3 * c.width, 1e3 * c.width, r.particles, 1e3 * c.spacing, c.sigma, c.seconds,
+                1e3 * r.radius);
+    std::printf("  period: 4 x the first time round %.4f s, Rayleigh n = 2 %.4f s, error %+.1f%%\n",
+                r.measured_period, r.rayleigh_period,
+                r.measured_period > 0 ? 100 * (r.measured_period / r.rayleigh_period - 1) : 0.0);
+    std::printf("  aspect (x over y, z; RMS extents): start %.3f, least %.3f, final %.3f; peak kinetic energy %.3g J, surface "
+                "energy released %.3g J (ratio %.2f), over the last third %.3g J; %zu of %zu particles farther than 1.5 R; %llu steps, %.1f s\n",
+                r.aspect.front(), r.min_aspect, r.final_aspect, r.peak_kinetic_energy, r.released_surface_energy,
+                r.peak_kinetic_energy / r.released_surface_energy, r.settled_kinetic_energy, r.detached, r.final_particles,
+                static_cast<unsigned long long>(r.steps), r.wall_seconds);
+    std::printf("  worst kinetic energy beyond the cohesion energy released: %.3g J (%.1f%% of the most released)\n",
+                r.worst_energy_gain, 100 * r.worst_energy_gain / std::max(1e-300, *std::max_element(r.released.begin(), r.released.end())));
+    std::printf("  time:aspect:kinetic:released (J):");
+    for (std::size_t k = 0; k < r.times.size(); k += 5) std::printf(" %.3f:%.3f:%.2g:%.2g", r.times[k], r.aspect[k], r.kinetic[k], r.released[k]);
+    std::printf("\n");
+    return 0;
+  }
+  if (which == "pool") {
     PoolCase c;
     c.layers = static_cast<int>(num(o, "layers", c.layers));
     c.spacing = num(o, "spacing", c.spacing);

@@ -65,7 +65,7 @@ std::vector<Collider> read_colliders(const Field& f, const Box& domain, const So
   }
   std::vector<Collider> colliders;
   for (std::size_t i = 0; i < f.node.size(); ++i) {
-    const MapReader m(f.item(i), {"box", "sphere", "mesh", "vdb", "friction", "slip", "animation"});
+    const MapReader m(f.item(i), {"box", "sphere", "mesh", "vdb", "friction", "slip", "adhesion", "animation"});
     Collider c;
     if (auto a = m.get("animation")) c.animation = read_collider_animation(*a);
     // A static shape's distance is needed only inside the domain; a moving one's everywhere.
@@ -80,6 +80,7 @@ std::vector<Collider> read_colliders(const Field& f, const Box& domain, const So
     if (s.file) c.file = *s.file;
     if (s.is_sphere) c.sphere = s.sphere; else c.box = s.box;
     opt_number(m, "friction", c.friction, interval(0, 1, "[]"));
+    opt_number(m, "adhesion", c.adhesion, interval(0, 1, "[]"));
     if (auto slip = m.get("slip")) c.no_slip = to_choice(*slip, scene_text::kSlips) == 0;
     colliders.push_back(c);
   }

@@ -202,9 +202,10 @@ void read_particles(const MapReader& output, OutputSettings& o) {
 }  // namespace
 
 Domain read_domain(const Field& f) {
-  const MapReader m(f, {"min", "max", "animation"});
+  const MapReader m(f, {"min", "max", "adhesion", "animation"});
   Domain d;
   d.box = read_min_max(m);
+  opt_number(m, "adhesion", d.adhesion, interval(0, 1, "[]"));
   if (auto a = m.get("animation")) d.animation = read_wall_animation(*a, d.box);
   return d;
 }
@@ -213,7 +214,8 @@ SolverSettings read_solver(const MapReader& scene, const Box& domain) {
   const MapReader m = scene.map("solver", {"substeps", "iterations", "cfl", "max_substeps", "max_density_error",
                                            "min_iterations", "max_iterations", "chebyshev", "gravity",
                                            "particle_spacing", "kernel_radius", "rest_density", "relaxation",
-                                           "artificial_pressure", "vorticity", "viscosity", "max_particles"});
+                                           "artificial_pressure", "vorticity", "viscosity", "surface_tension",
+                                           "max_particles"});
   SolverSettings s;
   opt_auto_integer(m, "substeps", s.substeps, interval(1, 100, "[]"));
   opt_auto_integer(m, "iterations", s.iterations, interval(1, 100, "[]"));
@@ -243,6 +245,7 @@ SolverSettings read_solver(const MapReader& scene, const Box& domain) {
 
   opt_number(m, "vorticity", s.vorticity, interval(0, 100, "[]"));
   opt_number(m, "viscosity", s.viscosity, interval(0, 1, "[]"));
+  opt_number(m, "surface_tension", s.surface_tension, interval(0, 10, "[]"));
   int max_particles = 0;
   opt_auto_integer(m, "max_particles", max_particles, interval(1, 2147483647, "[]"));
   s.max_particles = static_cast<std::uint32_t>(max_particles);

@@ -131,6 +131,7 @@ void write_solver(YAML::Emitter& out, const SolverSettings& s) {
   out << YAML::EndMap;
   put(out, "vorticity", s.vorticity);
   put(out, "viscosity", s.viscosity);
+  put(out, "surface_tension", s.surface_tension);
   if (s.max_particles > 0) put(out, "max_particles", static_cast<int>(s.max_particles));
   else put(out, "max_particles", std::string("auto"));
   out << YAML::EndMap;
@@ -140,6 +141,7 @@ void write_domain(YAML::Emitter& out, const Domain& d) {
   out << YAML::Key << "domain" << YAML::Value << YAML::BeginMap;
   put(out, "min", d.box.min);
   put(out, "max", d.box.max);
+  put(out, "adhesion", d.adhesion);
   if (d.animation) {
     out << YAML::Key << "animation" << YAML::Value << YAML::BeginMap;
     put(out, "type", kAnimationTypes[static_cast<std::size_t>(d.animation->type)]);
@@ -238,6 +240,7 @@ void write_emitters(YAML::Emitter& out, const std::vector<Emitter>& emitters) {
     }
     put(out, "velocity", e.velocity);
     put(out, "start", e.start);
+    put(out, "adhesion", c.adhesion);
     if (std::isfinite(e.end)) put(out, "end", e.end);  // absent: the run's end
     out << YAML::EndMap;
   }

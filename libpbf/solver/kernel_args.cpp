@@ -24,6 +24,8 @@ SolverKernels::SolverKernels(const cl::Program& program)
       update_velocity_(program, "update_velocity"),
       compute_vorticity_(program, "compute_vorticity"),
       apply_vorticity_and_viscosity_(program, "apply_vorticity_and_viscosity"),
+      compute_surface_normals_(program, "compute_surface_normals"),
+      apply_surface_tension_(program, "apply_surface_tension"),
       reduce_solver_error_(program, "reduce_solver_error"),
       count_particles_per_cell_(program, "count_particles_per_cell"),
       scatter_particles_to_cells_(program, "scatter_particles_to_cells"),
@@ -36,7 +38,7 @@ SolverKernels::SolverKernels(const cl::Program& program)
 std::vector<cl::Kernel> SolverKernels::sizing_work_group() const {
   return {predict_positions_, count_particles_per_cell_, scatter_particles_to_cells_, sort_cells_by_id_,
           reorder_particles_, find_neighbors_, compute_lambda_, compute_delta_p_, apply_delta_p_, update_velocity_,
-          compute_vorticity_, apply_vorticity_and_viscosity_};
+          compute_vorticity_, apply_vorticity_and_viscosity_, compute_surface_normals_, apply_surface_tension_};
 }
 
 cl::Kernel& SolverKernels::predict_positions(const cl::Buffer& params, const cl::Buffer& position,
@@ -93,6 +95,21 @@ cl::Kernel& SolverKernels::apply_vorticity_and_viscosity(const cl::Buffer& param
                                                          const Solids& solids) {
   return bind(apply_vorticity_and_viscosity_, params, position, velocity, vorticity, neighbor_count, neighbors, density,
               velocity_out, solids.box_min, solids.box_max, solids.poses, solids.distance_grids);
+}
+
+cl::Kernel& SolverKernels::compute_surface_normals(const cl::Buffer& params, const cl::Buffer& predicted,
+                                                   const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                                   const cl::Buffer& normal, const Solids& solids) {
+  return bind(compute_surface_normals_, params, predicted, neighbor_count, neighbors, normal, solids.box_min,
+              solids.box_max, solids.poses, solids.distance_grids);
+}
+
+cl::Kernel& SolverKernels::apply_surface_tension(const cl::Buffer& params, const cl::Buffer& predicted,
+                                                 const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                                 const cl::Buffer& normal, const cl::Buffer& velocity,
+                                                 const cl::Buffer& predicted_out, const Solids& solids) {
+  return bind(apply_surface_tension_, params, predicted, neighbor_count, neighbors, normal, velocity, predicted_out,
+              solids.box_min, solids.box_max, solids.poses, solids.distance_grids);
 }
 
 cl::Kernel& SolverKernels::reduce_solver_error(const cl::Buffer& params, const cl::Buffer& density,

@@ -51,6 +51,14 @@ class SolverKernels {
                                             const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
                                             const cl::Buffer& density, const cl::Buffer& velocity_out,
                                             const Solids& solids);
+  // kernels/surface_tension.cl: surface tension and adhesion.
+  cl::Kernel& compute_surface_normals(const cl::Buffer& params, const cl::Buffer& predicted,
+                                      const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                      const cl::Buffer& normal, const Solids& solids);
+  cl::Kernel& apply_surface_tension(const cl::Buffer& params, const cl::Buffer& predicted,
+                                    const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                    const cl::Buffer& normal, const cl::Buffer& velocity,
+                                    const cl::Buffer& predicted_out, const Solids& solids);
   /// `work_group` sizes the local scratch: one float4 per work-item.
   cl::Kernel& reduce_solver_error(const cl::Buffer& params, const cl::Buffer& density, const cl::Buffer& velocity,
                                   const cl::Buffer& partial, std::size_t work_group);
@@ -80,7 +88,8 @@ class SolverKernels {
 
  private:
   cl::Kernel predict_positions_, compute_lambda_, compute_delta_p_, apply_delta_p_, apply_delta_p_accelerated_,
-      update_velocity_, compute_vorticity_, apply_vorticity_and_viscosity_, reduce_solver_error_,
+      update_velocity_, compute_vorticity_, apply_vorticity_and_viscosity_, compute_surface_normals_,
+      apply_surface_tension_, reduce_solver_error_,
       count_particles_per_cell_, scatter_particles_to_cells_, sort_cells_by_id_, reorder_particles_, find_neighbors_,
       emit_particles_, set_live_count_;
 };

@@ -157,6 +157,8 @@ void check_float_constants(const Scene& scene, const PbfParams& p) {
       {p.scorr_k, "solver.artificial_pressure.k", "the artificial pressure's k"},
       {p.scorr_inv_w_dq, "solver.artificial_pressure.dq", "the artificial pressure's 1 / W(dq h)"},
       {p.vorticity, "solver.vorticity", "the vorticity epsilon"},
+      {p.cohesion, "solver.surface_tension", "the cohesion coefficient"},
+      {p.curvature, "solver.surface_tension", "the curvature coefficient"},
       {p.gravity[0], "solver.gravity", "gravity"},
       {p.gravity[1], "solver.gravity", "gravity"},
       {p.gravity[2], "solver.gravity", "gravity"},
@@ -258,6 +260,13 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
   p.scorr_inv_w_dq = static_cast<float>(1.0 / (w_dq - w_rest));
   p.vorticity = static_cast<float>(scene.solver.vorticity);
   p.viscosity = static_cast<float>(scene.solver.viscosity);
+  const SurfaceTensionCoefficients tension = surface_tension_coefficients(scene, c);
+  p.cohesion = static_cast<float>(tension.cohesion);
+  p.curvature = static_cast<float>(tension.curvature);
+  p.wall_adhesion = static_cast<float>(tension.adhesion_per_unit * scene.domain.adhesion);
+  if (tension.adhesion_per_unit > 0)
+    for (int k = 0; k <= PBF_WALL_SAMPLES; ++k)
+      p.adhesion_table[k] = static_cast<float>(adhesion_half_space(k * h / PBF_WALL_SAMPLES, h));
   p.coincident_r2 = static_cast<float>(1e-8 * h * h);
   p.dt = 0;  // set per step by the solver (the substeps of a frame may change)
   p.inv_dt = 0;
@@ -268,6 +277,7 @@ PbfParams make_params(const Scene& scene, const SolverConstants& c, std::uint32_
     PbfCollider& out = p.colliders[i];
     out.friction = static_cast<float>(col.friction);
     out.no_slip = col.no_slip ? 1 : 0;
+    out.adhesion = static_cast<float>(tension.adhesion_per_unit * col.adhesion);
     switch (col.shape) {
       case Collider::Shape::Sphere:
         out.type = PBF_COLLIDER_SPHERE;

@@ -17,6 +17,7 @@ void Solver::Impl::step(double step_dt, double t_start, double t_end, int step_i
   emit(t_start);
   launch(n_bound, kernels->predict_positions(params_buffer, position, velocity, predicted, solids));  // lines 1-4
   build_neighbor_grid();                                                                              // lines 5-7
+  surface_tension(solids);                                                                            // Akinci 2013
   const DensitySolve solve = solve_density(solids);                                                   // lines 8-19
   launch(n_bound, kernels->update_velocity(params_buffer, position, predicted, velocity));            // lines 21, 23
   vorticity_and_viscosity(solids);                                                                    // line 22
@@ -36,6 +37,17 @@ void Solver::Impl::vorticity_and_viscosity(const Solids& solids) {
 }
 
 void Solver::Impl::count_step(const DensitySolve& solve) {
+// Surface tension and adhesion (kernels/surface_tension.cl), an external force on the prediction
+// like gravity, but needing the neighbors: after the grid, before the solve. The normals go to
+// `delta` and the new prediction to `previous`, both free until the solve.
+void Solver::Impl::surface_tension(const Solids& solids) {
+  if (params.cohesion <= 0) return;
+  launch(n_bound, kernels->compute_surface_normals(params_buffer, predicted, neighbor_count, neighbors, delta, solids));
+  launch(n_bound, kernels->apply_surface_tension(params_buffer, predicted, neighbor_count, neighbors, delta, velocity,
+                                                 previous, solids));
+  std::swap(predicted, previous);
+}
+
   ++steps;
   frame_stats.iterations += solve.iterations;
   frame_stats.max_iterations = std::max(frame_stats.max_iterations, solve.iterations);

@@ -138,3 +138,4 @@ struct Solver::Impl {
 };
 
 }  // namespace pbf
+  void surface_tension(const Solids& solids);

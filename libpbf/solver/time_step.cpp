@@ -16,6 +16,16 @@ double cfl_substeps(const SolverSettings& s, double frame_dt, double speed) {
   return std::ceil(frame_dt * (speed + length(s.gravity) * frame_dt) / (s.cfl * s.particle_spacing) - 1e-9);
 }
 
+// The steps of a frame that keep each below a quarter of the capillary limit (0 without surface
+// tension). At the limit itself the 16 x 8 x 8 mm block of validation/drop_cases throws particles
+// off within 10 ms; at half it keeps them but jitters with twice the kinetic energy the rounding
+// releases, which hurries the rounding; a quarter and an eighth agree (its first quarter period
+// within 2%) and the settled drop keeps under 5% of that energy.
+double capillary_substeps(const Scene& scene, double frame_dt) {
+  const double limit = capillary_time_step(scene);
+  return std::isfinite(limit) ? std::ceil(frame_dt / (0.25 * limit) - 1e-9) : 0;
+}
+
 constexpr int kAutoLimitMin = 32, kAutoLimitMax = 1000;
 
 }  // namespace
@@ -33,7 +43,8 @@ int substep_limit(const Scene& scene) {
     if (g > 0) fall += std::abs(s.gravity[a]) / g * (scene.domain.box.max[a] - scene.domain.box.min[a]);
   // sqrt(v0^2 + 2 g L) <= v0 + sqrt(2 g L): no fluid of the scene gets faster by falling.
   const double fastest = launched + std::sqrt(2 * g * fall);
-  const double wanted = 2 * cfl_substeps(s, 1 / scene.output.fps, fastest);
+  const double wanted = std::max(2 * cfl_substeps(s, 1 / scene.output.fps, fastest),
+                                 capillary_substeps(scene, 1 / scene.output.fps));
   return static_cast<int>(std::clamp(wanted, double(kAutoLimitMin), double(kAutoLimitMax)));
 }
 
@@ -49,7 +60,7 @@ int Solver::Impl::choose_substeps() {
   for (const EmitterPlan& plan : plans)
     if (!plan.points.empty() && plan.start < frame_end && plan.end > frame_start)
       speed = std::max(speed, length(plan.velocity));
-  const double wanted = std::max(1.0, cfl_substeps(s, frame_dt, speed));
+  const double wanted = std::max({1.0, cfl_substeps(s, frame_dt, speed), capillary_substeps(scene, frame_dt)});
   substeps_wanted = static_cast<int>(std::min(wanted, 1e9));  // a diverged speed stays an int
   return std::min(substeps_wanted, max_substeps);
 }

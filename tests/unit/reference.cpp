@@ -404,3 +404,103 @@ std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const Constants& c, 
 }
 
 }  // namespace pbf::reference
+
+namespace pbf::reference {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Akinci et al. 2013, eq. 2 and eq. 7, as the paper writes them.
+double cohesion_kernel(double h, double r) {
+  if (r >= h || r <= 0) return 0;
+  const double a = std::pow(h - r, 3) * std::pow(r, 3);
+  return 32 / (kPi * std::pow(h, 9)) * (2 * r > h ? a : 2 * a - std::pow(h, 6) / 64);
+}
+double adhesion_kernel(double h, double r) {
+  if (2 * r <= h || r >= h) return 0;
+  return 0.007 / std::pow(h, 3.25) * std::pow(-4 * r * r / h + 6 * r - 2 * h, 0.25);
+}
+
+// The pull along the normal of a solid half-space beyond distance d, summed in cylinder
+// coordinates around the normal (height z, radius q): a midpoint rule over the solid itself.
+double adhesion_pull(double h, double d) {
+  constexpr int steps = 300;
+  double sum = 0;
+  const double dz = (h - d) / steps;
+  for (int a = 0; a < steps; ++a) {
+    const double z = d + (a + 0.5) * dz, reach = std::sqrt(std::max(h * h - z * z, 0.0)), dq = reach / steps;
+    for (int b = 0; b < steps; ++b) {
+      const double q = (b + 0.5) * dq, r = std::sqrt(q * q + z * z);
+      sum += adhesion_kernel(h, r) * (z / r) * 2 * kPi * q * dq * dz;
+    }
+  }
+  return sum;
+}
+
+}  // namespace
+
+SurfaceTension surface_tension_constants(const Constants& c, double sigma) {
+  SurfaceTension t;
+  // Midpoint sums of the paper's kernels: 2 sigma = n^2 M m gamma pi / 4 int C(r) r^4 dr.
+  constexpr int steps = 200000;
+  double moment = 0;
+  for (int k = 0; k < steps; ++k) {
+    const double r = (k + 0.5) * c.h / steps;
+    moment += cohesion_kernel(c.h, r) * std::pow(r, 4) * c.h / steps;
+  }
+  const double n = 1 / std::pow(c.spacing, 3), particle_mass = c.rest_density * std::pow(c.spacing, 3);
+  t.gamma = 8 * sigma / (kPi * n * particle_mass * n * c.mass * moment);
+  // Work of adhesion sigma (1 + cos theta) = 2 sigma adhesion = n M B int d pull(d) dd.
+  constexpr int samples = 64;
+  double work = 0;
+  for (int k = 0; k < samples; ++k) {
+    const double d = (k + 0.5) * c.h / samples;
+    work += d * adhesion_pull(c.h, d) * c.h / samples;
+  }
+  t.pull_per_adhesion = 2 * sigma / (n * particle_mass * work);
+  return t;
+}
+
+std::vector<V3> surface_normals(const Constants& c, const std::vector<V3>& x, const Neighbors& nb) {
+  std::vector<V3> n(x.size(), V3{0, 0, 0});
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (std::uint32_t j : nb[i])
+      n[i] = add(n[i], mul(c.h * c.mass / c.rest_density, spiky_gradient(c.h, sub(x[i], x[j]))));
+  return n;
+}
+
+std::vector<V3> surface_tension(const PbfParams& p, const Constants& c, const SurfaceTension& t,
+                                const std::vector<V3>& x, std::vector<V3>& v, const Neighbors& nb,
+                                const std::vector<double>& density, const Walls& w, double wall_adhesion,
+                                const std::vector<double>& collider_adhesion) {
+  const std::vector<V3> n = surface_normals(c, x, nb);
+  std::vector<V3> out(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    V3 a{0, 0, 0};
+    for (std::uint32_t j : nb[i]) {
+      const V3 r = sub(x[i], x[j]);
+      const double l = len(r), k = 2 * c.rest_density / (density[i] + density[j]);
+      V3 pair = mul(-t.gamma, sub(n[i], n[j]));
+      if (l > 0) pair = add(pair, mul(-t.gamma * c.mass * cohesion_kernel(c.h, l) / l, r));
+      a = add(a, mul(k, pair));
+    }
+    // Walls: each pulls towards itself; colliders along their normal.
+    for (int q = 0; q < 3; ++q) {
+      const double lo = x[i][q] - w.min[q], hi = w.max[q] - x[i][q];
+      if (lo < c.h) a[q] -= wall_adhesion * t.pull_per_adhesion * adhesion_pull(c.h, std::max(lo, 0.0));
+      if (hi < c.h) a[q] += wall_adhesion * t.pull_per_adhesion * adhesion_pull(c.h, std::max(hi, 0.0));
+    }
+    for (std::uint32_t k = 0; k < p.num_colliders; ++k) {
+      V3 normal;
+      const double d = collider_distance(p.colliders[k], w, k, x[i], normal);
+      if (d < c.h && collider_adhesion[k] > 0)
+        a = sub(a, mul(collider_adhesion[k] * t.pull_per_adhesion * adhesion_pull(c.h, std::max(d, 0.0)), normal));
+    }
+    v[i] = add(v[i], mul(c.dt, a));
+    out[i] = collide(p, c, add(x[i], mul(c.dt * c.dt, a)), w);
+  }
+  return out;
+}
+
+}  // namespace pbf::reference

@@ -71,4 +71,21 @@ std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const Constants& c, 
                                         const std::vector<V3>& v, const std::vector<V3>& omega, const Neighbors& nb,
                                         const std::vector<double>& density, const Walls& w);
 
+/// Akinci et al. 2013's surface tension from sigma (N/m), derived here from the paper's kernels by
+/// midpoint sums: the pair-force gamma, and the adhesion pull (m/s^2 per unit of its half-space
+/// sum) of a solid whose adhesion is 1.
+struct SurfaceTension {
+  double gamma = 0, pull_per_adhesion = 0;
+};
+SurfaceTension surface_tension_constants(const Constants& c, double sigma);
+/// n_i = h sum_j (m / rho_0) grad W_ij.
+std::vector<V3> surface_normals(const Constants& c, const std::vector<V3>& x, const Neighbors& nb);
+/// The acceleration a from cohesion and curvature between neighbors (K_ij = 2 rho_0 / (rho_i + rho_j),
+/// rho with the solids' share), adhesion to the walls and to each collider with its adhesion:
+/// v becomes v + dt a; returns the prediction x + dt^2 a, kept out of the solids.
+std::vector<V3> surface_tension(const PbfParams& p, const Constants& c, const SurfaceTension& t,
+                                const std::vector<V3>& x, std::vector<V3>& v, const Neighbors& nb,
+                                const std::vector<double>& density, const Walls& w, double wall_adhesion,
+                                const std::vector<double>& collider_adhesion);
+
 }  // namespace pbf::reference

@@ -391,6 +391,53 @@ TEST_CASE("vorticity and XSPH viscosity match the reference", "[vorticity][xsph]
                 1e-3);
 }
 
+TEST_CASE("surface tension and adhesion match the reference, walls and colliders included", "[surface_tension]") {
+  Fixture f(900, 31);
+  // sigma large enough that the cohesion dominates float noise; walls and both colliders wet.
+  constexpr double sigma = 0.5, wall_adhesion = 0.7;
+  const std::vector<double> collider_adhesion = {1.0, 0.3};
+  f.scene.solver.surface_tension = sigma;
+  f.scene.domain.adhesion = wall_adhesion;
+  for (std::size_t k = 0; k < f.scene.colliders.size(); ++k) f.scene.colliders[k].adhesion = collider_adhesion[k];
+  const std::size_t n = f.x.size();
+  f.params = make_params(f.scene, f.constants, static_cast<std::uint32_t>(n));
+  f.params.dt = static_cast<float>(kTestDt);
+  f.params.inv_dt = static_cast<float>(1 / kTestDt);
+
+  // The host's coefficients against the reference's own derivation from the paper's kernels.
+  const reference::SurfaceTension want = reference::surface_tension_constants(f.ref, sigma);
+  const SurfaceTensionCoefficients got = surface_tension_coefficients(f.scene, f.constants);
+  CHECK(got.gamma == Approx(want.gamma).epsilon(1e-6));
+  CHECK(got.adhesion_per_unit == Approx(want.pull_per_adhesion).epsilon(1e-3));
+  REQUIRE(got.gamma > 0);
+
+  const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
+  // At rest, so the velocity afterwards is dt a itself, not a small change of a larger value.
+  std::vector<V3> v(n, V3{0, 0, 0});
+  std::vector<double> density, lambda;
+  reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, density, lambda);
+  std::vector<float> density_f(density.begin(), density.end());
+  density.assign(density_f.begin(), density_f.end());
+  std::vector<std::uint32_t> counts(n);
+  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
+  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), vel = upload(to_float4(v)),
+             cnt = upload(counts), lists = upload(device_neighbor_lists(nb, f.params)),
+             normal = upload(std::vector<float>(4 * n)), predicted_out = upload(std::vector<float>(4 * n));
+  run(kernels().compute_surface_normals(params, pos, cnt, lists, normal, f.resting_solids()), n);
+  const std::vector<float> normal_and_density = download<float>(normal, 4 * n);
+  check_vectors(from_float4(normal_and_density), reference::surface_normals(f.ref, f.x, nb), 1e-3);
+  for (std::size_t i = 0; i < n; ++i) {
+    INFO("particle " << i);
+    REQUIRE(close(normal_and_density[4 * i + 3], density[i], f.ref.rest_density));
+  }
+
+  run(kernels().apply_surface_tension(params, pos, cnt, lists, normal, vel, predicted_out, f.resting_solids()), n);
+  const std::vector<V3> want_predicted =
+      reference::surface_tension(f.params, f.ref, want, f.x, v, nb, density, f.walls, wall_adhesion, collider_adhesion);
+  check_vectors(from_float4(download<float>(vel, 4 * n)), v, 2e-3);
+  check_vectors(from_float4(download<float>(predicted_out, 4 * n)), want_predicted, 1e-5);
+}
+
 TEST_CASE("walls are fluid at rest: the rest lattice beside walls, edges and a corner is at rest density",
           "[walls]") {
   // A block of rest lattice filling a box corner: every particle's density must be rest density,

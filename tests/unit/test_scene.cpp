@@ -114,9 +114,11 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
   CHECK(sa.artificial_pressure.dq == sb.artificial_pressure.dq);
   CHECK(sa.vorticity == sb.vorticity);
   CHECK(sa.viscosity == sb.viscosity);
+  CHECK(sa.surface_tension == sb.surface_tension);
   CHECK(sa.max_particles == sb.max_particles);
 
   check_box(a.domain.box, b.domain.box);
+  CHECK(a.domain.adhesion == b.domain.adhesion);
   REQUIRE(a.domain.animation.has_value() == b.domain.animation.has_value());
   if (a.domain.animation) {
     CHECK(a.domain.animation->type == b.domain.animation->type);
@@ -137,6 +139,7 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
     CHECK(a.colliders[i].shape == b.colliders[i].shape);
     check_box(a.colliders[i].box, b.colliders[i].box);
     check_sphere(a.colliders[i].sphere, b.colliders[i].sphere);
+    CHECK(a.colliders[i].adhesion == b.colliders[i].adhesion);
   }
   REQUIRE(a.emitters.size() == b.emitters.size());
   for (std::size_t i = 0; i < a.emitters.size(); ++i) {
@@ -244,8 +247,10 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   CHECK(s.solver.artificial_pressure.dq == 0.25);
   CHECK(s.solver.vorticity == 0.001);
   CHECK(s.solver.viscosity == 0.02);
+  CHECK(s.solver.surface_tension == 0.05);
 
   check_box(s.domain.box, {{-0.1, 0, 0}, {1.5, 0.8, 0.6}});
+  CHECK(s.domain.adhesion == 0.3);
   REQUIRE(s.domain.animation);
   CHECK(s.domain.animation->type == pbf::WallAnimation::Type::Compress);
   CHECK(s.domain.animation->wall == pbf::WallAnimation::Wall::BothZ);
@@ -265,6 +270,8 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   check_box(s.colliders[0].box, {{0.8, -0.1, 0.2}, {0.9, 0.2, 0.4}});  // reaches through the floor
   CHECK(s.colliders[1].shape == pbf::Collider::Shape::Sphere);
   check_sphere(s.colliders[1].sphere, {{1.0, 0.2, 0.3}, 0.08});
+  CHECK(s.colliders[0].adhesion == 0);  // the default
+  CHECK(s.colliders[1].adhesion == 0.8);
 
   CHECK(s.solver.max_particles == 90000);
   REQUIRE(s.emitters.size() == 3);
@@ -329,6 +336,8 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.solver.artificial_pressure.dq == 0.2);
   CHECK(s.solver.vorticity == 0);
   CHECK(s.solver.viscosity == 0.01);
+  CHECK(s.solver.surface_tension == 0);
+  CHECK(s.domain.adhesion == 0);
   CHECK_FALSE(s.domain.animation);
   REQUIRE(s.fluid.size() == 1);
   check_vec(s.fluid[0].velocity, {0, 0, 0});
@@ -536,7 +545,8 @@ TEST_CASE("the broken corpus holds a refused file for every rule of bad input th
        {"substeps_zero.yaml", "fps_zero.yaml", "fps_infinite.yaml", "frames_too_many.yaml", "viscosity_above_one.yaml",
         "vorticity_negative.yaml", "spacing_negative.yaml", "relaxation_zero.yaml", "rest_density_too_large.yaml",
         "animation_period_zero.yaml", "preview_width_small.yaml", "checkpoint_keep_zero.yaml",
-        "emitter_end_before_start.yaml", "emitter_disc_velocity_backwards.yaml", "emitter_box_zero_velocity.yaml"},
+        "emitter_end_before_start.yaml", "emitter_disc_velocity_backwards.yaml", "emitter_box_zero_velocity.yaml",
+        "surface_tension_negative.yaml", "adhesion_above_one.yaml"},
        ": expected "},
       {"an unknown key, the nearest known one suggested",
        {"unknown_key_top.yaml", "unknown_key_solver.yaml", "unknown_key_surface.yaml", "unknown_key_fluid_entry.yaml",

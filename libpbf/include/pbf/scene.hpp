@@ -62,6 +62,7 @@ struct Collider {
   ShapeFile file;          ///< Mesh, Vdb
   double friction = 0;     ///< share of the tangential velocity lost per 1/60 s of contact, 0 to 1
   bool no_slip = true;     ///< XSPH drags the fluid along with the solid (false: free slip)
+  double adhesion = 0;     ///< how the fluid wets it with surface tension on: (1 + cos contact angle) / 2, 0 to 1
   std::optional<ColliderAnimation> animation;
 };
 
@@ -207,6 +208,7 @@ struct SolverSettings {
   ArtificialPressure artificial_pressure;
   double vorticity = 0.0;
   double viscosity = 0.01;
+  double surface_tension = 0;  ///< sigma, N/m (water 0.0728); 0: off
   /// Particle capacity allocated on the device; 0 (auto): the initial fluid plus everything the
   /// emitters inject by the last frame.
   std::uint32_t max_particles = 0;
@@ -235,6 +237,7 @@ struct Scene {
 
   /// Where to report a problem with `key_path`: its value's position when the file gives it,
   /// else the position of the nearest enclosing section the file gives, else the file alone.
+  double adhesion = 0;  ///< of its walls, as Collider::adhesion
   FileLoc where(const std::string& key_path) const;
 };
 

@@ -87,6 +87,20 @@ LatticeFill fill_lattice_for_device(const Scene& scene, const DeviceInfo& device
 std::uint64_t device_capacity(const Scene& scene, const std::vector<EmitterPlan>& plans, std::uint64_t initial,
                               const DeviceInfo& device);
 
+/// Surface tension (Akinci et al. 2013) as the kernels apply it, from solver.surface_tension (all 0
+/// when it is 0): gamma of the pair forces, the cohesion and curvature coefficients the device gets,
+/// and the adhesion pull (m/s^2 per unit of the half-space table) of a solid whose `adhesion` is 1.
+struct SurfaceTensionCoefficients {
+  double gamma = 0, cohesion = 0, curvature = 0, adhesion_per_unit = 0;
+};
+SurfaceTensionCoefficients surface_tension_coefficients(const Scene& scene, const SolverConstants& constants);
+/// Akinci's adhesion kernel integrated over a solid filling the half-space beyond distance d: the
+/// pull along its normal on a particle at d, dimensionless (kernel radius h).
+double adhesion_half_space(double d, double h);
+/// The capillary limit on the time step (Brackbill et al. 1992), sqrt(rho_0 s^3 / (2 pi sigma)):
+/// capillary waves of the particle spacing s stay resolved below it. Infinite without surface tension.
+double capillary_time_step(const Scene& scene);
+
 /// The scene with solver-chosen values (relaxation) filled in, as the run writes it.
 Scene resolve_solver_defaults(Scene scene);
 
@@ -97,8 +111,9 @@ Scene block_in_tank(std::size_t particles);
 
 /// The most substeps a frame of CFL substeps may take: solver.max_substeps, or when it is auto,
 /// twice what the CFL rule asks for at the fastest speed the scene can reach (its fastest initial
-/// or emitted velocity plus a fall through the whole domain along gravity), at least 32 and at
-/// most 1000. The bound keeps a diverging flow from taking runaway steps.
+/// or emitted velocity plus a fall through the whole domain along gravity), and no fewer than the
+/// capillary limit needs; at least 32 and at most 1000. The bound keeps a diverging flow from taking
+/// runaway steps. Auto substeps are the CFL rule's and at least the capillary limit's.
 int substep_limit(const Scene& scene);
 
 /// What the solve did over one frame's substeps.

@@ -48,11 +48,13 @@ solver:
   artificial_pressure: { k: 0.05, n: 3, dq: 0.25 }
   vorticity: 0.001
   viscosity: 0.02
+  surface_tension: 0.05
   max_particles: 90000
 
 domain:
   min: [-0.1, 0, 0]
   max: [1.5, 0.8, 0.6]
+  adhesion: 0.3
   animation:
     type: compress
     wall: both_z
@@ -67,6 +69,7 @@ fluid:
 colliders:
   - box: { min: [0.8, -0.1, 0.2], max: [0.9, 0.2, 0.4] }
   - sphere: { center: [1.0, 0.2, 0.3], radius: 0.08 }
+    adhesion: 0.8
 
 emitters:
   - disc: { center: [0.5, 0.3, 0.3], normal: [3, 4, 0], radius: 0.05 }
