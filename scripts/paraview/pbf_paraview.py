@@ -1,6 +1,8 @@
 # pbf output folder -> ParaView, ready to play: the particle series as Point Gaussian spheres of
 # radius spacing / 2 coloured by speed (|velocity|, one colour scale for the whole run), the
-# colliders and the domain box, the time steps of the PVD on the animation bar.
+# whitewater series (whitewater/<name>.pvd, where pbf wrote it: spray, foam, bubbles) as white
+# Point Gaussian spheres of radius spacing / 4, the colliders and the domain box, the time steps of
+# the PVD on the animation bar.
 #
 #   pvpython scripts/paraview/pbf_paraview.py OUTDIR [--screenshot FRAME PNG]
 #       writes OUTDIR/<name>.pvsm; then: paraview --state=OUTDIR/<name>.pvsm
@@ -72,6 +74,16 @@ def open_folder(folder):
         lut.AutomaticRescaleRangeMode = "Never"
     shown.SetScalarBarVisibility(view, True)
 
+    # Whitewater: white points, point data velocity, type (0 spray, 1 foam, 2 bubble), age, id.
+    whitewater_pvd = os.path.join(folder, "whitewater", name + ".pvd")
+    if os.path.isfile(whitewater_pvd):
+        whitewater = PVDReader(registrationName=name + " whitewater", FileName=whitewater_pvd)
+        white = Show(whitewater, view)
+        white.SetRepresentationType("Point Gaussian")
+        white.GaussianRadius = spacing / 4  # half the particles' radius
+        white.ColorArrayName = ["POINTS", ""]  # solid colour, not an array
+        white.AmbientColor = white.DiffuseColor = [1.0, 1.0, 1.0]
+
     domain = scene.get("domain")
     if domain:
         box = Box(registrationName="domain")
@@ -118,6 +130,9 @@ def main(argv):
     parser.add_argument("--screenshot", nargs=2, metavar=("FRAME", "PNG"))
     args = parser.parse_args(argv)
     name, view, particles = open_folder(args.folder)
+    whitewater = os.path.join(os.path.abspath(args.folder), "whitewater", name + ".pvd")
+    if os.path.isfile(whitewater):
+        print("pbf: whitewater %s as white points" % whitewater)
     state = os.path.join(os.path.abspath(args.folder), name + ".pvsm")
     SaveState(state)
     print("pbf: wrote %s; open it with: paraview --state=%s" % (state, state))

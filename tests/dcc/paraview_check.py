@@ -2,7 +2,10 @@
 # Opens a pbf folder with scripts/paraview/pbf_paraview.py and checks what a ParaView user gets:
 # every frame on the time bar at f / fps, Point Gaussian spheres of radius spacing / 2 coloured by
 # speed = |velocity| on one scale for the run, colliders; the saved state loads again; ParaView's
-# PLY reader reads the PLY particles where the VTU has them. Exits 1 on a failed check.
+# PLY reader reads the PLY particles where the VTU has them; where OUTDIR has whitewater/<name>.pvd
+# (tests/dcc/make_whitewater.py), the whitewater as white Point Gaussian points of radius
+# spacing / 4 with, on every frame, the whitewater PLY's points and its type, age and id arrays.
+# Exits 1 on a failed check.
 import math
 import os
 import struct
@@ -75,6 +78,42 @@ for f, t in enumerate(times):
           "frame %d: ParaView's PLY reader: the same %d points, bounds %s" %
           (f, ply_data.GetNumberOfPoints(), tuple(round(b, 4) for b in ply_data.GetBounds())))
     Delete(ply)
+def whitewater_records(path):
+    """(x, y, z, type, age, id) of each vertex of a whitewater PLY (x y z vx vy vz float32, type
+    uint8, age float32, id uint32, little endian, packed), read here with struct."""
+    with open(path, "rb") as f:
+        data = f.read()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    count = int(next(l.split()[2] for l in data[:end].decode().splitlines() if l.startswith("element vertex")))
+    return [struct.unpack_from("<6fBfI", data, end + 33 * i) for i in range(count)]
+
+
+whitewater_pvd = os.path.join(folder, "whitewater", name + ".pvd")
+whitewater = FindSource(name + " whitewater")
+if os.path.isfile(whitewater_pvd):
+    white = GetDisplayProperties(whitewater, view) if whitewater else None
+    check(white is not None and white.Visibility == 1 and white.Representation == "Point Gaussian" and
+          abs(white.GaussianRadius - spacing / 4) < 1e-12 and list(white.DiffuseColor) == [1, 1, 1] and
+          white.ColorArrayName[1] == "", "whitewater shown: white Point Gaussian, radius %g = spacing / 4"
+          % (white.GaussianRadius if white else -1))
+    check(whitewater is not None and list(whitewater.TimestepValues) == times, "whitewater on the same time steps")
+    counts = []
+    for f, t in enumerate(times if whitewater else []):
+        whitewater.UpdatePipeline(t)
+        data = servermanager.Fetch(whitewater)
+        records = whitewater_records(os.path.join(folder, "whitewater", "%s.%04d.ply" % (name, f)))
+        counts.append(len(records))
+        arrays = [data.GetPointData().GetArray(a) for a in ("type", "age", "id", "velocity")]
+        same = data.GetNumberOfPoints() == len(records) and None not in arrays and all(
+            data.GetPoint(i) == r[:3] and arrays[0].GetValue(i) == r[6] and arrays[1].GetValue(i) == r[7] and
+            arrays[2].GetValue(i) == r[8] and arrays[3].GetTuple3(i) == r[3:6] for i, r in enumerate(records))
+        check(same and arrays[0].GetDataTypeAsString() == "unsigned char",
+              "frame %d: whitewater %d points, their positions, type (uint8: %s), age, id and velocity the PLY's"
+              % (f, data.GetNumberOfPoints(), "".join(str(int(r[6])) for r in records[:9])))
+    check(0 in counts and max(counts or [0]) > 100, "whitewater counts per frame %s" % counts)
+else:
+    check(whitewater is None, "no whitewater/%s.pvd: no whitewater source" % name)
+
 lut_range = shown.LookupTable.RGBPoints[0], shown.LookupTable.RGBPoints[-4]
 check(abs(lut_range[0]) < 1e-12 and abs(lut_range[1] - top) < 1e-3 * max(top, 1e-9),
       "one colour scale 0..%.4f m/s (max speed of the run: %.4f)" % (lut_range[1], top))
@@ -90,7 +129,9 @@ SaveState(state)
 ResetSession()
 LoadState(state)
 reloaded = [k[0] for k in GetSources()]
-check((name + " particles") in reloaded and "speed" in reloaded, "the saved state loads again: %s" % sorted(reloaded))
+check((name + " particles") in reloaded and "speed" in reloaded and
+      ((name + " whitewater") in reloaded) == os.path.isfile(whitewater_pvd),
+      "the saved state loads again: %s" % sorted(reloaded))
 
 print("paraview check: %d failures" % len(failures))
 if failures:

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # CTest: simulate tests/data/dcc/small_dam.yaml and check it with scripts/paraview/pbf_paraview.py
-# in pvbatch (under xvfb-run). Exit 77 (CTest SKIP) where ParaView or its Python modules are absent.
+# in pvbatch (under xvfb-run), with a synthetic whitewater sequence (tests/dcc/make_whitewater.py)
+# and without. Exit 77 (CTest SKIP) where ParaView or its Python modules are absent.
 set -euo pipefail
 pbf=$1 source=$2
 modules=/opt/pbf/paraview-python/usr/lib/python3/dist-packages   # see scripts/install-deps.sh
@@ -11,6 +12,9 @@ done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$pbf" run "$source/tests/data/dcc/small_dam.yaml" -o "$work/out" -q
+# The same folder without and with whitewater (synthetic, as pbf writes it: PLY, VTU, PVD).
+cp -r "$work/out" "$work/plain"
+python3 "$source/tests/dcc/make_whitewater.py" "$work/out" --vtu
 # One X server for both runs (pvbatch needs GLX; Debian's ParaView has no offscreen-only build),
 # its number searched from one that depends on this process. On a loaded machine Xvfb sometimes
 # is not accepting connections when pvbatch starts ("bad X server connection"): that, and only
@@ -19,6 +23,7 @@ for attempt in 1 2 3; do
   status=0
   PYTHONPATH="$modules" xvfb-run -a -n $((100 + $$ % 800 + attempt)) bash -euo pipefail -c '
     pvbatch "$1/tests/dcc/paraview_check.py" "$2/out" "$1/scripts" "$2"
+    pvbatch "$1/tests/dcc/paraview_check.py" "$2/plain" "$1/scripts" "$2" | grep -E "^(FAILED|paraview check|ok .*whitewater)"
     # The command the docs give writes the state file into the folder.
     pvbatch "$1/scripts/paraview/pbf_paraview.py" "$2/out" | grep "^pbf: "' bash "$source" "$work" \
     > "$work/pvbatch.log" 2>&1 || status=$?
@@ -28,3 +33,4 @@ for attempt in 1 2 3; do
 done
 [ "$status" -eq 0 ] || exit 1
 test -s "$work/out/small_dam.pvsm"
+grep -q "small_dam whitewater" "$work/out/small_dam.pvsm"
