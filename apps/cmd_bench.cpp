@@ -25,7 +25,13 @@ struct BenchArgs {
   std::string device;
   std::string mode = "accuracy";  // or "fixed"
   double seconds = 1;             // simulated seconds per size in the accuracy mode
+  bool whitewater = false;        // whitewater on at its defaults
 };
+
+Scene with_whitewater(Scene s, bool on) {
+  s.whitewater.enabled = on;
+  return s;
+}
 
 double peak_rss_mib() {
   rusage usage{};
@@ -67,8 +73,8 @@ InputError size_refused(std::size_t target, const SceneError& e) {
 }
 
 // One simulated second (or --seconds) as a user runs it: whole frames, the solver's choices.
-void bench_accuracy(std::size_t target, double sim_seconds, const std::string& device) {
-  const Scene scene = block_in_tank(target);
+void bench_accuracy(std::size_t target, double sim_seconds, const std::string& device, bool whitewater) {
+  const Scene scene = with_whitewater(block_in_tank(target), whitewater);
   ClContext cl(device, false);
   const std::unique_ptr<Solver> made = [&] {
     try {
@@ -131,8 +137,8 @@ Scene dam_break_with(std::size_t particles) {
   return resolve_solver_defaults(s);
 }
 
-void bench_fixed(std::size_t target, int frames_arg, const std::string& device) {
-  const Scene scene = dam_break_with(target);
+void bench_fixed(std::size_t target, int frames_arg, const std::string& device, bool whitewater) {
+  const Scene scene = with_whitewater(dam_break_with(target), whitewater);
   // The count as the solver will fill it, for the frames to time (the fill checks first).
   std::size_t n = 0;
   try {
@@ -211,7 +217,8 @@ void add_bench_command(CLI::App& app, Commands& commands) {
               "--mode fixed: 4 iterations, 2 substeps per frame at 30 fps on scenes/dam_break.yaml's column, 24\n"
               "layers deep at every size (wider for more particles); steps/s and each kernel's share of device time\n"
               "(OpenCL profiling events, a second pass). Both print the flow's energy and compression and say\n"
-              "NOT HELD when the flow gained energy or packed particles. No files are written.");
+              "NOT HELD when the flow gained energy or packed particles. --whitewater adds spray, foam and bubbles.\n"
+              "No files are written.");
   sub->add_option("--sizes", *sizes, "Particle counts, comma separated (k and m suffixes)")->capture_default_str();
   sub->add_option("--frames", args->frames, "--mode fixed: frames to time per size (default: about 2 million particle-frames)")
       ->check(CLI::Range(1, 100000));
@@ -222,11 +229,13 @@ void add_bench_command(CLI::App& app, Commands& commands) {
   sub->add_option("--seconds", args->seconds, "--mode accuracy: simulated seconds per size")
       ->check(CLI::Range(0.01, 100.0))
       ->capture_default_str();
+  sub->add_flag("--whitewater", args->whitewater,
+                "Turn whitewater on at its defaults (its kernels then show in --mode fixed's shares)");
   commands.push_back({sub, [args, sizes] {
                         args->sizes = parse_sizes(*sizes);
                         for (std::size_t n : args->sizes) {
-                          if (args->mode == "accuracy") bench_accuracy(n, args->seconds, args->device);
-                          else bench_fixed(n, args->frames, args->device);
+                          if (args->mode == "accuracy") bench_accuracy(n, args->seconds, args->device, args->whitewater);
+                          else bench_fixed(n, args->frames, args->device, args->whitewater);
                         }
                         return 0;
                       }});

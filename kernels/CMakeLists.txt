@@ -9,4 +9,5 @@ pbf_embed_kernels(TARGET pbf_kernels SOURCES
   surface_tension.cl
   emit.cl
   layout.cl
+  whitewater.cl
 )

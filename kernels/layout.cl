@@ -16,4 +16,9 @@ __kernel void report_shared_layout(__global const PbfParams* s, __global uint* o
   out[n++] = sizeof(PbfSink);
   __global const PbfSink* k = (__global const PbfSink*)s;  /* for its offsets only */
   out[n++] = (uint)((__global const char*)&k->type - (__global const char*)k);
+  out[n++] = sizeof(PbfWhitewater);
+  __global const PbfWhitewater* w = (__global const PbfWhitewater*)s;
+  out[n++] = (uint)((__global const char*)&w->lifetime - (__global const char*)w);
+  out[n++] = (uint)((__global const char*)&w->capacity - (__global const char*)w);
+  out[n++] = (uint)((__global const char*)&w->bubble_above - (__global const char*)w);
 }

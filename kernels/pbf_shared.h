@@ -128,6 +128,24 @@ typedef struct PbfSink {
   pbf_int pad[3];
 } PbfSink;
 
+/* Whitewater (kernels/whitewater.cl), from the scene's whitewater section (solver/whitewater.cpp). */
+#define PBF_WHITEWATER_MAX_EMIT 16  /* diffuse particles one fluid particle emits in one step, at most */
+typedef struct PbfWhitewater {
+  pbf_float trapped_air[4];  /* ramp from, to; emission rate per second at full potential; unused */
+  pbf_float wave_crest[4];
+  pbf_float speed[4];        /* ramp from, to (m/s); unused x 2 */
+  pbf_float lifetime;        /* s, of foam (x 0.5..1.5 per particle) */
+  pbf_float drag;            /* of air on spray, 1/s */
+  pbf_float buoyancy;        /* bubbles rise at buoyancy x g */
+  pbf_float bubble_drag;     /* share of the fluid's relative velocity a bubble takes on per step */
+  pbf_float emit_radius;     /* m: half a particle spacing */
+  pbf_float spread;          /* radial velocity at the rim, a share of the emitter's speed */
+  pbf_uint capacity;         /* diffuse particles at most */
+  pbf_uint spray_below;      /* fluid neighbors within h: fewer is spray */
+  pbf_uint bubble_above;     /* more is a bubble; between, foam */
+  pbf_uint pad[3];
+} PbfWhitewater;
+
 /* Counters the device raises when something needs the host's attention. */
 typedef struct PbfCounters {
   pbf_uint neighbor_overflow;  /* particles whose neighbor list was truncated */

@@ -17,3 +17,5 @@ domain:
 
 fluid:
   - box: { min: [0, 0, 0], max: [0.5, 0.6, 0.5] }
+
+whitewater: { enabled: true }   # spray, foam and bubbles: whitewater/, white in the previews

@@ -29,3 +29,5 @@ emitters:
 
 sinks:
   - box: { min: [0.85, 0, 0], max: [1.0, 0.04, 0.15] }
+
+whitewater: { enabled: true }   # spray, foam and bubbles: whitewater/, white in the previews

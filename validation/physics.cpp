@@ -9,6 +9,9 @@
 
 #include "drop_cases.hpp"
 #include "physics_cases.hpp"
+#include "pbf/cl.hpp"
+#include "pbf/scene.hpp"
+#include "pbf/solver.hpp"
 
 using namespace pbf::validation;
 
@@ -30,16 +33,47 @@ SolverChoice solver_choice(const std::map<std::string, std::string>& o) {
   return c;
 }
 
+// Whitewater over a run of `scene` (on at its settings, or the defaults): per frame the counts of
+// spray, foam and bubbles, and when the fluid first reaches the far wall (x within a spacing of
+// the domain's max): where breaking starts in a dam break.
+void print_whitewater(pbf::Scene scene, int every) {
+  scene.whitewater.enabled = true;
+  pbf::ClContext cl("", false);
+  pbf::Solver solver(scene, cl);
+  std::printf("whitewater over %s: %zu fluid particles, %d frames at %g fps\n", scene.name.c_str(),
+              solver.num_particles(), scene.output.frames, scene.output.fps);
+  double impact = -1;
+  std::size_t peak = 0, most[3] = {0, 0, 0};
+  for (int f = 1; f <= scene.output.frames; ++f) {
+    solver.advance_frame();
+    const pbf::ParticleFrame frame = solver.read_frame(f);
+    double far = -1e30;
+    for (std::size_t i = 0; i < frame.size(); ++i) far = std::max(far, static_cast<double>(frame.positions[3 * i]));
+    if (impact < 0 && far > scene.domain.box.max[0] - scene.solver.particle_spacing) impact = frame.time;
+    std::size_t c[3] = {0, 0, 0};
+    for (std::uint8_t t : frame.whitewater.types) ++c[t];
+    for (int k = 0; k < 3; ++k) most[k] = std::max(most[k], c[k]);
+    peak = std::max(peak, frame.whitewater.size());
+    if (f % every == 0)
+      std::printf("  t %.3f s: spray %zu, foam %zu, bubbles %zu (dropped at the cap so far %llu)\n", frame.time, c[0], c[1],
+                  c[2], static_cast<unsigned long long>(frame.whitewater.dropped));
+  }
+  std::printf("  fluid at the far wall from t %.3f s; peak %zu; most spray %zu, foam %zu, bubbles %zu\n", impact, peak,
+              most[0], most[1], most[2]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string which = argc >= 2 ? argv[1] : "";
-  if (which != "pool" && which != "dam" && which != "drop") {
+  if (which != "pool" && which != "dam" && which != "drop" && which != "whitewater") {
     std::fprintf(stderr,
                  "usage: pbf-physics pool [layers=20 spacing=0.015 width=8 seconds=3 first_step=N]\n"
                  "       pbf-physics dam  [a=0.1 spacing=0.01 depth=0.05 seconds=0 quantile=0.95]\n"
                  "  both: substeps= iterations= error= cfl= fps= chebyshev=   (absent: the scene defaults)\n"
-                 "       pbf-physics drop [length=0.016 width=0.008 spacing=0.0005 sigma=0.0728 seconds=0.3 fps=500]\n");
+                 "       pbf-physics drop [length=0.016 width=0.008 spacing=0.0005 sigma=0.0728 seconds=0.3 fps=500]\n"
+                 "       pbf-physics whitewater [SCENE.yaml (default scenes/dam_break.yaml)] [every=3]\n"
+                 "         counts of spray, foam and bubbles over the scene's run, then over a still pool\n");
     return 2;
   }
   std::map<std::string, std::string> o;
@@ -47,6 +81,19 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     const auto eq = arg.find('=');
     if (eq != std::string::npos) o[arg.substr(0, eq)] = arg.substr(eq + 1);
+  }
+  if (which == "whitewater") {
+    const std::string file = argc >= 3 && std::string(argv[2]).find('=') == std::string::npos ? argv[2]
+                                                                                              : "scenes/dam_break.yaml";
+    const int every = std::max(1, static_cast<int>(num(o, "every", 3)));
+    print_whitewater(pbf::load_scene(file), every);
+    print_whitewater(pbf::load_scene_from_string("name: still_pool\noutput: { fps: 30, frames: 60 }\n"
+                                                 "solver: { particle_spacing: 0.025 }\n"
+                                                 "domain: { min: [0, 0, 0], max: [1.6, 0.8, 0.5] }\n"
+                                                 "fluid:\n  - box: { min: [0, 0, 0], max: [1.6, 0.2, 0.5] }\n",
+                                                 "still_pool"),
+                     30);
+    return 0;
   }
   if (which == "drop") {
     DropCase c;

@@ -2,7 +2,10 @@
 //   "PBFCKPT\0"  u32 version  u32 particle count n  u64 scene hash  i32 frame  u32 reserved  u64 steps
 //   3 x (u32 length, bytes): device name, driver, build (see DeviceRecord)
 //   u32 next id  u32 emitter count m  u64 batches emitted[m]
+//   u32 whitewater count w  u32 whitewater next id  u32 whitewater dropped        (version 4)
 //   f32 positions[4n]  f32 velocities[4n]  f32 densities[n]  u32 ids[n]
+//   f32 whitewater positions[4w] (x y z age)  f32 whitewater velocities[4w] (vx vy vz type)
+//   u32 whitewater ids[w]                                                          (version 4)
 //   u64 FNV-1a of every byte before it
 //
 // The checksum finds corruption; it proves nothing about the content. So reading checks the
@@ -26,10 +29,12 @@ namespace pbf {
 namespace {
 
 constexpr char kMagic[8] = {'P', 'B', 'F', 'C', 'K', 'P', 'T', '\0'};
-constexpr std::uint32_t kVersion = 3;  // 3: next id and emitter progress (emitters and sinks)
+constexpr std::uint32_t kVersion = 4;  // 3: next id and emitter progress (emitters and sinks); 4: whitewater
+constexpr std::uint32_t kOldestVersion = 3;  // read as without whitewater
 constexpr std::size_t kFixedHeader = 8 + 4 + 4 + 8 + 4 + 4 + 8;
 constexpr std::uint32_t kMaxText = 4096;  ///< bound on each DeviceRecord string
 constexpr std::size_t kBytesPerParticle = 4 * 4 + 4 * 4 + 4 + 4;
+constexpr std::size_t kBytesPerWhitewater = 4 * 4 + 4 * 4 + 4;
 constexpr std::uint32_t kMaxEmitters = scene_limits::kMaxEmitters;
 
 class Writer {
@@ -107,16 +112,16 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
   if (file_size < kFixedHeader + 3 * 4 + sizeof(std::uint64_t)) throw CheckpointError(name + ": not a pbf checkpoint");
 
   // The header first: it must say how large the file is before the file is read.
-  const std::size_t longest_head = kFixedHeader + 3 * (4 + kMaxText) + 8 + 8 * kMaxEmitters;
+  const std::size_t longest_head = kFixedHeader + 3 * (4 + kMaxText) + 8 + 8 * kMaxEmitters + 12;
   const std::string head =
       read_bytes(path, longest_head < file_size ? longest_head : static_cast<std::size_t>(file_size));
   if (std::memcmp(head.data(), kMagic, sizeof kMagic) != 0) throw CheckpointError(name + ": not a pbf checkpoint");
   Reader h(head, name);
   h.get<std::array<char, 8>>();
   const auto version = h.get<std::uint32_t>();
-  if (version != kVersion)
-    throw CheckpointError(name + ": checkpoint version " + std::to_string(version) + ", this pbf reads version " +
-                          std::to_string(kVersion));
+  if (version < kOldestVersion || version > kVersion)
+    throw CheckpointError(name + ": checkpoint version " + std::to_string(version) + ", this pbf reads versions " +
+                          std::to_string(kOldestVersion) + " to " + std::to_string(kVersion));
   const std::uint64_t n = h.get<std::uint32_t>();
   if (capacity && n > *capacity)
     throw CheckpointError(name + ": checkpoint holds " + std::to_string(n) + " particles, the scene holds at most " +
@@ -129,7 +134,15 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
   h.get<std::uint32_t>();
   const std::uint64_t emitters = h.get<std::uint32_t>();
   if (emitters > kMaxEmitters) throw CheckpointError(name + ": checkpoint header is corrupt (emitter count)");
-  const std::uint64_t expected = h.offset() + 8 * emitters + n * kBytesPerParticle + sizeof(std::uint64_t);
+  std::uint64_t white = 0;
+  if (version >= 4) {
+    for (std::uint64_t e = 0; e < emitters; ++e) h.get<std::uint64_t>();
+    white = h.get<std::uint32_t>();
+    h.get<std::uint32_t>();
+    h.get<std::uint32_t>();
+  }
+  const std::uint64_t expected = h.offset() + (version >= 4 ? 0 : 8 * emitters) + n * kBytesPerParticle +
+                                 white * kBytesPerWhitewater + sizeof(std::uint64_t);
   if (expected != file_size)
     throw CheckpointError(name + ": checkpoint is " + std::to_string(file_size) + " bytes, its header (" +
                           std::to_string(n) + " particles) says " + std::to_string(expected));
@@ -154,10 +167,18 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
   c.made_by.build = r.get_text();
   c.state.next_id = r.get<std::uint32_t>();
   r.get_array(c.state.emitted, r.get<std::uint32_t>());
+  if (version >= 4) {
+    r.get<std::uint32_t>();  // white, read with the header
+    c.state.white_next_id = r.get<std::uint32_t>();
+    c.state.white_dropped = r.get<std::uint32_t>();
+  }
   r.get_array(c.state.positions, 4 * n);
   r.get_array(c.state.velocities, 4 * n);
   r.get_array(c.state.densities, n);
   r.get_array(c.state.ids, n);
+  r.get_array(c.state.white_positions, 4 * white);
+  r.get_array(c.state.white_velocities, 4 * white);
+  r.get_array(c.state.white_ids, white);
   if (r.offset() + sizeof stored != bytes.size()) throw CheckpointError(name + ": checkpoint has trailing bytes");
   if (c.frame < 0) throw CheckpointError(name + ": checkpoint holds negative frame " + std::to_string(c.frame));
   validate_state(c.state, n, name);
@@ -210,6 +231,19 @@ void validate_state(const SolverState& s, std::size_t n, const std::string& wher
     if (seen[id]) throw CheckpointError(where + ": particle id " + std::to_string(id) + " appears twice");
     seen[id] = true;
   }
+  const std::size_t w = s.white_ids.size();
+  if (s.white_positions.size() != 4 * w || s.white_velocities.size() != 4 * w)
+    throw CheckpointError(where + ": whitewater arrays disagree in size");
+  for (const std::vector<float>* values : {&s.white_positions, &s.white_velocities})
+    for (float v : *values)
+      if (!std::isfinite(v)) throw CheckpointError(where + ": a whitewater value is not finite");
+  for (std::size_t i = 0; i < w; ++i) {
+    if (s.white_ids[i] >= s.white_next_id)
+      throw CheckpointError(where + ": whitewater id " + std::to_string(s.white_ids[i]) + " is out of range");
+    const float type = s.white_velocities[4 * i + 3];
+    if (type != 0 && type != 1 && type != 2)
+      throw CheckpointError(where + ": whitewater particle " + std::to_string(i) + " has no type");
+  }
 }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
@@ -228,10 +262,16 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.put(c.state.next_id);
   w.put(static_cast<std::uint32_t>(c.state.emitted.size()));
   w.put_array(c.state.emitted);
+  w.put(static_cast<std::uint32_t>(c.state.white_ids.size()));
+  w.put(c.state.white_next_id);
+  w.put(c.state.white_dropped);
   w.put_array(c.state.positions);
   w.put_array(c.state.velocities);
   w.put_array(c.state.densities);
   w.put_array(c.state.ids);
+  w.put_array(c.state.white_positions);
+  w.put_array(c.state.white_velocities);
+  w.put_array(c.state.white_ids);
   const std::uint64_t checksum = fnv1a64(w.bytes());
   w.put(checksum);
   write_text_atomically(path, w.bytes());  // failures name `path` and the reason

@@ -97,6 +97,40 @@ void write_ply(const ParticleFrame& frame, const fs::path& path) {
   });
 }
 
+// Whitewater: x y z vx vy vz float, type uchar (0 spray, 1 foam, 2 bubble), age float, id uint;
+// 33 bytes a vertex, packed.
+constexpr std::size_t kWhitewaterRecordBytes = 6 * 4 + 1 + 4 + 4;
+
+void write_whitewater_ply(const WhitewaterFrame& frame, const fs::path& path) {
+  const std::size_t n = frame.size();
+  if (frame.positions.size() != 3 * n || frame.velocities.size() != 3 * n || frame.types.size() != n ||
+      frame.ages.size() != n)
+    throw std::invalid_argument(path.string() + ": cannot write PLY (the whitewater frame's arrays disagree in size)");
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment pbf whitewater\n";
+  header += "comment frame " + std::to_string(frame.frame) + "\n";
+  header += "comment time " + shortest(frame.time) + "\n";
+  header += "comment type 0 spray, 1 foam, 2 bubble; age in s\n";
+  header += "element vertex " + std::to_string(n) + "\n";
+  for (const char* p : {"x", "y", "z", "vx", "vy", "vz"}) header += std::string("property float ") + p + "\n";
+  header += "property uchar type\nproperty float age\nproperty uint id\nend_header\n";
+  std::vector<char> body(n * kWhitewaterRecordBytes);
+  for (std::size_t i = 0; i < n; ++i) {
+    char* r = body.data() + i * kWhitewaterRecordBytes;
+    std::memcpy(r, &frame.positions[3 * i], 12);
+    std::memcpy(r + 12, &frame.velocities[3 * i], 12);
+    std::memcpy(r + 24, &frame.types[i], 1);
+    std::memcpy(r + 25, &frame.ages[i], 4);
+    std::memcpy(r + 29, &frame.ids[i], 4);
+  }
+  write_atomically(path, [&](const fs::path& temp) {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(body.data(), static_cast<std::streamsize>(body.size()));
+    out.close();
+    if (!out) throw IoError(path.string() + ": cannot write PLY (" + std::strerror(errno) + ")");
+  });
+}
+
 ParticleFrame read_ply(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw_unreadable(path, std::strerror(errno));

@@ -24,6 +24,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkTypeUInt32Array.h>
 #include <vtkUnsignedIntArray.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
@@ -348,6 +349,27 @@ ParticleFrame frame_of(vtkUnstructuredGrid* grid, const fs::path& path) {
 
 void write_vtu(const ParticleFrame& frame, const fs::path& path) {
   const vtkSmartPointer<vtkUnstructuredGrid> grid = grid_of(frame);
+  write_text_atomically(path, vtu_bytes(grid, path));
+}
+
+void write_whitewater_vtu(const WhitewaterFrame& frame, const fs::path& path) {
+  const std::size_t n = frame.size();
+  if (frame.positions.size() != 3 * n || frame.velocities.size() != 3 * n || frame.types.size() != n ||
+      frame.ages.size() != n)
+    throw std::invalid_argument(path.string() + ": cannot write VTU (the whitewater frame's arrays disagree in size)");
+  vtkNew<vtkPoints> points;
+  points->SetData(view_array<vtkFloatArray>(frame.positions, 3, "Points"));
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  grid->SetPoints(points);
+  grid->SetCells(VTK_VERTEX, vertex_cells(static_cast<vtkIdType>(n)));
+  grid->GetPointData()->AddArray(view_array<vtkFloatArray>(frame.velocities, 3, "velocity"));
+  grid->GetPointData()->AddArray(view_array<vtkUnsignedCharArray>(frame.types, 1, "type"));
+  grid->GetPointData()->AddArray(view_array<vtkFloatArray>(frame.ages, 1, "age"));
+  grid->GetPointData()->AddArray(view_array<vtkTypeUInt32Array>(frame.ids, 1, "id"));
+  vtkNew<vtkDoubleArray> time;
+  time->SetName(kTimeValue);
+  time->InsertNextValue(frame.time);
+  grid->GetFieldData()->AddArray(time);
   write_text_atomically(path, vtu_bytes(grid, path));
 }
 

@@ -21,6 +21,8 @@ constexpr float kBackgroundTop[3] = {0.94f, 0.95f, 0.97f};
 constexpr float kBackgroundBottom[3] = {0.76f, 0.78f, 0.82f};
 constexpr float kOutline[4] = {0.22f, 0.23f, 0.28f, 1.0f};
 constexpr float kCollider[4] = {0.62f, 0.60f, 0.56f, 0.55f};
+constexpr float kWhitewater[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+constexpr float kColormapColours[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // alpha 0: the speed colormap
 /// Light from the upper left, somewhat towards the viewer (eye space, unit length).
 const float kLightEye[3] = {-0.45f, 0.65f, 0.61f};
 
@@ -93,6 +95,8 @@ struct PreviewRenderer::Impl {
   void draw_background() const;
   void draw_outline(const Scene& scene, double t, const CameraMatrices& m) const;
   void draw_particles(const Scene& scene, const FrameGeometry& g, const CameraMatrices& m) const;
+  void draw_spheres(const FrameGeometry& g, const CameraMatrices& m, double radius, double speed_max,
+                    const float* flat_colour) const;
   void draw_colliders(const Scene& scene, double t, const CameraMatrices& m) const;
   Image read_image();
 };
@@ -143,14 +147,22 @@ void PreviewRenderer::Impl::draw_outline(const Scene& scene, double t, const Cam
 
 void PreviewRenderer::Impl::draw_particles(const Scene& scene, const FrameGeometry& g,
                                            const CameraMatrices& m) const {
+  draw_spheres(g, m, scene.solver.particle_spacing / 2, preview_speed_max(scene), kColormapColours);
+}
+
+// Spheres of `radius` at g's positions, coloured by speed on the colormap or all `flat_colour`
+// (its alpha 1).
+void PreviewRenderer::Impl::draw_spheres(const FrameGeometry& g, const CameraMatrices& m, double radius,
+                                         double speed_max, const float* flat_colour) const {
   if (g.count == 0) return;
   glEnable(GL_DEPTH_TEST);
   glEnable(GL_PROGRAM_POINT_SIZE);
   glUseProgram(spheres.id());
   set_matrices(spheres, m);
-  glUniform1f(spheres.uniform("u_radius"), static_cast<float>(scene.solver.particle_spacing / 2));
+  glUniform1f(spheres.uniform("u_radius"), static_cast<float>(radius));
   glUniform1f(spheres.uniform("u_viewport_height"), static_cast<float>(context.height()));
-  glUniform1f(spheres.uniform("u_speed_max"), static_cast<float>(preview_speed_max(scene)));
+  glUniform1f(spheres.uniform("u_speed_max"), static_cast<float>(speed_max));
+  glUniform4fv(spheres.uniform("u_flat_colour"), 1, flat_colour);
   glUniform3fv(spheres.uniform("u_light_eye"), 1, kLightEye);
   float stops[preview::kColormapStops * 3];
   for (int i = 0; i < preview::kColormapStops * 3; ++i) stops[i] = preview::kViridis[i / 3][i % 3] / 255.0f;
@@ -223,6 +235,11 @@ Image PreviewRenderer::render(const Scene& scene, const ParticleFrame& frame, co
   impl_->draw_background();
   impl_->draw_outline(scene, frame.time, matrices);
   impl_->draw_particles(scene, geometry, matrices);
+  // Whitewater: white spheres of a quarter spacing, hidden inside the fluid by depth like bubbles.
+  FrameGeometry white;
+  white.positions = frame.whitewater.positions.data();
+  white.count = frame.whitewater.positions.size() / 3;
+  impl_->draw_spheres(white, matrices, scene.solver.particle_spacing / 4, 1, kWhitewater);
   impl_->draw_colliders(scene, frame.time, matrices);
 
   Image image = impl_->read_image();

@@ -75,6 +75,7 @@ uniform float u_radius;          // world units
 uniform float u_viewport_height; // pixels
 uniform float u_speed_max;       // speed at the top of the colormap
 uniform vec3 u_colormap[11];     // viridis at t = 0, 0.1, ..., 1
+uniform vec4 u_flat_colour;      // used instead of the colormap where its alpha is 1 (whitewater)
 flat out vec3 v_centre_eye;
 flat out vec3 v_colour;
 
@@ -91,7 +92,7 @@ void main() {
   // Diameter in pixels: 2 r, scaled by the projection's focal length (u_projection[1][1] maps
   // eye units at depth w to half the viewport height), divided by the depth.
   gl_PointSize = u_radius * u_projection[1][1] * u_viewport_height / gl_Position.w;
-  v_colour = colormap(length(a_velocity) / u_speed_max);
+  v_colour = u_flat_colour.a > 0.5 ? u_flat_colour.rgb : colormap(length(a_velocity) / u_speed_max);
 }
 )";
 

@@ -30,6 +30,7 @@ void remove_stale_temporaries_of(const OutputPaths& paths, const Note& note) {
   std::size_t removed = remove_stale_temporaries(paths.dir, true, with_extension({".yaml", ".csv"}));
   removed += remove_stale_temporaries(paths.dir / ".pbf", true, with_extension({".txt"}));
   removed += remove_stale_temporaries(paths.dir / "particles", true, with_extension({".vtu", ".pvd"}));
+  removed += remove_stale_temporaries(paths.dir / "whitewater", true, with_extension({".vtu", ".ply", ".pvd"}));
   removed += remove_stale_temporaries(paths.checkpoints, true, with_extension({".pbfck"}));
   removed += remove_stale_temporaries(paths.dir / "surface", false, with_extension({".vdb"}));
   removed += remove_stale_temporaries(paths.dir / "preview", false, with_extension({".png"}));
@@ -116,6 +117,7 @@ void refuse_files_in_the_way(const Scene& scene, const OutputPaths& paths, const
   check(paths.dir / "scene.yaml");
   check(paths.dir / "stats.csv");
   if (scene.output.particles && scene.output.particle_formats.vtu) check(paths.dir / "particles" / (scene.name + ".pvd"));
+  if (sequence_enabled(scene, "whitewater", "vtu")) check(paths.dir / "whitewater" / (scene.name + ".pvd"));
   for (const auto& [folder, ext] : kSequences) {
     if (!sequence_enabled(scene, folder, ext)) continue;
     std::error_code ec;

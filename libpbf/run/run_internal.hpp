@@ -121,7 +121,8 @@ class CheckpointWriter {
 /// line here and one in sequence_enabled().
 inline constexpr std::pair<const char*, const char*> kSequences[] = {
     {"particles", "vtu"}, {"particles", "ply"}, {"surface", "vdb"}, {"mesh", "ply"}, {"mesh", "vtp"},
-    {"mesh", "obj"},      {"preview", "png"}, {"checkpoints", "pbfck"}};
+    {"mesh", "obj"},      {"preview", "png"}, {"whitewater", "vtu"}, {"whitewater", "ply"},
+    {"checkpoints", "pbfck"}};
 
 bool sequence_enabled(const Scene& scene, const std::string& folder, const std::string& ext);
 /// Writes scene.yaml (the resolved scene) and colliders.csv (when a collider moves), listing them

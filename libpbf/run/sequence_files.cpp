@@ -39,6 +39,10 @@ void write_frame_outputs(const Scene& scene, const ParticleFrame& frame, const f
     write_vtu(frame, dir / "particles" / frame_file_name(scene.name, f, "vtu"));
   if (scene.output.particles && scene.output.particle_formats.ply)
     write_ply(frame, dir / "particles" / frame_file_name(scene.name, f, "ply"));
+  if (sequence_enabled(scene, "whitewater", "vtu"))
+    write_whitewater_vtu(frame.whitewater, dir / "whitewater" / frame_file_name(scene.name, f, "vtu"));
+  if (sequence_enabled(scene, "whitewater", "ply"))
+    write_whitewater_ply(frame.whitewater, dir / "whitewater" / frame_file_name(scene.name, f, "ply"));
   // One level set serves the VDB and the meshes.
   write_surface_outputs(scene, frame, dir, scene.output.surface.enabled, scene.output.mesh.enabled);
   if (scene.output.preview.enabled) write_preview(scene, frame, dir / "preview" / frame_file_name(scene.name, f, "png"));
@@ -57,6 +61,9 @@ bool sequence_enabled(const Scene& scene, const std::string& folder, const std::
     return m.enabled && std::find(m.formats.begin(), m.formats.end(), format) != m.formats.end();
   }
   if (folder == "preview") return scene.output.preview.enabled;
+  // Whitewater: PLY always (Blender, Houdini), VTU beside it where the particles are VTU (ParaView).
+  if (folder == "whitewater")
+    return scene.whitewater.enabled && (ext == "ply" || (scene.output.particles && scene.output.particle_formats.vtu));
   return folder == "checkpoints";
 }
 
@@ -64,6 +71,7 @@ void write_folder_files(const Scene& scene, const OutputPaths& paths, Manifest& 
   std::vector<std::string> folder_files{"scene.yaml", "stats.csv"};
   if (scene.output.particles && scene.output.particle_formats.vtu) folder_files.push_back("particles/" + scene.name + ".pvd");
   if (sequence_enabled(scene, "mesh", "vtp")) folder_files.push_back("mesh/" + scene.name + ".pvd");  // rewritten each frame
+  if (sequence_enabled(scene, "whitewater", "vtu")) folder_files.push_back("whitewater/" + scene.name + ".pvd");
   const std::string motion = collider_motion_table(scene);
   if (!motion.empty()) folder_files.push_back("colliders.csv");
   manifest.record_run_files(folder_files, hash);
@@ -90,6 +98,8 @@ SequenceFiles::SequenceFiles(const Scene& scene, const OutputPaths& paths, Stats
 
 void SequenceFiles::rewrite() {
   if (scene_.output.particles && scene_.output.particle_formats.vtu) write_pvd(paths_.dir / "particles", scene_.name, scene_.output.fps, pvd_frames_);
+  if (sequence_enabled(scene_, "whitewater", "vtu"))
+    write_pvd(paths_.dir / "whitewater", scene_.name, scene_.output.fps, pvd_frames_);
   stats_.write(stats_path());
   since_rewrite_ = 0;
 }

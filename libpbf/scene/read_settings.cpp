@@ -252,6 +252,32 @@ SolverSettings read_solver(const MapReader& scene, const Box& domain) {
   return s;
 }
 
+WhitewaterSettings read_whitewater(const MapReader& scene) {
+  const MapReader m = scene.map("whitewater", {"enabled", "trapped_air", "wave_crest", "speed", "lifetime", "drag",
+                                               "buoyancy", "bubble_drag", "max_particles"});
+  WhitewaterSettings w;
+  opt_bool(m, "enabled", w.enabled);
+  const auto potential = [&](const char* key, WhitewaterSettings::Potential& p, double top) {
+    const MapReader k = m.map(key, {"min", "max", "rate"});
+    opt_number(k, "min", p.min, interval(0, top, "[)"));
+    opt_number(k, "max", p.max, interval(p.min, top, "(]", "above min"));
+    opt_number(k, "rate", p.rate, interval(0, 1e6, "[]", "diffuse particles per fluid particle per second"));
+  };
+  potential("trapped_air", w.trapped_air, 1e4);
+  potential("wave_crest", w.wave_crest, 1e4);
+  const MapReader speed = m.map("speed", {"min", "max"});
+  opt_number(speed, "min", w.min_speed, interval(0, 1e4, "[)"));
+  opt_number(speed, "max", w.max_speed, interval(w.min_speed, 1e4, "(]", "above min"));
+  opt_number(m, "lifetime", w.lifetime, interval(1e-3, 1e4, "[]"));
+  opt_number(m, "drag", w.drag, interval(0, 1e3, "[]"));
+  opt_number(m, "buoyancy", w.buoyancy, interval(0, 100, "[]"));
+  opt_number(m, "bubble_drag", w.bubble_drag, interval(0, 1, "[]"));
+  int max_particles = 0;
+  opt_auto_integer(m, "max_particles", max_particles, interval(1, 2147483647, "[]"));
+  w.max_particles = static_cast<std::uint32_t>(max_particles);
+  return w;
+}
+
 OutputSettings read_output(const MapReader& scene, const SolverSettings& solver, const Box& domain) {
   const MapReader m = scene.map("output", {"fps", "frames", "particles", "surface", "mesh", "preview",
                                            "checkpoint_every", "checkpoint_keep"});

@@ -58,7 +58,8 @@ namespace {
 Scene read_scene(const Field& root) {
   using namespace scene_yaml;
   if (!root.node.IsMap()) root.expected(R"(a scene: a map with at least "domain" and "fluid")");
-  const MapReader top(root, {"version", "name", "output", "solver", "domain", "fluid", "colliders", "emitters", "sinks"});
+  const MapReader top(root, {"version", "name", "output", "solver", "domain", "fluid", "colliders", "emitters", "sinks",
+                                 "whitewater"});
   Scene scene;
   if (auto v = top.get("version")) {
     if (to_integer(*v, any_value()) != 1) v->expected("1 (the only scene format version)");
@@ -72,6 +73,7 @@ Scene read_scene(const Field& root) {
     scene.colliders = read_colliders(*c, scene.domain.box, scene.solver, scene.warnings);
   if (auto e = top.get("emitters")) scene.emitters = read_emitters(*e, scene.domain.box);
   if (auto k = top.get("sinks")) scene.sinks = read_sinks(*k, scene.domain.box);
+  scene.whitewater = read_whitewater(top);
   return scene;
 }
 

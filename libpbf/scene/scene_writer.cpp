@@ -185,6 +185,31 @@ void put_animation(YAML::Emitter& out, const ColliderAnimation& a) {
   out << YAML::EndMap;
 }
 
+void write_whitewater(YAML::Emitter& out, const WhitewaterSettings& w) {
+  out << YAML::Key << "whitewater" << YAML::Value << YAML::BeginMap;
+  put(out, "enabled", w.enabled);
+  const auto potential = [&](const char* key, const WhitewaterSettings::Potential& p) {
+    out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+    put(out, "min", p.min);
+    put(out, "max", p.max);
+    put(out, "rate", p.rate);
+    out << YAML::EndMap;
+  };
+  potential("trapped_air", w.trapped_air);
+  potential("wave_crest", w.wave_crest);
+  out << YAML::Key << "speed" << YAML::Value << YAML::Flow << YAML::BeginMap;
+  put(out, "min", w.min_speed);
+  put(out, "max", w.max_speed);
+  out << YAML::EndMap;
+  put(out, "lifetime", w.lifetime);
+  put(out, "drag", w.drag);
+  put(out, "buoyancy", w.buoyancy);
+  put(out, "bubble_drag", w.bubble_drag);
+  if (w.max_particles > 0) put(out, "max_particles", static_cast<int>(w.max_particles));
+  else put(out, "max_particles", std::string("auto"));
+  out << YAML::EndMap;
+}
+
 void write_fluid(YAML::Emitter& out, const std::vector<FluidVolume>& fluid) {
   out << YAML::Key << "fluid" << YAML::Value << YAML::BeginSeq;
   for (const auto& v : fluid) {
@@ -215,6 +240,7 @@ void write_colliders(YAML::Emitter& out, const std::vector<Collider>& colliders)
     }
     put(out, "friction", c.friction);
     put(out, "slip", kSlips[c.no_slip ? 0 : 1]);  // kSlips[0] is no_slip, as the loader reads it
+    put(out, "adhesion", c.adhesion);
     if (c.animation) put_animation(out, *c.animation);
     out << YAML::EndMap;
   }
@@ -240,7 +266,6 @@ void write_emitters(YAML::Emitter& out, const std::vector<Emitter>& emitters) {
     }
     put(out, "velocity", e.velocity);
     put(out, "start", e.start);
-    put(out, "adhesion", c.adhesion);
     if (std::isfinite(e.end)) put(out, "end", e.end);  // absent: the run's end
     out << YAML::EndMap;
   }
@@ -273,6 +298,7 @@ std::string to_yaml(const Scene& scene) {
   write_colliders(out, scene.colliders);
   write_emitters(out, scene.emitters);
   write_sinks(out, scene.sinks);
+  write_whitewater(out, scene.whitewater);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -20,6 +20,8 @@ namespace pbf::scene_yaml {
 Domain read_domain(const Field& f);
 /// The `solver` section of `scene` (the top-level map); its ranges depend on the domain.
 SolverSettings read_solver(const MapReader& scene, const Box& domain);
+/// The `whitewater` section of `scene` (defaults where absent).
+WhitewaterSettings read_whitewater(const MapReader& scene);
 /// The `output` section of `scene`; voxel sizes and kernel scales depend on the solver and domain.
 OutputSettings read_output(const MapReader& scene, const SolverSettings& solver, const Box& domain);
 

@@ -7,6 +7,7 @@ add_library(pbf_solver STATIC
   density_solve.cpp
   time_step.cpp
   surface_tension.cpp
+  whitewater.cpp
   kernel_args.cpp
   prefix_sum.cpp
   bench_scenes.cpp  # the benchmarks' block in a tank

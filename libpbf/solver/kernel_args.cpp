@@ -162,4 +162,59 @@ cl::Kernel& SolverKernels::set_live_count(const cl::Buffer& params, cl_uint adde
   return bind(set_live_count_, params, added, live);
 }
 
+WhitewaterKernels::WhitewaterKernels(const cl::Program& program)
+    : whitewater_emission_counts_(program, "whitewater_emission_counts"),
+      emit_whitewater_(program, "emit_whitewater"),
+      finish_whitewater_emission_(program, "finish_whitewater_emission"),
+      advect_whitewater_(program, "advect_whitewater"),
+      compact_whitewater_(program, "compact_whitewater"),
+      set_whitewater_count_(program, "set_whitewater_count") {}
+
+cl::Kernel& WhitewaterKernels::whitewater_emission_counts(const cl::Buffer& params, const cl::Buffer& whitewater,
+                                                          const cl::Buffer& position, const cl::Buffer& velocity,
+                                                          const cl::Buffer& ids, const cl::Buffer& neighbor_count,
+                                                          const cl::Buffer& neighbors, const cl::Buffer& normal,
+                                                          cl_uint step, cl_uint length, const cl::Buffer& counts) {
+  return bind(whitewater_emission_counts_, params, whitewater, position, velocity, ids, neighbor_count, neighbors,
+              normal, step, length, counts);
+}
+
+cl::Kernel& WhitewaterKernels::emit_whitewater(const cl::Buffer& params, const cl::Buffer& whitewater,
+                                               const cl::Buffer& position, const cl::Buffer& velocity,
+                                               const cl::Buffer& ids, const cl::Buffer& neighbor_count,
+                                               const cl::Buffer& offsets, cl_uint step, const cl::Buffer& state,
+                                               const cl::Buffer& white_position, const cl::Buffer& white_velocity,
+                                               const cl::Buffer& white_ids) {
+  return bind(emit_whitewater_, params, whitewater, position, velocity, ids, neighbor_count, offsets, step, state,
+              white_position, white_velocity, white_ids);
+}
+
+cl::Kernel& WhitewaterKernels::finish_whitewater_emission(const cl::Buffer& whitewater, const cl::Buffer& offsets,
+                                                          cl_uint length, const cl::Buffer& state) {
+  return bind(finish_whitewater_emission_, whitewater, offsets, length, state);
+}
+
+cl::Kernel& WhitewaterKernels::advect_whitewater(const cl::Buffer& params, const cl::Buffer& whitewater,
+                                                 const cl::Buffer& cell_start, const cl::Buffer& position,
+                                                 const cl::Buffer& velocity, const cl::Buffer& state,
+                                                 const cl::Buffer& white_position, const cl::Buffer& white_velocity,
+                                                 const cl::Buffer& white_ids, cl_uint length, const cl::Buffer& alive,
+                                                 cl_float4 box_min, cl_float4 box_max) {
+  return bind(advect_whitewater_, params, whitewater, cell_start, position, velocity, state, white_position,
+              white_velocity, white_ids, length, alive, box_min, box_max);
+}
+
+cl::Kernel& WhitewaterKernels::compact_whitewater(const cl::Buffer& state, const cl::Buffer& offsets,
+                                                  const cl::Buffer& white_position, const cl::Buffer& white_velocity,
+                                                  const cl::Buffer& white_ids, const cl::Buffer& position_out,
+                                                  const cl::Buffer& velocity_out, const cl::Buffer& ids_out) {
+  return bind(compact_whitewater_, state, offsets, white_position, white_velocity, white_ids, position_out,
+              velocity_out, ids_out);
+}
+
+cl::Kernel& WhitewaterKernels::set_whitewater_count(const cl::Buffer& offsets, cl_uint length,
+                                                    const cl::Buffer& state) {
+  return bind(set_whitewater_count_, offsets, length, state);
+}
+
 }  // namespace pbf

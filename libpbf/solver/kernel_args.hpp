@@ -94,4 +94,37 @@ class SolverKernels {
       emit_particles_, set_live_count_;
 };
 
+/// The whitewater kernels (kernels/whitewater.cl), bound as SolverKernels binds its own.
+class WhitewaterKernels {
+ public:
+  explicit WhitewaterKernels(const cl::Program& program);
+
+  cl::Kernel& whitewater_emission_counts(const cl::Buffer& params, const cl::Buffer& whitewater,
+                                         const cl::Buffer& position, const cl::Buffer& velocity, const cl::Buffer& ids,
+                                         const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                         const cl::Buffer& normal, cl_uint step, cl_uint length,
+                                         const cl::Buffer& counts);
+  cl::Kernel& emit_whitewater(const cl::Buffer& params, const cl::Buffer& whitewater, const cl::Buffer& position,
+                              const cl::Buffer& velocity, const cl::Buffer& ids, const cl::Buffer& neighbor_count,
+                              const cl::Buffer& offsets, cl_uint step, const cl::Buffer& state,
+                              const cl::Buffer& white_position, const cl::Buffer& white_velocity,
+                              const cl::Buffer& white_ids);
+  cl::Kernel& finish_whitewater_emission(const cl::Buffer& whitewater, const cl::Buffer& offsets, cl_uint length,
+                                         const cl::Buffer& state);
+  cl::Kernel& advect_whitewater(const cl::Buffer& params, const cl::Buffer& whitewater, const cl::Buffer& cell_start,
+                                const cl::Buffer& position, const cl::Buffer& velocity, const cl::Buffer& state,
+                                const cl::Buffer& white_position, const cl::Buffer& white_velocity,
+                                const cl::Buffer& white_ids, cl_uint length, const cl::Buffer& alive,
+                                cl_float4 box_min, cl_float4 box_max);
+  cl::Kernel& compact_whitewater(const cl::Buffer& state, const cl::Buffer& offsets, const cl::Buffer& white_position,
+                                 const cl::Buffer& white_velocity, const cl::Buffer& white_ids,
+                                 const cl::Buffer& position_out, const cl::Buffer& velocity_out,
+                                 const cl::Buffer& ids_out);
+  cl::Kernel& set_whitewater_count(const cl::Buffer& offsets, cl_uint length, const cl::Buffer& state);
+
+ private:
+  cl::Kernel whitewater_emission_counts_, emit_whitewater_, finish_whitewater_emission_, advect_whitewater_,
+      compact_whitewater_, set_whitewater_count_;
+};
+
 }  // namespace pbf

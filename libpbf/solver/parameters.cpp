@@ -377,7 +377,14 @@ std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particl
   double distance_grids = 0;  // SDF colliders
   for (const Collider& col : scene.colliders)
     if (col.file.shape) distance_grids += word * static_cast<double>(col.file.shape->distance.size());
-  return saturate(n * per_particle + cells * per_cell + distance_grids + sizeof(PbfParams) + 4096);
+  // Whitewater (solver/whitewater.cpp): per diffuse slot position, velocity, id, their compaction
+  // targets and the frame's start, and the scanned flags; per fluid slot the emission counts.
+  double whitewater = 0;
+  if (scene.whitewater.enabled) {
+    const double slots_white = scene.whitewater.max_particles > 0 ? scene.whitewater.max_particles : 2 * n;
+    whitewater = slots_white * (3 * (2 * float4 + word) + word + word / 256) + n * (word + word / 256);
+  }
+  return saturate(n * per_particle + cells * per_cell + distance_grids + whitewater + sizeof(PbfParams) + 4096);
 }
 
 void check_fits_device(const Scene& scene, std::size_t num_particles, const DeviceInfo& device) {

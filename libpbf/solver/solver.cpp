@@ -21,6 +21,7 @@ void Solver::Impl::step(double step_dt, double t_start, double t_end, int step_i
   const DensitySolve solve = solve_density(solids);                                                   // lines 8-19
   launch(n_bound, kernels->update_velocity(params_buffer, position, predicted, velocity));            // lines 21, 23
   vorticity_and_viscosity(solids);                                                                    // line 22
+  whitewater(solids);                                                                                 // Ihmsen 2012
   count_step(solve);
 }
 
@@ -36,7 +37,6 @@ void Solver::Impl::vorticity_and_viscosity(const Solids& solids) {
   std::swap(velocity, velocity_smoothed);
 }
 
-void Solver::Impl::count_step(const DensitySolve& solve) {
 // Surface tension and adhesion (kernels/surface_tension.cl), an external force on the prediction
 // like gravity, but needing the neighbors: after the grid, before the solve. The normals go to
 // `delta` and the new prediction to `previous`, both free until the solve.
@@ -48,6 +48,7 @@ void Solver::Impl::surface_tension(const Solids& solids) {
   std::swap(predicted, previous);
 }
 
+void Solver::Impl::count_step(const DensitySolve& solve) {
   ++steps;
   frame_stats.iterations += solve.iterations;
   frame_stats.max_iterations = std::max(frame_stats.max_iterations, solve.iterations);
@@ -76,6 +77,7 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   }
   try {
     s.allocate();
+    s.allocate_whitewater();
     s.work_group = work_group_for(s.kernels->sizing_work_group(), cl.device(), s.work_group);
     s.upload_emitters_and_sinks();
     s.upload_initial_particles(fill);
@@ -96,6 +98,7 @@ void Solver::advance_frame() {
     s.check_frame_injections();
     const int substeps = s.choose_substeps();
     const Impl::FrameStart start = s.keep_frame_start();
+    s.keep_whitewater_frame_start();
     for (;;) {
       s.run_frame(substeps);
       const std::uint32_t overflow = s.read_overflow();
@@ -104,12 +107,14 @@ void Solver::advance_frame() {
       s.params.num_particles = start.n;  // grow_neighbor_lists writes the whole parameter block
       s.grow_neighbor_lists();
       s.return_to_frame_start(start);
+      s.return_whitewater_to_frame_start();
     }
     // The live count. Only a sink removes particles, on the device: then it is read back, once
     // per frame (after the overflow counter's read the queue is idle). Without sinks it is the
     // host's own count of what was there and what the emitters added.
     const std::uint32_t live = s.num_sinks > 0 ? s.read_live_count() : s.n_bound;
     s.n = s.n_bound = s.params.num_particles = live;
+    s.white.white_n = s.read_whitewater_count();
     ++s.frame;
     ++s.totals.frames;
     s.totals.steps += s.frame_stats.substeps;
@@ -157,6 +162,7 @@ ParticleFrame Solver::read_frame(int frame_index) {
     frame.densities[i] = device_order.densities[k];
     frame.ids[i] = id[k];
   }
+  frame.whitewater = read_whitewater(frame_index);
   return frame;
 }
 
@@ -176,6 +182,7 @@ SolverState Solver::save_state() {
   state.emitted = s.emitted;
   try {
     s.read_particles(s.n, state);
+    s.read_whitewater_state(state);
   } catch (const cl::Error& e) {
     throw_device_error(e, "reading the solver state");
   }
@@ -196,6 +203,7 @@ void Solver::load_state(const SolverState& state, int frame) {
   try {
     s.write_particles(s.n, state);
     s.write_count(s.n);
+    s.write_whitewater_state(state);
   } catch (const cl::Error& e) {
     throw_device_error(e, "restoring the solver state");
   }

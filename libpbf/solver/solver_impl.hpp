@@ -64,6 +64,21 @@ struct Solver::Impl {
   std::unique_ptr<PrefixSum> prefix_sum;
   std::unique_ptr<SolverKernels> kernels;
 
+  // Whitewater (whitewater.cpp), where the scene enables it. `white_n` is the live count at the
+  // last frame's end (the device holds it in white_state[0] inside a frame); buffers hold
+  // white_capacity. The scans run over fixed lengths, capacity + 1, their last entry the total.
+  struct Whitewater {
+    bool on = false;
+    PbfWhitewater settings{};
+    std::uint32_t white_n = 0, capacity = 0;
+    cl::Buffer settings_buffer, state;  // state: live count, next id, dropped, unused
+    cl::Buffer position, velocity, ids, position_next, velocity_next, ids_next;
+    cl::Buffer frame_position, frame_velocity, frame_ids, frame_state;
+    cl::Buffer emission, alive;  // per fluid slot + 1, per diffuse slot + 1: counts, then their scans
+    std::unique_ptr<PrefixSum> emission_scan, alive_scan;
+    std::unique_ptr<WhitewaterKernels> kernels;
+  } white;
+
   Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
 
   // Enqueues `k` (its arguments set by SolverKernels) over `items` work-items, padded to the
@@ -134,8 +149,17 @@ struct Solver::Impl {
   // solver.cpp: one step of Algorithm 1.
   void step(double step_dt, double t_start, double t_end, int step_in_frame);
   void vorticity_and_viscosity(const Solids& solids);
+  void surface_tension(const Solids& solids);
   void count_step(const DensitySolve& solve);
+
+  // whitewater.cpp: diffuse particles, after the step.
+  void allocate_whitewater();
+  void whitewater(const Solids& solids);
+  void keep_whitewater_frame_start();
+  void return_whitewater_to_frame_start();
+  std::uint32_t read_whitewater_count();
+  void read_whitewater_state(SolverState& state);
+  void write_whitewater_state(const SolverState& state);
 };
 
 }  // namespace pbf
-  void surface_tension(const Solids& solids);

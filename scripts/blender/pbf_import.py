@@ -19,7 +19,7 @@
 #     attributes velocity (m/s), speed, density and particle_id, as spheres of radius spacing / 2
 #     (shown in the viewport, not rendered until its camera icon is turned on);
 #   - "pbf whitewater", where pbf wrote whitewater/<name>.<FFFF>.ply: each frame's spray, foam and
-#     bubbles as white spheres of radius spacing / 4 (spray and foam bright, bubbles faint), with
+#     bubbles as white spheres of radius spacing / 8 (spray and foam bright, bubbles faint), with
 #     attributes type (0 spray, 1 foam, 2 bubble), age (s), velocity (m/s) and particle_id; rendered;
 #   - the colliders, and the domain box as a wireframe;
 #   - "pbf stage", the look of a first render: the domain drawn as a tank of white tiles (floor,
@@ -441,7 +441,7 @@ def whitewater_material():
     weight.inputs[1].default_value = bubble - foam
     glow = nodes.new("ShaderNodeMath")
     glow.operation = "MULTIPLY"
-    glow.inputs[1].default_value = 0.6
+    glow.inputs[1].default_value = 0.25
     links.new(attribute.outputs["Fac"], is_foam.inputs[0])
     links.new(attribute.outputs["Fac"], is_bubble.inputs[0])
     links.new(is_foam.outputs[0], step1.inputs[0])
@@ -871,7 +871,7 @@ def import_folder(folder, context=None):
 
         whitewater, ww_frames = sequence_object("pbf whitewater", sorted(spray_plys), whitewater_mesh, root, top)
         whitewater.modifiers.new("points", "NODES").node_group = points_group(
-            spacing / 4, whitewater_material(), "pbf whitewater points")
+            spacing / 8, whitewater_material(), "pbf whitewater points")
         made["whitewater"] = whitewater
         made["whitewater_frames"] = ww_frames
     elif frames_in(whitewater_dir, name, "vtu"):

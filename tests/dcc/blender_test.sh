@@ -63,9 +63,11 @@ blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/bl
   grep -E '^(ok|FAILED|meshes)'
 
 # The whitewater: one object, per frame the file's points and attributes, rendered; none without
-# the folder (the dam break's).
+# the folder (the wave tank's: whitewater off). The quickstart's dam break writes real whitewater:
+# its frame 0 (none yet) loads above.
+test -d "$work/dam/whitewater"
 blender -b --factory-startup --python-exit-code 1 --python "$source/tests/dcc/blender_whitewater.py" -- \
-  "$work/out" "$source/scripts/blender/pbf_import.py" "$work/dam" 2>&1 | tee -a "$log" |
+  "$work/out" "$source/scripts/blender/pbf_import.py" "$work/wave" 2>&1 | tee -a "$log" |
   grep -E '^(ok|FAILED|whitewater)'
 
 if grep -E 'Error:|Could not find grid' "$log"; then

@@ -3,7 +3,7 @@
 # OUTDIR has whitewater/<name>.<FFFF>.ply (tests/dcc/make_whitewater.py); PLAIN_DIR has no
 # whitewater/ folder. Checks what the importer makes of the whitewater: one object "pbf whitewater"
 # that shows, frame by frame, the file's points where the file puts them (upright), with the file's
-# type, age, velocity and id as attributes; rendered as a point cloud of radius spacing / 4; a
+# type, age, velocity and id as attributes; rendered as a point cloud of radius spacing / 8; a
 # render with it is brighter than one without, and spray brighter than bubbles; a frame with no
 # whitewater (element vertex 0) shows nothing; and without the folder nothing of it is made.
 import importlib.util
@@ -95,16 +95,16 @@ for f in sorted(files):
           "frame %d: attribute `velocity` is the file's, in Blender's axes (to %.1g m/s)" % (f, v_error))
     shown.to_mesh_clear()
     ww.modifiers["points"].show_viewport = True
-    # What renders: a point cloud of the frame's points, radius spacing / 4, type and age carried.
+    # What renders: a point cloud of the frame's points, radius spacing / 8, type and age carried.
     depsgraph = bpy.context.evaluated_depsgraph_get()
     clouds = [i.object for i in depsgraph.object_instances
               if i.is_instance and i.parent and i.parent.original == ww and i.object.type == "POINTCLOUD"]
     points = sum(len(c.data.points) for c in clouds)
     radii = {round(a.value, 9) for c in clouds for a in c.data.attributes["radius"].data}
     carried = all("type" in c.data.attributes and "age" in c.data.attributes for c in clouds)
-    check(points == len(records) and (not records.size or (radii == {round(spacing / 4, 9)} and carried)),
-          "frame %d: rendered as %d points of radius %s (spacing / 4 = %g) with type and age"
-          % (f, points, sorted(radii), spacing / 4))
+    check(points == len(records) and (not records.size or (radii == {round(spacing / 8, 9)} and carried)),
+          "frame %d: rendered as %d points of radius %s (spacing / 8 = %g) with type and age"
+          % (f, points, sorted(radii), spacing / 8))
 check(0 in counts.values() and max(counts.values()) > 100, "a frame without whitewater and one with %d points"
       % max(counts.values()))
 

@@ -15,3 +15,6 @@ target_include_directories(pbf-update-goldens PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 # The adaptive time step's substep limit: auto at fine spacings, chunked runs equal, the cap's note.
 pbf_add_test(test_time_step LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_time_step.cpp LIBS pbf_run)
 add_dependencies(test_time_step pbf)
+# Whitewater: none from a still pool, spray, foam and bubbles from a dam break, the fluid unchanged,
+# determinism and resume, the PLY, VTU and PVD read back.
+pbf_add_test(test_whitewater LABEL scene SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_whitewater.cpp LIBS pbf_run VTK::IOXML)

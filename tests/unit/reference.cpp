@@ -503,4 +503,120 @@ std::vector<V3> surface_tension(const PbfParams& p, const Constants& c, const Su
   return out;
 }
 
+double whitewater_random(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+  std::uint32_t h = (a * 0x9E3779B1u) ^ ((b + 0x7F4A7C15u) * 0x85EBCA77u) ^ ((c + 0x165667B1u) * 0xC2B2AE3Du);
+  h ^= h >> 15;
+  h *= 0x2C1B3C6Du;
+  h ^= h >> 12;
+  h *= 0x297A2D39u;
+  h ^= h >> 15;
+  return static_cast<double>(h >> 8) / 16777216.0;
+}
+
+double whitewater_ramp(double value, double lo, double hi) {
+  return (std::min(value, hi) - std::min(value, lo)) / (hi - lo);
+}
+
+int whitewater_type(const PbfWhitewater& w, std::uint32_t fluid_neighbors) {
+  if (fluid_neighbors < w.spray_below) return 0;
+  if (fluid_neighbors > w.bubble_above) return 2;
+  return 1;
+}
+
+WhitewaterEmission whitewater_emission(const PbfParams& p, const PbfWhitewater& w, const std::vector<V3>& x,
+                                       const std::vector<V3>& v, const std::vector<std::uint32_t>& ids,
+                                       const Neighbors& nb, const std::vector<V3>& normal, std::uint32_t step) {
+  const std::size_t n = x.size();
+  const double h = p.h;
+  WhitewaterEmission out;
+  for (auto* a : {&out.speed_potential, &out.trapped_air, &out.wave_crest, &out.expected, &out.draw})
+    a->assign(n, 0.0);
+  out.count.assign(n, 0);
+  // Outward unit normals: compute_surface_normals' n points into the fluid.
+  std::vector<V3> outward(n, V3{0, 0, 0});
+  std::vector<bool> has_normal(n, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double l = len(normal[i]);
+    if (l > 0.5) {
+      outward[i] = mul(-1 / l, normal[i]);
+      has_normal[i] = true;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double speed = len(v[i]);
+    const double kinetic = whitewater_ramp(speed, w.speed[0], w.speed[1]);
+    // Ihmsen's delta^vn: the particle moves along its outward normal.
+    const bool crest = has_normal[i] && speed > 0 && dot(v[i], outward[i]) / speed >= 0.6;
+    double trapped_air = 0, curvature = 0;
+    for (std::uint32_t j : nb[i]) {
+      const V3 x_ij = sub(x[i], x[j]), v_ij = sub(v[i], v[j]);
+      const double r = len(x_ij), vl = len(v_ij);
+      if (r <= 0) continue;
+      const double weight = std::max(1 - r / h, 0.0);
+      if (vl > 0) trapped_air += vl * (1 - dot(v_ij, x_ij) / (vl * r)) * weight;
+      // kappa_ij = 1 - n^_i . n^_j where x^_ji . n^_i < 0 (j behind i's surface), else 0.
+      if (crest && has_normal[j] && dot(sub(x[j], x[i]), outward[i]) < 0)
+        curvature += (1 - dot(outward[i], outward[j])) * weight;
+    }
+    out.speed_potential[i] = kinetic;
+    out.trapped_air[i] = trapped_air;
+    out.wave_crest[i] = curvature;
+    const double rate = w.trapped_air[2] * whitewater_ramp(trapped_air, w.trapped_air[0], w.trapped_air[1]) +
+                        w.wave_crest[2] * whitewater_ramp(curvature, w.wave_crest[0], w.wave_crest[1]);
+    out.expected[i] = kinetic * rate * p.dt;
+    out.draw[i] = whitewater_random(ids[i], step, 0);
+    out.count[i] = static_cast<std::uint32_t>(
+        std::min(std::floor(out.expected[i] + out.draw[i]), static_cast<double>(PBF_WHITEWATER_MAX_EMIT)));
+  }
+  return out;
+}
+
+WhitewaterBirth whitewater_birth(const PbfParams& p, const PbfWhitewater& w, double speed, std::uint32_t id,
+                                 std::uint32_t step, std::uint32_t k) {
+  const double x_r = whitewater_random(id, step, 3 * k + 1), x_h = whitewater_random(id, step, 3 * k + 3);
+  WhitewaterBirth b;
+  b.radius = w.emit_radius * std::sqrt(x_r);
+  b.along = speed * p.dt * x_h;
+  b.angle = 2 * M_PI * whitewater_random(id, step, 3 * k + 2);
+  b.radial_speed = w.spread * speed * std::sqrt(x_r);
+  return b;
+}
+
+std::vector<WhiteParticle> advect_whitewater(const PbfParams& p, const PbfWhitewater& w,
+                                             const std::vector<V3>& fluid_x, const std::vector<V3>& fluid_v,
+                                             std::vector<WhiteParticle> white, const V3& box_min, const V3& box_max) {
+  const double h = p.h, dt = p.dt;
+  const V3 g{p.gravity[0], p.gravity[1], p.gravity[2]};
+  for (WhiteParticle& d : white) {
+    std::uint32_t neighbors = 0;
+    double weights = 0;
+    V3 fluid{0, 0, 0};
+    for (std::size_t j = 0; j < fluid_x.size(); ++j) {
+      const V3 r = sub(d.x, fluid_x[j]);
+      if (dot(r, r) >= double(p.h2)) continue;
+      const double weight = std::max(1 - len(r) / h, 0.0);
+      ++neighbors;
+      weights += weight;
+      fluid = add(fluid, mul(weight, fluid_v[j]));
+    }
+    d.type = weights > 0 ? whitewater_type(w, neighbors) : 0;
+    if (d.type == 0) {
+      d.v = add(d.v, mul(dt, sub(g, mul(w.drag, d.v))));
+    } else if (d.type == 2) {
+      const V3 mean = mul(1 / weights, fluid);
+      d.v = add(d.v, add(mul(-dt * w.buoyancy, g), mul(w.bubble_drag, sub(mean, d.v))));
+    } else {
+      d.v = mul(1 / weights, fluid);
+    }
+    d.x = add(d.x, mul(dt, d.v));
+    d.age += dt;
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && d.x[a] > box_min[a] && d.x[a] < box_max[a];
+    const double life = w.lifetime * (0.5 + whitewater_random(d.id, 0, 7));
+    const bool dissolved = (d.type == 1 && d.age > life) || d.age > 5 * w.lifetime;
+    d.alive = inside && !dissolved;
+  }
+  return white;
+}
+
 }  // namespace pbf::reference

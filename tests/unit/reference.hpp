@@ -88,4 +88,57 @@ std::vector<V3> surface_tension(const PbfParams& p, const Constants& c, const Su
                                 const std::vector<double>& density, const Walls& w, double wall_adhesion,
                                 const std::vector<double>& collider_adhesion);
 
+/// Whitewater (Ihmsen, Akinci, Gissler & Teschner 2012, "Unified spray, foam and bubbles for
+/// particle-based fluids"), from the paper's formulas as kernels/whitewater.cl's comments state them.
+///
+/// The kernels' draw: a uniform number in [0, 1) from (a, b, c), the top 24 bits of an integer hash.
+/// Its constants are the one thing taken from the kernel (a draw cannot be derived): uint32 arithmetic,
+/// bit for bit the device's, exact in double.
+double whitewater_random(std::uint32_t a, std::uint32_t b, std::uint32_t c);
+/// Ihmsen's clamp Phi(I, lo, hi) = (min(I, hi) - min(I, lo)) / (hi - lo).
+double whitewater_ramp(double value, double lo, double hi);
+/// 0 spray (fewer than spray_below fluid neighbors), 2 bubble (more than bubble_above), else 1 foam.
+int whitewater_type(const PbfWhitewater& w, std::uint32_t fluid_neighbors);
+
+/// Per fluid particle: the speed potential ramp(|v|), the trapped-air potential
+/// I_ta = sum_j |v_ij| (1 - v^_ij . x^_ij) (1 - |x_ij| / h), the wave-crest potential
+/// I_wc = sum_j (1 - n^_i . n^_j) (1 - |x_ij| / h) over the j with x_ji . n^_i < 0, only where
+/// v^_i . n^_i >= 0.6 (n^: the outward unit normal, -n / |n| of surface_normals' n where |n| > 0.5,
+/// none elsewhere); expected = ramp(speed) (k_ta ramp(I_ta) + k_wc ramp(I_wc)) dt and
+/// count = min(floor(expected + draw(id, step, 0)), PBF_WHITEWATER_MAX_EMIT).
+struct WhitewaterEmission {
+  std::vector<double> speed_potential, trapped_air, wave_crest, expected, draw;
+  std::vector<std::uint32_t> count;
+};
+/// `normal`: surface_normals' n (pointing into the fluid).
+WhitewaterEmission whitewater_emission(const PbfParams& p, const PbfWhitewater& w, const std::vector<V3>& x,
+                                       const std::vector<V3>& v, const std::vector<std::uint32_t>& ids,
+                                       const Neighbors& nb, const std::vector<V3>& normal, std::uint32_t step);
+
+/// Diffuse particle k of emitter `id` at `step`: the paper's cylinder coordinates, distance from
+/// the axis emit_radius sqrt(X_r) and along it |v| dt X_h, X_r = draw(id, step, 3k + 1),
+/// X_h = draw(id, step, 3k + 3), around it 2 pi X_theta, X_theta = draw(id, step, 3k + 2) (from a
+/// direction of the kernel's choosing); its velocity's radial part spread |v| sqrt(X_r).
+struct WhitewaterBirth {
+  double radius = 0, along = 0, angle = 0, radial_speed = 0;
+};
+WhitewaterBirth whitewater_birth(const PbfParams& p, const PbfWhitewater& w, double speed, std::uint32_t id,
+                                 std::uint32_t step, std::uint32_t k);
+
+/// One diffuse particle: position, velocity, age (s), id, type (0 spray, 1 foam, 2 bubble), stays.
+struct WhiteParticle {
+  V3 x{0, 0, 0}, v{0, 0, 0};
+  double age = 0;
+  std::uint32_t id = 0;
+  int type = 0;
+  bool alive = true;
+};
+/// One step: classified by the fluid particles within h (brute force over all of them; weights
+/// K = 1 - r / h, v~_f = sum K v_f / sum K); spray v += dt (g - drag v), foam v = v~_f, bubbles
+/// v += -dt buoyancy g + bubble_drag (v~_f - v); x += dt v; age += dt. Gone if it leaves the open box,
+/// foam older than lifetime (0.5 + draw(id, 0, 7)), any type older than 5 lifetimes.
+std::vector<WhiteParticle> advect_whitewater(const PbfParams& p, const PbfWhitewater& w,
+                                             const std::vector<V3>& fluid_x, const std::vector<V3>& fluid_v,
+                                             std::vector<WhiteParticle> white, const V3& box_min, const V3& box_max);
+
 }  // namespace pbf::reference

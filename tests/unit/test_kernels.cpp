@@ -137,6 +137,10 @@ TEST_CASE("host and device agree on the shared struct layout", "[layout]") {
 #undef PBF_HOST_OFFSET
   host_layout.push_back(sizeof(PbfSink));  // the sinks' table (kernels/emit.cl)
   host_layout.push_back(offsetof(PbfSink, type));
+  host_layout.push_back(sizeof(PbfWhitewater));  // kernels/whitewater.cl's settings
+  host_layout.push_back(offsetof(PbfWhitewater, lifetime));
+  host_layout.push_back(offsetof(PbfWhitewater, capacity));
+  host_layout.push_back(offsetof(PbfWhitewater, bubble_above));
   for (std::size_t i = 0; i < host_layout.size(); ++i) {
     INFO("layout entry " << i);
     CHECK(device_layout[i] == host_layout[i]);
@@ -577,5 +581,447 @@ TEST_CASE("moving colliders: density, collision, drag and friction match the ref
     check_vectors(from_float4(download<float>(out, 4 * n)),
                   reference::vorticity_and_viscosity(f.params, f.ref, f.x, v, as_float(omega_device), nb, rho, f.walls),
                   1e-3);
+  }
+}
+
+// Whitewater (kernels/whitewater.cl, Ihmsen et al. 2012) against reference.cpp's own reading of
+// the paper: emission counts, the emitted particles, advection and compaction.
+namespace {
+
+WhitewaterKernels& whitewater_kernels() {
+  static WhitewaterKernels k(device().program());
+  return k;
+}
+
+cl::Buffer upload_whitewater(const PbfWhitewater& w) {
+  return cl::Buffer(device().context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfWhitewater),
+                    const_cast<PbfWhitewater*>(&w));
+}
+
+// Settings with every ramp's linear part reached by the test data (so each potential matters).
+PbfWhitewater test_whitewater(const reference::Constants& c, std::uint32_t capacity) {
+  PbfWhitewater w{};
+  w.trapped_air[0] = 5.0f;
+  w.trapped_air[1] = 30.0f;
+  w.trapped_air[2] = 600.0f;
+  w.wave_crest[0] = 0.5f;
+  w.wave_crest[1] = 5.0f;
+  w.wave_crest[2] = 600.0f;
+  w.speed[0] = 1.0f;
+  w.speed[1] = 3.0f;
+  w.lifetime = 0.5f;
+  w.drag = 5.0f;
+  w.buoyancy = 2.0f;
+  w.bubble_drag = 0.5f;
+  w.emit_radius = static_cast<float>(0.5 * c.spacing);
+  w.spread = 0.1f;
+  w.capacity = capacity;
+  w.spray_below = 6;
+  w.bubble_above = 20;
+  return w;
+}
+
+double norm(const V3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
+V3 minus(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot3(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Fluid at random positions with random directions and speeds 0..4 m/s: a quarter below the
+// speed ramp (no emission), the rest on it or above; ids scrambled so the draws' seeds vary.
+struct EmissionCase {
+  Fixture f{900, 41};
+  std::size_t n = f.x.size();
+  PbfWhitewater w = test_whitewater(f.ref, 0);
+  double rate_scale;
+  std::vector<V3> v;
+  std::vector<std::uint32_t> ids, neighbor_count;
+  reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
+  std::vector<V3> normals;  // compute_surface_normals' n, as the device left it
+  std::uint32_t step = 12345, slots = static_cast<std::uint32_t>(n) + 17;
+  cl::Buffer params, pos, vel, id_buf, cnt, lists, normal;
+  std::vector<std::uint32_t> counts;  // the device's
+
+  /// rate_scale multiplies both rates (large: most counts reach PBF_WHITEWATER_MAX_EMIT).
+  explicit EmissionCase(double scale = 1) : rate_scale(scale) {
+    w.trapped_air[2] *= static_cast<float>(scale);
+    w.wave_crest[2] *= static_cast<float>(scale);
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> speed(0.0, 4.0);
+    for (const V3& d : random_points(n, {-1, -1, -1}, {1, 1, 1}, 43)) {
+      const double l = norm(d), s = speed(rng);
+      v.push_back({s * d[0] / l, s * d[1] / l, s * d[2] / l});
+    }
+    v = as_float(v);
+    for (std::size_t i = 0; i < n; ++i) ids.push_back(static_cast<std::uint32_t>((i * 7919u) % n + 100000u));
+    for (const auto& l : nb) neighbor_count.push_back(static_cast<std::uint32_t>(l.size()));
+    params = upload_params(f.params);
+    pos = upload(to_float4(f.x));
+    vel = upload(to_float4(v));
+    id_buf = upload(ids);
+    cnt = upload(neighbor_count);
+    lists = upload(device_neighbor_lists(nb, f.params));
+    normal = upload(std::vector<float>(4 * n));
+    run(kernels().compute_surface_normals(params, pos, cnt, lists, normal, f.resting_solids()), n);
+    normals = from_float4(download<float>(normal, 4 * n));
+    cl::Buffer settings = upload_whitewater(w), out = upload(std::vector<std::uint32_t>(slots, 99u));
+    run(whitewater_kernels().whitewater_emission_counts(params, settings, pos, vel, id_buf, cnt, lists, normal, step,
+                                                        slots, out),
+        slots);
+    counts = download<std::uint32_t>(out, slots);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("whitewater draws: the reference's replica of the kernels' hash is uniform", "[whitewater]") {
+  double sum = 0, lowest = 1, highest = 0;
+  constexpr int samples = 20000;
+  for (int k = 0; k < samples; ++k) {
+    const double u = reference::whitewater_random(static_cast<std::uint32_t>(k), 3u, 0u);
+    sum += u;
+    lowest = std::min(lowest, u);
+    highest = std::max(highest, u);
+  }
+  CHECK(sum / samples == Approx(0.5).margin(0.01));
+  CHECK(lowest >= 0.0);
+  CHECK(lowest < 0.001);
+  CHECK(highest < 1.0);
+  CHECK(highest > 0.999);
+  CHECK(reference::whitewater_random(1, 2, 3) != reference::whitewater_random(1, 2, 4));
+  CHECK(reference::whitewater_random(1, 2, 3) != reference::whitewater_random(1, 3, 3));
+}
+
+TEST_CASE("whitewater emission counts match the reference: trapped air, wave crests, speed and the draw",
+          "[whitewater][emission]") {
+  const double rate_scale = GENERATE(1.0, 100.0);
+  EmissionCase e(rate_scale);
+  const std::size_t n = e.n;
+  // The normals the counts read are compute_surface_normals' (their own test checks them closely).
+  check_vectors(e.normals, reference::surface_normals(e.f.ref, e.f.x, e.nb), 1e-3);
+  const reference::WhitewaterEmission want =
+      reference::whitewater_emission(e.f.params, e.w, e.f.x, e.v, e.ids, e.nb, e.normals, e.step);
+  std::size_t excused = 0, zero = 0, one = 0, more = 0, capped = 0, slow = 0, ramped_speed = 0, air_ramped = 0, crest = 0,
+              crest_ramped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double sum = want.expected[i] + want.draw[i];
+    INFO("particle " << i << ": expected " << want.expected[i] << " + draw " << want.draw[i] << ", trapped air "
+                     << want.trapped_air[i] << ", wave crest " << want.wave_crest[i] << ", speed potential "
+                     << want.speed_potential[i] << "; got " << e.counts[i] << ", want " << want.count[i]);
+    if (e.counts[i] != want.count[i]) {
+      // float sums on the device: only a draw that lands on an integer boundary may round either way
+      REQUIRE(std::abs(sum - std::round(sum)) < 1e-3);
+      REQUIRE(std::abs(static_cast<double>(e.counts[i]) - want.count[i]) == 1);
+      ++excused;
+    }
+    zero += want.count[i] == 0;
+    one += want.count[i] == 1;
+    more += want.count[i] > 1;
+    capped += want.count[i] == PBF_WHITEWATER_MAX_EMIT;
+    slow += want.speed_potential[i] == 0;
+    ramped_speed += want.speed_potential[i] > 0 && want.speed_potential[i] < 1;
+    air_ramped += want.trapped_air[i] > e.w.trapped_air[0] && want.trapped_air[i] < e.w.trapped_air[1];
+    crest += want.wave_crest[i] > 0;
+    crest_ramped += want.wave_crest[i] > e.w.wave_crest[0] && want.wave_crest[i] < e.w.wave_crest[1];
+  }
+  INFO("counts 0: " << zero << ", 1: " << one << ", more: " << more << ", at the cap " << capped << "; slow " << slow << ", on the speed ramp "
+                    << ramped_speed << "; trapped air on its ramp " << air_ramped << "; at a crest " << crest
+                    << ", on its ramp " << crest_ramped << "; excused " << excused);
+  CHECK(excused <= n / 100);
+  // The data exercises every part: no emission, one, several; each ramp's linear part; crests.
+  CHECK(zero > n / 10);
+  CHECK(slow > n / 10);
+  if (rate_scale > 1) {
+    CHECK(capped > n / 2);
+  } else {
+    CHECK(capped == 0);
+    CHECK(one > n / 10);
+    CHECK(more > n / 10);
+  }
+  CHECK(ramped_speed > n / 10);
+  CHECK(air_ramped > n / 10);
+  CHECK(crest > n / 50);
+  CHECK(crest_ramped > n / 100);
+  // Past the particles, zeros for the scan.
+  for (std::size_t i = n; i < e.slots; ++i) {
+    INFO("slot " << i);
+    REQUIRE(e.counts[i] == 0);
+  }
+}
+
+TEST_CASE("emit_whitewater fills each emitter's cylinder, ids and types in scan order, nothing past the capacity",
+          "[whitewater][emission]") {
+  EmissionCase e;
+  const std::size_t n = e.n;
+  const std::vector<std::uint32_t> offsets = reference::exclusive_scan(e.counts);
+  const std::uint32_t total = offsets[e.slots - 1];
+  REQUIRE(total > n / 2);
+  const std::uint32_t live = 37, next_id = 5000, dropped = 3;
+  const bool cut_short = GENERATE(false, true);
+  const std::uint32_t capacity = cut_short ? live + total / 2 : live + total + 5;
+  // The type reads the emitter's neighbor count alone: some shown thin (spray), some at each
+  // threshold, so all three types and both boundaries are born.
+  std::vector<std::uint32_t> type_count = e.neighbor_count;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i % 5 == 0) type_count[i] = static_cast<std::uint32_t>(i / 5 % 8);
+    if (i % 5 == 1) type_count[i] = i / 5 % 2 ? e.w.spray_below : e.w.bubble_above + (i / 10 % 2);
+  }
+  cl::Buffer type_cnt = upload(type_count);
+  const std::uint32_t buffer_slots = live + total + 64;  // room past the capacity, to see nothing lands there
+  PbfWhitewater w = e.w;
+  w.capacity = capacity;
+  constexpr float sentinel = -7.0f;
+  constexpr std::uint32_t no_id = 0xFFFFFFFFu;
+  cl::Buffer settings = upload_whitewater(w), offset_buf = upload(offsets),
+             state = upload(std::vector<std::uint32_t>{live, next_id, dropped, 0}),
+             white_x = upload(std::vector<float>(4 * buffer_slots, sentinel)),
+             white_v = upload(std::vector<float>(4 * buffer_slots, sentinel)),
+             white_ids = upload(std::vector<std::uint32_t>(buffer_slots, no_id));
+  run(whitewater_kernels().emit_whitewater(e.params, settings, e.pos, e.vel, e.id_buf, type_cnt, offset_buf, e.step,
+                                           state, white_x, white_v, white_ids),
+      n);
+  run(whitewater_kernels().finish_whitewater_emission(settings, offset_buf, e.slots, state), 1);
+  const std::vector<float> x4 = download<float>(white_x, 4 * buffer_slots), v4 = download<float>(white_v, 4 * buffer_slots);
+  const std::vector<std::uint32_t> got_ids = download<std::uint32_t>(white_ids, buffer_slots);
+  const std::vector<std::uint32_t> got_state = download<std::uint32_t>(state, 4);
+
+  const std::uint32_t stored = std::min(total, capacity - live);
+  CHECK(got_state[0] == live + stored);
+  CHECK(got_state[1] == next_id + total);
+  CHECK(got_state[2] == dropped + (total - stored));
+  CHECK(got_state[3] == 0);
+  if (cut_short) REQUIRE(stored < total);
+
+  const double radius_limit = 0.5 * e.f.ref.spacing;
+  std::vector<bool> written(buffer_slots, false);
+  std::size_t angle_pairs = 0, types_seen[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i) {
+    const V3 xi = e.f.x[i], vi = e.v[i];
+    const double speed = norm(vi);
+    const V3 axis{vi[0] / speed, vi[1] / speed, vi[2] / speed};
+    V3 first_radial{0, 0, 0};
+    double first_angle = 0;
+    for (std::uint32_t k = 0; k < e.counts[i]; ++k) {
+      const std::uint32_t slot = live + offsets[i] + k;
+      INFO("emitter " << i << " particle " << k << " slot " << slot);
+      if (slot >= capacity) {
+        REQUIRE(got_ids[slot] == no_id);
+        continue;
+      }
+      written[slot] = true;
+      REQUIRE(got_ids[slot] == next_id + offsets[i] + k);
+      const int type = reference::whitewater_type(w, type_count[i]);
+      ++types_seen[type];
+      REQUIRE(v4[4 * slot + 3] == static_cast<float>(type));
+      REQUIRE(x4[4 * slot + 3] == 0.0f);  // age
+      const V3 d = minus({x4[4 * slot], x4[4 * slot + 1], x4[4 * slot + 2]}, xi);
+      const double along = dot3(d, axis);
+      const V3 radial{d[0] - along * axis[0], d[1] - along * axis[1], d[2] - along * axis[2]};
+      const double radius = norm(radial);
+      // In the cylinder around the emitter's path over the step...
+      const double tol = 2e-6;
+      REQUIRE(along >= -tol);
+      REQUIRE(along <= speed * e.f.params.dt + tol);
+      REQUIRE(radius <= radius_limit + tol);
+      // ...where the paper's cylinder coordinates from the draws put it.
+      const reference::WhitewaterBirth birth = reference::whitewater_birth(e.f.params, w, speed, e.ids[i], e.step, k);
+      INFO("along " << along << " want " << birth.along << "; radius " << radius << " want " << birth.radius);
+      REQUIRE(std::abs(along - birth.along) <= tol);
+      REQUIRE(std::abs(radius - birth.radius) <= tol);
+      // The emitter's velocity plus a spread outward from the axis, as large as the draw says.
+      const V3 dv = minus({v4[4 * slot], v4[4 * slot + 1], v4[4 * slot + 2]}, vi);
+      const double vtol = 2e-4 * speed;
+      REQUIRE(std::abs(dot3(dv, axis)) <= vtol);
+      REQUIRE(std::abs(norm(dv) - birth.radial_speed) <= vtol);
+      if (radius < 0.05 * radius_limit) continue;  // no direction to compare
+      const V3 unit{radial[0] / radius, radial[1] / radius, radial[2] / radius};
+      for (int a = 0; a < 3; ++a) REQUIRE(std::abs(dv[a] - birth.radial_speed * unit[a]) <= vtol);
+      // The angle draw: turned from the emitter's first particle by the draws' difference.
+      if (first_radial == V3{0, 0, 0}) {
+        first_radial = unit;
+        first_angle = birth.angle;
+      } else {
+        const double c = dot3(first_radial, unit), turn = birth.angle - first_angle;
+        INFO("cos " << c << " want " << std::cos(turn));
+        REQUIRE(std::abs(c - std::cos(turn)) < 1e-3);
+        ++angle_pairs;
+      }
+    }
+  }
+  CHECK(angle_pairs > 50);
+  CHECK(types_seen[0] > 20);
+  CHECK(types_seen[1] > 20);
+  CHECK(types_seen[2] > 20);
+  for (std::uint32_t slot = 0; slot < buffer_slots; ++slot) {
+    if (written[slot]) continue;
+    INFO("slot " << slot << " (live " << live << ", capacity " << capacity << ")");
+    REQUIRE(got_ids[slot] == no_id);
+    for (int a = 0; a < 4; ++a) {
+      REQUIRE(x4[4 * slot + a] == sentinel);
+      REQUIRE(v4[4 * slot + a] == sentinel);
+    }
+  }
+  std::size_t emitted = 0;
+  for (bool b : written) emitted += b;
+  CHECK(emitted == stored);
+}
+
+TEST_CASE("advect_whitewater classifies by the fluid within h, moves spray, foam and bubbles, ages and flags",
+          "[whitewater][advect]") {
+  Fixture f(1);
+  // Fluid in the lower half of the domain, dense (about 40 neighbors inside): bubbles in it, foam
+  // about its surface, spray above.
+  std::vector<V3> fluid = random_points(600, {0, 0, 0}, {0.6, 0.25, 0.4}, 51);
+  const std::vector<V3> fluid_v = random_points(fluid.size(), {-1, -1, -1}, {1, 1, 1}, 52);
+  f.params.num_particles = static_cast<std::uint32_t>(fluid.size());
+  REQUIRE(f.params.cell_size >= f.params.h);  // the kernel's 27 cells hold everything within h
+  // Sorted by cell, as the grid leaves the fluid; cell_start as its scan does (one past the last cell).
+  std::vector<std::size_t> order(fluid.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return reference::cell_index(f.params, fluid[a]) < reference::cell_index(f.params, fluid[b]);
+  });
+  std::vector<V3> sorted_x, sorted_v;
+  std::vector<std::uint32_t> per_cell(f.params.num_cells + 1, 0);
+  for (std::size_t i : order) {
+    sorted_x.push_back(fluid[i]);
+    sorted_v.push_back(fluid_v[i]);
+    ++per_cell[reference::cell_index(f.params, fluid[i])];
+  }
+  const std::vector<std::uint32_t> cell_start = reference::exclusive_scan(per_cell);
+
+  PbfWhitewater w = test_whitewater(f.ref, 450);
+  const std::uint32_t count = 400, slots = w.capacity + 1;
+  std::vector<reference::WhiteParticle> white(count);
+  const std::vector<V3> wx = random_points(count, {0, 0, 0}, {0.6, 0.5, 0.4}, 53),
+                        wv = random_points(count, {-1.5, -1.5, -1.5}, {1.5, 1.5, 1.5}, 54);
+  std::mt19937 rng(55);
+  std::uniform_real_distribution<float> age(0.0f, 6.0f * w.lifetime);
+  for (std::uint32_t k = 0; k < count; ++k) {
+    white[k].x = wx[k];
+    white[k].v = wv[k];
+    white[k].age = age(rng);
+    white[k].id = 7000 + 3 * k;
+  }
+  // A few at each wall, on their way out.
+  for (std::uint32_t k = 0; k < 12; ++k) {
+    const int a = k % 3;
+    white[k].x[a] = (k % 2) ? float(f.walls.max[a] - 0.002) : float(f.walls.min[a] + 0.002);
+    white[k].v[a] = (k % 2) ? 1.0 : -1.0;
+  }
+  std::vector<float> white_x4(4 * w.capacity, 0.0f), white_v4(4 * w.capacity, 0.0f);
+  std::vector<std::uint32_t> white_ids(w.capacity, 0);
+  for (std::uint32_t k = 0; k < count; ++k) {
+    for (int a = 0; a < 3; ++a) {
+      white_x4[4 * k + a] = static_cast<float>(white[k].x[a]);
+      white_v4[4 * k + a] = static_cast<float>(white[k].v[a]);
+    }
+    white_x4[4 * k + 3] = static_cast<float>(white[k].age);
+    white_v4[4 * k + 3] = 1.0f;  // last step's type: the kernel classifies afresh
+    white_ids[k] = white[k].id;
+  }
+  cl::Buffer params = upload_params(f.params), settings = upload_whitewater(w), cells = upload(cell_start),
+             pos = upload(to_float4(sorted_x)), vel = upload(to_float4(sorted_v)),
+             state = upload(std::vector<std::uint32_t>{count, 0, 0, 0}), wxb = upload(white_x4), wvb = upload(white_v4),
+             wid = upload(white_ids), alive = upload(std::vector<std::uint32_t>(slots, 7u));
+  run(whitewater_kernels().advect_whitewater(params, settings, cells, pos, vel, state, wxb, wvb, wid, slots, alive,
+                                             f.box_min, f.box_max),
+      slots);
+  const std::vector<float> gx = download<float>(wxb, 4 * w.capacity), gv = download<float>(wvb, 4 * w.capacity);
+  const std::vector<std::uint32_t> galive = download<std::uint32_t>(alive, slots);
+  const std::vector<reference::WhiteParticle> want =
+      reference::advect_whitewater(f.params, w, fluid, fluid_v, white, f.walls.min, f.walls.max);
+
+  std::vector<V3> got_move, want_move, got_v, want_v;
+  std::size_t types[3] = {0, 0, 0}, left = 0, foam_dissolved = 0, too_old = 0, stays = 0;
+  for (std::uint32_t k = 0; k < count; ++k) {
+    INFO("diffuse particle " << k << " at " << white[k].x[0] << ", " << white[k].x[1] << ", " << white[k].x[2]
+                             << ": type " << gv[4 * k + 3] << " want " << want[k].type << ", alive " << galive[k]
+                             << " want " << want[k].alive << ", age " << gx[4 * k + 3] << " want " << want[k].age);
+    REQUIRE(gv[4 * k + 3] == static_cast<float>(want[k].type));
+    REQUIRE(galive[k] == (want[k].alive ? 1u : 0u));
+    REQUIRE(gx[4 * k + 3] == Approx(want[k].age).epsilon(1e-6));
+    got_move.push_back(minus({gx[4 * k], gx[4 * k + 1], gx[4 * k + 2]}, white[k].x));
+    want_move.push_back(minus(want[k].x, white[k].x));
+    got_v.push_back({gv[4 * k], gv[4 * k + 1], gv[4 * k + 2]});
+    want_v.push_back(want[k].v);
+    ++types[want[k].type];
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && want[k].x[a] > f.walls.min[a] && want[k].x[a] < f.walls.max[a];
+    left += !inside;
+    foam_dissolved += inside && want[k].type == 1 && !want[k].alive && want[k].age <= 5 * w.lifetime;
+    too_old += inside && want[k].type != 1 && !want[k].alive;
+    stays += want[k].alive;
+  }
+  check_vectors(got_v, want_v, 1e-4);
+  check_vectors(got_move, want_move, 1e-4);
+  INFO("spray " << types[0] << ", foam " << types[1] << ", bubbles " << types[2] << "; left the domain " << left
+                << ", foam dissolved " << foam_dissolved << ", past five lifetimes " << too_old << ", stay " << stays);
+  CHECK(types[0] > 20);
+  CHECK(types[1] > 20);
+  CHECK(types[2] > 20);
+  CHECK(left >= 12);
+  CHECK(foam_dissolved > 5);
+  CHECK(too_old > 5);
+  CHECK(stays > count / 3);
+  for (std::uint32_t k = count; k < slots; ++k) {
+    INFO("slot " << k);
+    REQUIRE(galive[k] == 0);
+  }
+}
+
+TEST_CASE("compact_whitewater keeps the flagged particles in order; set_whitewater_count counts them",
+          "[whitewater][compact]") {
+  const std::uint32_t capacity = 300, slots = capacity + 1;
+  const std::uint32_t count = GENERATE(0u, 1u, 257u, 300u);
+  std::mt19937 rng(count + 61);
+  std::vector<std::uint32_t> flags(slots, 0);
+  for (std::uint32_t k = 0; k < count; ++k) flags[k] = rng() % 10 < 6;
+  if (count > 0) flags[count - 1] = 1;
+  if (count > 100) {
+    flags[0] = 1;
+    for (std::uint32_t k = 40; k < 60; ++k) flags[k] = 0;  // a run of gone ones
+  }
+  std::vector<float> x4(4 * capacity), v4(4 * capacity);
+  for (std::size_t k = 0; k < x4.size(); ++k) {
+    x4[k] = static_cast<float>(k) * 0.25f;
+    v4[k] = -static_cast<float>(k);
+  }
+  std::vector<std::uint32_t> ids(capacity);
+  for (std::uint32_t k = 0; k < capacity; ++k) ids[k] = 9000 + 5 * k;
+  constexpr float sentinel = 123.0f;
+  cl::Buffer state = upload(std::vector<std::uint32_t>{count, 777, 3, 0}), offsets = upload(flags),
+             xb = upload(x4), vb = upload(v4), idb = upload(ids),
+             x_out = upload(std::vector<float>(4 * capacity, sentinel)),
+             v_out = upload(std::vector<float>(4 * capacity, sentinel)),
+             id_out = upload(std::vector<std::uint32_t>(capacity, 0xFFFFFFFFu));
+  PrefixSum scan(device(), slots);  // as the solver scans the alive flags
+  scan.enqueue(offsets);
+  REQUIRE(download<std::uint32_t>(offsets, slots) == reference::exclusive_scan(flags));
+  run(whitewater_kernels().compact_whitewater(state, offsets, xb, vb, idb, x_out, v_out, id_out), capacity);
+  run(whitewater_kernels().set_whitewater_count(offsets, slots, state), 1);
+  std::vector<std::uint32_t> kept;
+  for (std::uint32_t k = 0; k < count; ++k)
+    if (flags[k]) kept.push_back(k);
+  const std::vector<std::uint32_t> got_state = download<std::uint32_t>(state, 4);
+  CHECK(got_state[0] == kept.size());
+  CHECK(got_state[1] == 777);
+  CHECK(got_state[2] == 3);
+  const std::vector<float> gx = download<float>(x_out, 4 * capacity), gv = download<float>(v_out, 4 * capacity);
+  const std::vector<std::uint32_t> gid = download<std::uint32_t>(id_out, capacity);
+  for (std::uint32_t to = 0; to < capacity; ++to) {
+    INFO("slot " << to << " of " << kept.size() << " kept");
+    if (to < kept.size()) {
+      const std::uint32_t from = kept[to];
+      REQUIRE(gid[to] == ids[from]);
+      for (int a = 0; a < 4; ++a) {
+        REQUIRE(gx[4 * to + a] == x4[4 * from + a]);
+        REQUIRE(gv[4 * to + a] == v4[4 * from + a]);
+      }
+    } else {
+      REQUIRE(gid[to] == 0xFFFFFFFFu);
+      for (int a = 0; a < 4; ++a) {
+        REQUIRE(gx[4 * to + a] == sentinel);
+        REQUIRE(gv[4 * to + a] == sentinel);
+      }
+    }
   }
 }

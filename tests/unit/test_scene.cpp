@@ -116,6 +116,20 @@ void check_same(const pbf::Scene& a, const pbf::Scene& b) {
   CHECK(sa.viscosity == sb.viscosity);
   CHECK(sa.surface_tension == sb.surface_tension);
   CHECK(sa.max_particles == sb.max_particles);
+  const auto &wa = a.whitewater, &wb = b.whitewater;
+  CHECK(wa.enabled == wb.enabled);
+  for (const auto& [pa, pb] : {std::pair{wa.trapped_air, wb.trapped_air}, std::pair{wa.wave_crest, wb.wave_crest}}) {
+    CHECK(pa.min == pb.min);
+    CHECK(pa.max == pb.max);
+    CHECK(pa.rate == pb.rate);
+  }
+  CHECK(wa.min_speed == wb.min_speed);
+  CHECK(wa.max_speed == wb.max_speed);
+  CHECK(wa.lifetime == wb.lifetime);
+  CHECK(wa.drag == wb.drag);
+  CHECK(wa.buoyancy == wb.buoyancy);
+  CHECK(wa.bubble_drag == wb.bubble_drag);
+  CHECK(wa.max_particles == wb.max_particles);
 
   check_box(a.domain.box, b.domain.box);
   CHECK(a.domain.adhesion == b.domain.adhesion);
@@ -294,6 +308,22 @@ TEST_CASE("a scene with every key set loads those values", "[scene]") {
   check_box(s.sinks[0].box, {{1.4, -0.1, 0}, {1.6, 0.05, 0.6}});  // reaches through the walls
   CHECK(s.sinks[1].shape == pbf::Sink::Shape::Sphere);
   check_sphere(s.sinks[1].sphere, {{0.1, 0.1, 0.1}, 0.05});
+
+  const pbf::WhitewaterSettings& w = s.whitewater;
+  CHECK(w.enabled);
+  CHECK(w.trapped_air.min == 4);
+  CHECK(w.trapped_air.max == 16);
+  CHECK(w.trapped_air.rate == 500);
+  CHECK(w.wave_crest.min == 0.5);
+  CHECK(w.wave_crest.max == 3);
+  CHECK(w.wave_crest.rate == 700);
+  CHECK(w.min_speed == 0.5);
+  CHECK(w.max_speed == 3);
+  CHECK(w.lifetime == 1.5);
+  CHECK(w.drag == 0.4);
+  CHECK(w.buoyancy == 1.5);
+  CHECK(w.bubble_drag == 0.3);
+  CHECK(w.max_particles == 50000);
 }
 
 TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", "[scene]") {
@@ -338,6 +368,10 @@ TEST_CASE("a minimal scene gets every default, resolved from particle_spacing", 
   CHECK(s.solver.viscosity == 0.01);
   CHECK(s.solver.surface_tension == 0);
   CHECK(s.domain.adhesion == 0);
+  CHECK_FALSE(s.whitewater.enabled);
+  CHECK(s.whitewater.trapped_air.min == 5);
+  CHECK(s.whitewater.wave_crest.rate == 1000);
+  CHECK(s.whitewater.max_particles == 0);  // auto
   CHECK_FALSE(s.domain.animation);
   REQUIRE(s.fluid.size() == 1);
   check_vec(s.fluid[0].velocity, {0, 0, 0});
@@ -546,7 +580,7 @@ TEST_CASE("the broken corpus holds a refused file for every rule of bad input th
         "vorticity_negative.yaml", "spacing_negative.yaml", "relaxation_zero.yaml", "rest_density_too_large.yaml",
         "animation_period_zero.yaml", "preview_width_small.yaml", "checkpoint_keep_zero.yaml",
         "emitter_end_before_start.yaml", "emitter_disc_velocity_backwards.yaml", "emitter_box_zero_velocity.yaml",
-        "surface_tension_negative.yaml", "adhesion_above_one.yaml"},
+        "surface_tension_negative.yaml", "adhesion_above_one.yaml", "whitewater_max_below_min.yaml"},
        ": expected "},
       {"an unknown key, the nearest known one suggested",
        {"unknown_key_top.yaml", "unknown_key_solver.yaml", "unknown_key_surface.yaml", "unknown_key_fluid_entry.yaml",

@@ -22,6 +22,11 @@ struct SolverState {
   std::vector<std::uint32_t> ids;
   std::uint32_t next_id = 0;            ///< the id the next emitted particle gets; every id is below it
   std::vector<std::uint64_t> emitted;   ///< batches each emitter has injected
+  /// Whitewater's diffuse particles (empty without): x, y, z, age; vx, vy, vz, type; ids.
+  std::vector<float> white_positions, white_velocities;
+  std::vector<std::uint32_t> white_ids;
+  std::uint32_t white_next_id = 0;
+  std::uint32_t white_dropped = 0;
 };
 
 /// What made a checkpoint, beyond the scene: results are bitwise reproducible only on the same

@@ -55,6 +55,12 @@ void write_ply(const ParticleFrame& frame, const fs::path& path);
 /// file name when it follows the sequence pattern; time from the header. Throws IoError naming
 /// the file on any problem.
 ParticleFrame read_ply(const fs::path& path);
+/// Whitewater as binary little-endian PLY (ply.cpp): per vertex x y z vx vy vz float, type uchar
+/// (0 spray, 1 foam, 2 bubble), age float (s), id uint; header comments "pbf whitewater",
+/// "frame F", "time T". Written atomically. Throws IoError.
+void write_whitewater_ply(const WhitewaterFrame& frame, const fs::path& path);
+/// Whitewater as VTU (vtu.cpp): points, point data velocity, type (uint8), age, id; TimeValue.
+void write_whitewater_vtu(const WhitewaterFrame& frame, const fs::path& path);
 
 /// (Re)writes dir/<name>.pvd listing every <name>.<FFFF>.vtu in dir with timestep = frame / fps.
 void write_pvd(const fs::path& dir, const std::string& name, double fps);

@@ -214,8 +214,30 @@ struct SolverSettings {
   std::uint32_t max_particles = 0;
 };
 
+/// Diffuse whitewater particles (Ihmsen et al. 2012; kernels/whitewater.cl): spray, foam and
+/// bubbles the fluid emits where it traps air, breaks at a crest or moves fast. They ride on the
+/// fluid and never act on it.
+struct WhitewaterSettings {
+  /// A potential's ramp (0 at `min`, 1 at `max`) and the diffuse particles a fluid particle emits
+  /// per second at 1.
+  struct Potential {
+    double min = 0, max = 1, rate = 0;
+  };
+  bool enabled = false;
+  Potential trapped_air{5, 20, 1000};  ///< sum over neighbors of relative speed x (1 - cos) x (1 - r/h), m/s
+  Potential wave_crest{1, 4, 1000};    ///< sum over neighbors behind the surface of (1 - n_i.n_j)(1 - r/h)
+  double min_speed = 1, max_speed = 4;  ///< m/s: the kinetic potential's ramp, which scales both
+  double lifetime = 2;    ///< s, of foam (each 0.5 to 1.5 x)
+  double drag = 1;        ///< of air on spray, 1/s
+  double buoyancy = 2;    ///< bubbles rise at buoyancy x g
+  double bubble_drag = 0.5;  ///< share of the fluid's relative velocity a bubble takes on each step
+  /// Diffuse particles at most; 0 (auto): twice the fluid's capacity.
+  std::uint32_t max_particles = 0;
+};
+
 struct Domain {
   Box box;
+  double adhesion = 0;  ///< of its walls, as Collider::adhesion
   std::optional<WallAnimation> animation;
 };
 
@@ -234,10 +256,10 @@ struct Scene {
   std::vector<std::string> warnings;
   std::vector<Emitter> emitters;
   std::vector<Sink> sinks;
+  WhitewaterSettings whitewater;
 
   /// Where to report a problem with `key_path`: its value's position when the file gives it,
   /// else the position of the nearest enclosing section the file gives, else the file alone.
-  double adhesion = 0;  ///< of its walls, as Collider::adhesion
   FileLoc where(const std::string& key_path) const;
 };
 

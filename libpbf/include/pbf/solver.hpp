@@ -148,6 +148,8 @@ class Solver {
   /// Waits for the queue and reads the particles back, sorted by id (ids are unique and never
   /// reused; emitted particles get new ones, sunk ones leave gaps).
   ParticleFrame read_frame(int frame_index);
+  /// Whitewater's diffuse particles, sorted by id (empty where whitewater is off); waits for the queue.
+  WhitewaterFrame read_whitewater(int frame_index);
 
   std::size_t num_particles() const;  ///< live particles after the last frame
   std::size_t capacity() const;       ///< particles the device buffers hold (solver.max_particles)

@@ -84,3 +84,14 @@ emitters:
 sinks:
   - box: { min: [1.4, -0.1, 0], max: [1.6, 0.05, 0.6] }
   - sphere: { center: [0.1, 0.1, 0.1], radius: 0.05 }
+
+whitewater:
+  enabled: true
+  trapped_air: { min: 4, max: 16, rate: 500 }
+  wave_crest: { min: 0.5, max: 3, rate: 700 }
+  speed: { min: 0.5, max: 3 }
+  lifetime: 1.5
+  drag: 0.4
+  buoyancy: 1.5
+  bubble_drag: 0.3
+  max_particles: 50000
