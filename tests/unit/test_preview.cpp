@@ -10,6 +10,7 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -235,6 +236,48 @@ TEST_CASE("A block of fluid in the left half shows in the left half only", "[pre
   REQUIRE(x < w / 2);
   INFO("pixel at the block's centre " << describe(image.pixel(x, y)));
   CHECK(looks_slow(image.pixel(x, y)));
+}
+
+TEST_CASE("Whitewater shows as white points of a quarter spacing, hidden inside the fluid", "[preview][whitewater]") {
+  Scene scene = box_scene(1280, 720);
+  scene.output.preview.camera = front_camera(scene);
+  PreviewRenderer renderer;
+  const PreviewOptions plain{false};
+  // A foam particle in the open, right of the domain's middle, and a bubble deep inside a block.
+  ParticleFrame frame = lattice_block({{0.0, 0.0, 0.0}, {0.7, 0.5, 0.6}}, 0.02);
+  const Image without = renderer.render(scene, frame, plain);
+  const Vec3 open{1.2, 0.4, 0.3}, inside{0.35, 0.25, 0.3};
+  for (const Vec3& x : {open, inside}) {
+    for (int a = 0; a < 3; ++a) frame.whitewater.positions.push_back(static_cast<float>(x[a]));
+    for (int a = 0; a < 3; ++a) frame.whitewater.velocities.push_back(0.0f);
+    frame.whitewater.types.push_back(WhitewaterFrame::kFoam);
+    frame.whitewater.ages.push_back(0.5f);
+    frame.whitewater.ids.push_back(static_cast<std::uint32_t>(frame.whitewater.ids.size()));
+  }
+  const Image image = renderer.render(scene, frame, plain);
+  // White, lit: the brightest pixel of its disc is grey (no hue) and light.
+  const auto [x, y] = to_pixel(scene, open);
+  const std::uint8_t* rgb = image.pixel(x, y);
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx)
+      if (!same_pixel(image, without, x + dx, y + dy) && image.pixel(x + dx, y + dy)[0] > rgb[0])
+        rgb = image.pixel(x + dx, y + dy);
+  INFO("the foam particle's brightest pixel " << describe(rgb));
+  CHECK(std::min({rgb[0], rgb[1], rgb[2]}) > 180);
+  CHECK(std::max({rgb[0], rgb[1], rgb[2]}) - std::min({rgb[0], rgb[1], rgb[2]}) < 12);
+  // Its disc: the projection of a sphere of radius spacing / 4 (0.005 m), not a fluid particle's
+  // (spacing / 2), which covers four times the area.
+  const int w = image.width, h = image.height;
+  const int changed = count_differences(image, without, w / 2, w, 0, h);
+  const CameraMatrices m = preview_camera_matrices(scene);
+  const double radius_pixels =
+      (to_ndc(m, {open[0] + 0.005, open[1], open[2]})[0] - to_ndc(m, open)[0]) * 0.5 * w;
+  INFO(changed << " pixels changed; the disc's radius is " << radius_pixels << " pixels");
+  REQUIRE(radius_pixels > 1.5);
+  CHECK(changed > 0.5 * 3.14159 * radius_pixels * radius_pixels);
+  CHECK(changed < 3.14159 * (radius_pixels + 1) * (radius_pixels + 1));
+  // The bubble inside the block is hidden by the fluid in front of it.
+  CHECK(count_differences(image, without, 0, w / 2, 0, h) == 0);
 }
 
 TEST_CASE("A particle in front hides the one behind it whatever the drawing order", "[preview][depth]") {
