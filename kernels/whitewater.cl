@@ -86,8 +86,8 @@ __kernel void whitewater_emission_counts(Params p, Whitewater w, __global const 
 
 /* Writes fluid particle i's diffuse particles (offsets: counts after its exclusive scan) after the
  * live ones: in a cylinder of radius spacing / 2 around it along its velocity, as long as a step's
- * travel, moving with it plus a spread away from the axis. Classified next step; born as the
- * fluid particle's neighbor count says. Those past the capacity are dropped. */
+ * travel, moving with it plus a spread away from the axis. Born as the fluid around it says: the
+ * emitter's neighbors and the emitter itself, as advect_whitewater will count them. Those past the capacity are dropped. */
 __kernel void emit_whitewater(Params p, Whitewater w, __global const float4* position, __global const float4* velocity,
                               __global const uint* ids, __global const uint* neighbor_count,
                               __global const uint* offsets, uint step, __global const uint* state,
@@ -102,7 +102,7 @@ __kernel void emit_whitewater(Params p, Whitewater w, __global const float4* pos
   const float3 axis = speed > 0.0f ? vi / speed : (float3)(0.0f, 0.0f, 1.0f);
   const float3 helper = fabs(axis.x) < 0.9f ? (float3)(1.0f, 0.0f, 0.0f) : (float3)(0.0f, 1.0f, 0.0f);
   const float3 e1 = normalize(cross(axis, helper)), e2 = cross(axis, e1);
-  const uint nb = neighbor_count[i];
+  const uint nb = neighbor_count[i] + 1;  /* advect_whitewater counts the emitter among the fluid around */
   const float type = nb < w->spray_below ? 0.0f : nb > w->bubble_above ? 2.0f : 1.0f;
   for (uint k = 0; k < count; ++k) {
     const uint slot = state[0] + begin + k;

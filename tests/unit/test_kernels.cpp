@@ -757,12 +757,12 @@ TEST_CASE("emit_whitewater fills each emitter's cylinder, ids and types in scan 
   const std::uint32_t live = 37, next_id = 5000, dropped = 3;
   const bool cut_short = GENERATE(false, true);
   const std::uint32_t capacity = cut_short ? live + total / 2 : live + total + 5;
-  // The type reads the emitter's neighbor count alone: some shown thin (spray), some at each
-  // threshold, so all three types and both boundaries are born.
+  // The type reads the emitter's neighbor count plus the emitter: some shown thin (spray), some at
+  // each threshold, so all three types and both boundaries are born.
   std::vector<std::uint32_t> type_count = e.neighbor_count;
   for (std::size_t i = 0; i < n; ++i) {
     if (i % 5 == 0) type_count[i] = static_cast<std::uint32_t>(i / 5 % 8);
-    if (i % 5 == 1) type_count[i] = i / 5 % 2 ? e.w.spray_below : e.w.bubble_above + (i / 10 % 2);
+    if (i % 5 == 1) type_count[i] = i / 5 % 2 ? e.w.spray_below - 1 : e.w.bubble_above - 1 + (i / 10 % 2);
   }
   cl::Buffer type_cnt = upload(type_count);
   const std::uint32_t buffer_slots = live + total + 64;  // room past the capacity, to see nothing lands there
@@ -808,7 +808,7 @@ TEST_CASE("emit_whitewater fills each emitter's cylinder, ids and types in scan 
       }
       written[slot] = true;
       REQUIRE(got_ids[slot] == next_id + offsets[i] + k);
-      const int type = reference::whitewater_type(w, type_count[i]);
+      const int type = reference::whitewater_type(w, type_count[i] + 1);  // the emitter counts too
       ++types_seen[type];
       REQUIRE(v4[4 * slot + 3] == static_cast<float>(type));
       REQUIRE(x4[4 * slot + 3] == 0.0f);  // age
