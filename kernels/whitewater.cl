@@ -12,6 +12,7 @@
  * order, so a run is bitwise reproducible and a resumed one equals it. */
 #include "pbf_shared.h"
 #include "sph.h"
+#include "solid_boundary.h"
 
 typedef __constant const PbfWhitewater* Whitewater;
 
@@ -134,12 +135,15 @@ __kernel void finish_whitewater_emission(Whitewater w, __global const uint* offs
  * rides the fluid (the weighted mean of the neighbors' velocities), bubbles (more than
  * bubble_above) rise against gravity and are dragged towards the fluid's velocity. Each ages by
  * dt; foam dissolves after its lifetime (lifetime x 0.5..1.5, by id), any type after five, and
- * what leaves the domain is gone. alive[k]: 1 if it stays (0 past the count, for the scan). */
+ * what leaves the domain is gone. Colliders stop them: one that moved into a collider is put back on
+ * its surface (at the pose the step ends with) without the velocity into it. alive[k]: 1 if it stays (0 past the count, for the scan). */
 __kernel void advect_whitewater(Params p, Whitewater w, __global const uint* cell_start,
                                 __global const float4* position, __global const float4* velocity,
                                 __global const uint* state, __global float4* white_position,
                                 __global float4* white_velocity, __global const uint* white_ids, uint slots,
-                                __global uint* alive, float4 box_min, float4 box_max) {
+                                __global uint* alive, float4 box_min, float4 box_max,
+                                __global const PbfPose* poses, __global const float* sdf) {
+  const Solids solids = {box_min, box_max, poses, sdf};
   const uint k = get_global_id(0);
   if (k >= slots) return;
   if (k >= state[0]) {
@@ -182,6 +186,15 @@ __kernel void advect_whitewater(Params p, Whitewater w, __global const uint* cel
     v = fluid_velocity / weights;
   }
   x += p->dt * v;
+  /* Out of the colliders, onto their surface, losing the velocity into them (spray lands). */
+  for (uint c = 0; c < p->num_colliders; ++c) {
+    float3 n;
+    const float dist = collider_distance(p, &solids, c, x, &n);
+    if (dist < 0.0f) {
+      x -= dist * n;
+      v -= min(dot(v, n), 0.0f) * n;
+    }
+  }
   age += p->dt;
   const float life = w->lifetime * (0.5f + whitewater_random(white_ids[k], 0u, 7u));
   const bool inside = all(x > box_min.xyz) && all(x < box_max.xyz);

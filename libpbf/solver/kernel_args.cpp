@@ -199,9 +199,10 @@ cl::Kernel& WhitewaterKernels::advect_whitewater(const cl::Buffer& params, const
                                                  const cl::Buffer& velocity, const cl::Buffer& state,
                                                  const cl::Buffer& white_position, const cl::Buffer& white_velocity,
                                                  const cl::Buffer& white_ids, cl_uint length, const cl::Buffer& alive,
-                                                 cl_float4 box_min, cl_float4 box_max) {
+                                                 const Solids& solids) {
   return bind(advect_whitewater_, params, whitewater, cell_start, position, velocity, state, white_position,
-              white_velocity, white_ids, length, alive, box_min, box_max);
+              white_velocity, white_ids, length, alive, solids.box_min, solids.box_max, solids.poses,
+              solids.distance_grids);
 }
 
 cl::Kernel& WhitewaterKernels::compact_whitewater(const cl::Buffer& state, const cl::Buffer& offsets,

@@ -115,7 +115,7 @@ class WhitewaterKernels {
                                 const cl::Buffer& position, const cl::Buffer& velocity, const cl::Buffer& state,
                                 const cl::Buffer& white_position, const cl::Buffer& white_velocity,
                                 const cl::Buffer& white_ids, cl_uint length, const cl::Buffer& alive,
-                                cl_float4 box_min, cl_float4 box_max);
+                                const Solids& solids);
   cl::Kernel& compact_whitewater(const cl::Buffer& state, const cl::Buffer& offsets, const cl::Buffer& white_position,
                                  const cl::Buffer& white_velocity, const cl::Buffer& white_ids,
                                  const cl::Buffer& position_out, const cl::Buffer& velocity_out,

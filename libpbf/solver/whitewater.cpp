@@ -74,8 +74,7 @@ void Solver::Impl::whitewater(const Solids& solids) {
   const cl_uint step_seed = static_cast<cl_uint>(steps);
 
   launch(alive_length, k.advect_whitewater(params_buffer, w.settings_buffer, cell_start, position, velocity, w.state,
-                                           w.position, w.velocity, w.ids, alive_length, w.alive, solids.box_min,
-                                           solids.box_max));
+                                           w.position, w.velocity, w.ids, alive_length, w.alive, solids));
   w.alive_scan->enqueue(w.alive, prof);
   launch(w.capacity, k.compact_whitewater(w.state, w.alive, w.position, w.velocity, w.ids, w.position_next,
                                           w.velocity_next, w.ids_next));

@@ -1,10 +1,12 @@
 // Whitewater through whole runs: a still pool makes none; a dam break makes spray, foam and
 // bubbles where it breaks, after its front gets going, inside the domain and the cap, with unique
 // ids and ages within the lifetimes; the fluid is the same with whitewater on and off; runs are
-// bitwise reproducible and a resumed run equals the uninterrupted one; the files are what the
+// bitwise reproducible and a resumed run equals the uninterrupted one; none gets into a collider; the files are what the
 // docs say (PLY read here byte by byte, VTU read back with VTK, the PVD listing every frame).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <set>
 #include <string>
@@ -131,6 +133,46 @@ TEST_CASE("a dam break makes spray, foam and bubbles where it breaks, in the dom
   CHECK(most.foam > 50);
   CHECK(most.bubble > 0);
   CHECK(peak > 200);
+}
+
+TEST_CASE("whitewater stays out of colliders: what flies into one lands on its surface", "[scene][whitewater]") {
+  // A block in the surge's way, and a ball above the floor where the run-up falls back.
+  const Scene scene = load_scene_from_string(R"(name: blocked
+output: { fps: 30, frames: 36 }
+solver: { particle_spacing: 0.04 }
+domain: { min: [0, 0, 0], max: [1.6, 0.8, 0.5] }
+fluid:
+  - box: { min: [0, 0, 0], max: [0.5, 0.6, 0.5] }
+colliders:
+  - box: { min: [0.9, 0, 0.1], max: [1.1, 0.2, 0.4] }
+  - sphere: { center: [1.3, 0.3, 0.25], radius: 0.1 }
+whitewater: { enabled: true }
+)", "blocked.yaml");
+  ClContext cl;
+  Solver solver(scene, cl);
+  std::size_t near = 0;
+  for (int f = 1; f <= scene.output.frames; ++f) {
+    solver.advance_frame();
+    const WhitewaterFrame w = solver.read_whitewater(f);
+    INFO("frame " << f);
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const Vec3 x{w.positions[3 * i], w.positions[3 * i + 1], w.positions[3 * i + 2]};
+      // Inside the box by more than float rounding?
+      double inside_box = 1e30;
+      for (int a = 0; a < 3; ++a)
+        inside_box = std::min({inside_box, x[a] - scene.colliders[0].box.min[a], scene.colliders[0].box.max[a] - x[a]});
+      const Vec3& c = scene.colliders[1].sphere.center;
+      const double inside_ball =
+          scene.colliders[1].sphere.radius -
+          std::sqrt((x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) + (x[2] - c[2]) * (x[2] - c[2]));
+      INFO("particle " << w.ids[i] << " at " << x[0] << " " << x[1] << " " << x[2]);
+      REQUIRE(inside_box < 1e-5);
+      REQUIRE(inside_ball < 1e-5);
+      near += inside_box > -0.04 || inside_ball > -0.04;
+    }
+  }
+  INFO(near << " particle-frames within a spacing of a collider");
+  CHECK(near > 100);  // the colliders are where the whitewater goes
 }
 
 TEST_CASE("whitewater is bitwise reproducible, and a resumed run equals the uninterrupted one", "[scene][whitewater]") {

@@ -872,6 +872,7 @@ TEST_CASE("advect_whitewater classifies by the fluid within h, moves spray, foam
   std::vector<V3> fluid = random_points(600, {0, 0, 0}, {0.6, 0.25, 0.4}, 51);
   const std::vector<V3> fluid_v = random_points(fluid.size(), {-1, -1, -1}, {1, 1, 1}, 52);
   f.params.num_particles = static_cast<std::uint32_t>(fluid.size());
+  f.params.num_colliders = 0;  // what colliders do to diffuse particles: tests/scene/test_whitewater.cpp
   REQUIRE(f.params.cell_size >= f.params.h);  // the kernel's 27 cells hold everything within h
   // Sorted by cell, as the grid leaves the fluid; cell_start as its scan does (one past the last cell).
   std::vector<std::size_t> order(fluid.size());
@@ -923,7 +924,7 @@ TEST_CASE("advect_whitewater classifies by the fluid within h, moves spray, foam
              state = upload(std::vector<std::uint32_t>{count, 0, 0, 0}), wxb = upload(white_x4), wvb = upload(white_v4),
              wid = upload(white_ids), alive = upload(std::vector<std::uint32_t>(slots, 7u));
   run(whitewater_kernels().advect_whitewater(params, settings, cells, pos, vel, state, wxb, wvb, wid, slots, alive,
-                                             f.box_min, f.box_max),
+                                             f.resting_solids()),
       slots);
   const std::vector<float> gx = download<float>(wxb, 4 * w.capacity), gv = download<float>(wvb, 4 * w.capacity);
   const std::vector<std::uint32_t> galive = download<std::uint32_t>(alive, slots);
