@@ -1,13 +1,14 @@
 # A fountain: a nozzle (a disc emitter) on a pedestal shoots a jet up and across the basin, the
 # water falls back into it, and a drain (a sink) in the basin's far corner takes water away.
 # About 3,700 particles at the start and 4,100 at the most (7,000 allocated: the sink's share is not
-# known in advance); the jet runs for 2.5 s. Runs in about 5-15 s on 2 cores.
+# known in advance); the jet runs for 2.5 s. Runs in about 15-25 s on 2 cores (surfacing included).
 name: fountain
 
 output:
   fps: 30
   frames: 90
   preview: { enabled: true }
+  surface: { enabled: true }   # the level set: Blender renders the water from it
 
 solver:
   particle_spacing: 0.025
