@@ -135,8 +135,12 @@ __kernel void finish_whitewater_emission(Whitewater w, __global const uint* offs
  * rides the fluid (the weighted mean of the neighbors' velocities), bubbles (more than
  * bubble_above) rise against gravity and are dragged towards the fluid's velocity. Each ages by
  * dt; foam dissolves after its lifetime (lifetime x 0.5..1.5, by id), any type after five, and
- * what leaves the domain is gone. Colliders stop them: one that moved into a collider is put back on
- * its surface (at the pose the step ends with) without the velocity into it. alive[k]: 1 if it stays (0 past the count, for the scan). */
+ * what leaves the domain is gone. The fluid is found through the step's grid, built on the
+ * prediction, at its committed positions: a fluid particle the solve moved across a cell face
+ * may be looked for one cell off (cells are h wide; the sums are smooth, the order fixed).
+ * Colliders stop them: one that moved into a collider is put back on its surface (at the pose the
+ * step ends with) without the velocity into it. alive[k]: 1 if it stays (0 past the count, for
+ * the scan). */
 __kernel void advect_whitewater(Params p, Whitewater w, __global const uint* cell_start,
                                 __global const float4* position, __global const float4* velocity,
                                 __global const uint* state, __global float4* white_position,

@@ -63,7 +63,10 @@ SurfaceTensionCoefficients surface_tension_coefficients(const Scene& scene, cons
   const double moment = integrate([&](double r) { return cohesion_kernel(r, h) * std::pow(r, 4); }, 0, h);
   out.gamma = 8 * sigma / (kPi * n * c.particle_mass * n * c.mass * moment);
   out.cohesion = out.gamma * c.mass * 32 / (kPi * std::pow(h, 9));
-  out.curvature = out.gamma;  // Akinci's curvature term, with the same coefficient as the paper
+  // Akinci's curvature term takes the same gamma, as the paper has it, although its units differ
+  // from the cohesion's (an acceleration per unit of normal, not a pair force per mass squared): at
+  // water's density it sets the drop's pace near Rayleigh's; docs/performance.md has what is open.
+  out.curvature = out.gamma;
   // W_a = n M B int_0^h d A_half(d) dd for a pull B per unit of the table: B per unit of `adhesion`.
   const double work = integrate([&](double d) { return d * adhesion_half_space(d, h); }, 0, h, 256);
   out.adhesion_per_unit = 2 * sigma / (n * c.particle_mass * work);
