@@ -50,8 +50,8 @@ void add_preview_command(CLI::App& app, Commands& commands) {
   auto args = std::make_shared<PreviewArgs>();
   CLI::App* sub = app.add_subcommand("preview", "Render preview PNGs from the particle frames in an output folder");
   sub->footer(
-      "Reads DIR/scene.yaml and DIR/particles/<name>.<FFFF>.vtu (.ply in a folder without VTU), writes\n"
-      "DIR/preview/<name>.<FFFF>.png\n"
+      "Reads DIR/scene.yaml and DIR/particles/<name>.<FFFF>.vtu (.ply in a folder without VTU), and\n"
+      "DIR/whitewater/<name>.<FFFF>.ply where the scene has whitewater on, writes DIR/preview/<name>.<FFFF>.png\n"
       "(the same images `pbf run` renders inline when output.preview.enabled). Rendering is off-screen\n"
       "(OSMesa), so no display or GPU is needed; split a sequence across farm jobs with --frames.\n"
       "Exit status: 0 all frames written, 1 some frames failed (each is reported), 2 bad input.");

@@ -78,6 +78,9 @@ int process_frames(const std::string& tool, const FrameFolder& folder, const std
       }
       ParticleFrame frame = folder.format == "ply" ? read_ply(file) : read_vtu(file);
       frame.frame = f;  // the file's number is the frame, whatever else the file says
+      // The whitewater beside it, where the run wrote it: previews draw it as `pbf run` does inline.
+      if (folder.scene.whitewater.enabled)
+        frame.whitewater = read_whitewater_ply(folder.dir / "whitewater" / frame_file_name(folder.scene.name, f, "ply"));
       const std::vector<fs::path> written = outputs(f);
       for (const fs::path& path : written) {
         const std::string listed_as = manifest_path(folder.dir, path);

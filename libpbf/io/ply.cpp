@@ -131,6 +131,68 @@ void write_whitewater_ply(const WhitewaterFrame& frame, const fs::path& path) {
   });
 }
 
+WhitewaterFrame read_whitewater_ply(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw_unreadable(path, std::strerror(errno));
+  WhitewaterFrame frame;
+  frame.frame = frame_number_from_name(path);
+  const std::string expected_properties =
+      "property float x\nproperty float y\nproperty float z\nproperty float vx\nproperty float vy\n"
+      "property float vz\nproperty uchar type\nproperty float age\nproperty uint id\n";
+  std::string line, properties;
+  std::size_t count = 0;
+  bool have_count = false, is_whitewater = false;
+  std::getline(in, line);
+  if (line != "ply") throw_unreadable(path, "not a PLY file");
+  for (;;) {
+    if (!std::getline(in, line) || in.eof()) throw_unreadable(path, "truncated header: no end_header");
+    if (line == "end_header") break;
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "format") {
+      if (line != "format binary_little_endian 1.0")
+        throw_unreadable(path, "expected format binary_little_endian 1.0, got \"" + line + "\"");
+    } else if (word == "comment") {
+      std::string key;
+      words >> key;
+      if (key == "time") words >> frame.time;
+      if (line == "comment pbf whitewater") is_whitewater = true;
+    } else if (word == "element") {
+      std::string name;
+      words >> name >> count;
+      if (name != "vertex" || have_count || !words) throw_unreadable(path, "expected one element vertex, got \"" + line + "\"");
+      have_count = true;
+    } else if (word == "property") {
+      properties += line + "\n";
+    } else {
+      throw_unreadable(path, "unexpected header line \"" + line + "\"");
+    }
+  }
+  if (!is_whitewater || !have_count || properties != expected_properties)
+    throw_unreadable(path, "not pbf's whitewater layout (comment pbf whitewater; x y z vx vy vz float, type uchar, "
+                           "age float, id uint)");
+  std::vector<char> body(count * kWhitewaterRecordBytes);
+  in.read(body.data(), static_cast<std::streamsize>(body.size()));
+  if (static_cast<std::size_t>(in.gcount()) != body.size())
+    throw_unreadable(path, "truncated: " + std::to_string(count) + " vertices announced, " +
+                               std::to_string(in.gcount() / kWhitewaterRecordBytes) + " present");
+  frame.positions.resize(3 * count);
+  frame.velocities.resize(3 * count);
+  frame.types.resize(count);
+  frame.ages.resize(count);
+  frame.ids.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const char* r = body.data() + i * kWhitewaterRecordBytes;
+    std::memcpy(&frame.positions[3 * i], r, 12);
+    std::memcpy(&frame.velocities[3 * i], r + 12, 12);
+    std::memcpy(&frame.types[i], r + 24, 1);
+    std::memcpy(&frame.ages[i], r + 25, 4);
+    std::memcpy(&frame.ids[i], r + 29, 4);
+  }
+  return frame;
+}
+
 ParticleFrame read_ply(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw_unreadable(path, std::strerror(errno));

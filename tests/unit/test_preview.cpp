@@ -551,7 +551,7 @@ TEST_CASE("A malformed frame or image size is refused with InputError", "[previe
 
 // ---- The pbf binary (needs apps/main.cpp to register `preview`; the last case needs `run`) ----
 
-TEST_CASE("pbf preview on a folder equals inline previews of the same frames", "[preview][binary]") {
+TEST_CASE("pbf preview on a folder equals inline previews of the same frames, whitewater included", "[preview][binary]") {
   const fs::path dir = fresh_dir("preview-folder");
   Scene scene = box_scene(256, 144);
   scene.name = "falling";
@@ -562,10 +562,23 @@ TEST_CASE("pbf preview on a folder equals inline previews of the same frames", "
   ball.shape = Collider::Shape::Sphere;
   ball.sphere = {{1.2, 0.15, 0.3}, 0.12};
   scene.colliders.push_back(ball);
+  scene.whitewater.enabled = true;  // read from whitewater/<name>.<FFFF>.ply beside the particles
   write_text_atomically(dir / "scene.yaml", to_yaml(scene));
-  const std::vector<ParticleFrame> frames = falling_block_frames(scene);
-  for (const ParticleFrame& f : frames)
+  std::vector<ParticleFrame> frames = falling_block_frames(scene);
+  for (ParticleFrame& f : frames) {
     write_vtu(f, dir / "particles" / frame_file_name(scene.name, f.frame, "vtu"));
+    WhitewaterFrame& w = f.whitewater;  // spray above the block, more each frame
+    for (int k = 0; k <= 3 * f.frame; ++k) {
+      for (float c : {0.9f + 0.05f * k, 0.6f, 0.3f}) w.positions.push_back(c);
+      for (int a = 0; a < 3; ++a) w.velocities.push_back(0.0f);
+      w.types.push_back(WhitewaterFrame::kSpray);
+      w.ages.push_back(0.1f * k);
+      w.ids.push_back(static_cast<std::uint32_t>(k));
+    }
+    w.frame = f.frame;
+    w.time = f.time;
+    write_whitewater_ply(w, dir / "whitewater" / frame_file_name(scene.name, f.frame, "ply"));
+  }
 
   const CommandResult r = run_pbf("preview " + shell_arg(dir));
   INFO(r.output);

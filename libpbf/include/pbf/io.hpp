@@ -59,6 +59,8 @@ ParticleFrame read_ply(const fs::path& path);
 /// (0 spray, 1 foam, 2 bubble), age float (s), id uint; header comments "pbf whitewater",
 /// "frame F", "time T". Written atomically. Throws IoError.
 void write_whitewater_ply(const WhitewaterFrame& frame, const fs::path& path);
+/// Reads a PLY written by write_whitewater_ply (that layout only). Throws IoError naming the file.
+WhitewaterFrame read_whitewater_ply(const fs::path& path);
 /// Whitewater as VTU (vtu.cpp): points, point data velocity, type (uint8), age, id; TimeValue.
 void write_whitewater_vtu(const WhitewaterFrame& frame, const fs::path& path);
 
