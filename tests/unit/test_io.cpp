@@ -40,6 +40,7 @@
 #include "support/files.hpp"
 #include "support/temp_dir.hpp"
 #include "pbf/checkpoint.hpp"
+#include "pbf/hash.hpp"
 #include "pbf/output_folder.hpp"
 #include "pbf/io.hpp"
 
@@ -387,6 +388,85 @@ TEST_CASE("a checkpoint write that fails part-way keeps the previous checkpoint 
   write_checkpoint(path, checkpoint(10, 100));
   check_failed_write_keeps_previous(path, [&] { write_checkpoint(path, checkpoint(10, 300)); });
   CHECK(read_checkpoint(path).state.ids.size() == 100);
+}
+
+TEST_CASE("a checkpoint carries the whitewater exactly, and a version 3 checkpoint (before whitewater) still reads",
+          "[io][checkpoint][whitewater]") {
+  const fs::path dir = fresh_dir("io");
+  Checkpoint c;
+  c.frame = 12;
+  c.scene_hash = 0xabcdef;
+  c.made_by = {"device", "driver", "build"};
+  c.state.steps = 480;
+  c.state.positions = {0.1f, 0.2f, 0.3f, 0, 0.4f, 0.5f, 0.6f, 0};
+  c.state.velocities = {1, 2, 3, 0, 4, 5, 6, 0};
+  c.state.densities = {1000, 1001};
+  c.state.ids = {0, 1};
+  c.state.next_id = 2;
+  c.state.emitted = {7, 9};
+  c.state.white_positions = {0.7f, 0.8f, 0.9f, 0.25f, 0.1f, 0.1f, 0.1f, 1.5f, 0.3f, 0.2f, 0.1f, 0.0f};
+  c.state.white_velocities = {0, -1, 0, 0, 0.5f, 0, 0, 1, 0, 0, 0.2f, 2};
+  c.state.white_ids = {3, 8, 11};
+  c.state.white_next_id = 12;
+  c.state.white_dropped = 5;
+  const fs::path path = dir / "w.0012.pbfck";
+  write_checkpoint(path, c);
+  const Checkpoint back = read_checkpoint(path);
+  CHECK(back.state.white_positions == c.state.white_positions);
+  CHECK(back.state.white_velocities == c.state.white_velocities);
+  CHECK(back.state.white_ids == c.state.white_ids);
+  CHECK(back.state.white_next_id == 12);
+  CHECK(back.state.white_dropped == 5);
+  CHECK(back.state.ids == c.state.ids);
+  CHECK(back.state.emitted == c.state.emitted);
+
+  // A diffuse particle without a type, or an id past the next one, is refused as corrupt content.
+  Checkpoint bad = c;
+  bad.state.white_velocities[3] = 0.5f;
+  write_checkpoint(dir / "bad.0012.pbfck", bad);
+  CHECK_THROWS_AS(read_checkpoint(dir / "bad.0012.pbfck"), CheckpointError);
+  bad = c;
+  bad.state.white_ids[2] = 12;
+  write_checkpoint(dir / "bad.0012.pbfck", bad);
+  CHECK_THROWS_AS(read_checkpoint(dir / "bad.0012.pbfck"), CheckpointError);
+
+  // Version 3, as pbf wrote it before whitewater: no whitewater header words, no arrays.
+  Checkpoint plain = c;
+  plain.state.white_positions.clear();
+  plain.state.white_velocities.clear();
+  plain.state.white_ids.clear();
+  plain.state.white_next_id = plain.state.white_dropped = 0;
+  write_checkpoint(path, plain);
+  std::string bytes = read_file(path);
+  bytes.resize(bytes.size() - 8);  // the checksum
+  const std::uint32_t three = 3;
+  std::memcpy(&bytes[8], &three, 4);
+  std::size_t at = 8 + 4 + 4 + 8 + 4 + 4 + 8;  // the fixed header
+  for (const std::string& text : {c.made_by.device, c.made_by.driver, c.made_by.build}) at += 4 + text.size();
+  at += 4 + 4 + 8 * c.state.emitted.size();  // next id, emitter count, batches
+  bytes.erase(at, 12);                      // whitewater count, next id, dropped
+  const std::uint64_t checksum = fnv1a64(bytes);
+  bytes.append(reinterpret_cast<const char*>(&checksum), 8);
+  write_text_atomically(path, bytes);
+  const Checkpoint old = read_checkpoint(path);
+  CHECK(old.frame == 12);
+  CHECK(old.state.ids == c.state.ids);
+  CHECK(old.state.positions == c.state.positions);
+  CHECK(old.state.emitted == c.state.emitted);
+  CHECK(old.state.white_ids.empty());
+  // Version 5 is a later pbf's: refused with both versions named.
+  const std::uint32_t five = 5;
+  std::memcpy(&bytes[8], &five, 4);
+  bytes.resize(bytes.size() - 8);
+  const std::uint64_t checksum5 = fnv1a64(bytes);
+  bytes.append(reinterpret_cast<const char*>(&checksum5), 8);
+  write_text_atomically(path, bytes);
+  try {
+    read_checkpoint(path);
+    FAIL("version 5 was read");
+  } catch (const CheckpointError& e) {
+    CHECK(std::string(e.what()).find("checkpoint version 5, this pbf reads versions 3 to 4") != std::string::npos);
+  }
 }
 
 TEST_CASE("write_vtu rejects a frame whose arrays disagree in size", "[io][vtu]") {
