@@ -37,7 +37,7 @@ int run_preview(const PreviewArgs& args) {
   }
   const auto png = [&](int f) { return folder.dir / "preview" / frame_file_name(folder.scene.name, f, "png"); };
   return process_frames(
-      "preview", folder, frames, args.quiet, [&](int f) { return std::vector<fs::path>{png(f)}; },
+      "preview", folder, frames, args.quiet, true, [&](int f) { return std::vector<fs::path>{png(f)}; },
       [&](const ParticleFrame& frame) {
         check_outputs_fit_memory(folder.scene, static_cast<double>(frame.size()), host_memory_bytes(), false, true);
         write_preview(folder.scene, frame, png(frame.frame));  // as `pbf run` does inline; keeps its renderer between frames

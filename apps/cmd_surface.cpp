@@ -106,7 +106,7 @@ int run_surface(const SurfaceOptions& o) {
 #endif
 
   return process_frames(
-      o.vdb ? "surface" : "mesh", folder, frames, o.quiet,
+      o.vdb ? "surface" : "mesh", folder, frames, o.quiet, false,
       [&](int f) { return surface_output_paths(folder.scene, f, folder.dir, o.vdb, o.mesh); },
       [&](const ParticleFrame& frame) {
         // Before the splat allocates: a voxel size too fine for this machine stops the command (exit 2).

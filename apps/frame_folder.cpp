@@ -58,7 +58,7 @@ std::vector<int> frames_to_process(const FrameFolder& folder, const std::string&
 }
 
 int process_frames(const std::string& tool, const FrameFolder& folder, const std::vector<int>& frames, bool quiet,
-                   const std::function<std::vector<fs::path>(int frame)>& outputs,
+                   bool whitewater, const std::function<std::vector<fs::path>(int frame)>& outputs,
                    const std::function<void(const ParticleFrame&)>& process) {
   std::size_t failed = 0;
   std::set<std::string> listed;  // a series every frame rewrites (mesh/<name>.pvd) is listed once
@@ -79,7 +79,7 @@ int process_frames(const std::string& tool, const FrameFolder& folder, const std
       ParticleFrame frame = folder.format == "ply" ? read_ply(file) : read_vtu(file);
       frame.frame = f;  // the file's number is the frame, whatever else the file says
       // The whitewater beside it, where the run wrote it: previews draw it as `pbf run` does inline.
-      if (folder.scene.whitewater.enabled)
+      if (whitewater && folder.scene.whitewater.enabled)
         frame.whitewater = read_whitewater_ply(folder.dir / "whitewater" / frame_file_name(folder.scene.name, f, "ply"));
       const std::vector<fs::path> written = outputs(f);
       for (const fs::path& path : written) {

@@ -28,7 +28,8 @@ FrameFolder open_frame_folder(const std::filesystem::path& dir);
 /// syntax or a range with no frame.
 std::vector<int> frames_to_process(const FrameFolder& folder, const std::string& range_text);
 
-/// Reads each frame's particles (VTU, or PLY in a folder without VTU), lists the files
+/// Reads each frame's particles (VTU, or PLY in a folder without VTU), and with `whitewater` its
+/// whitewater/<name>.<FFFF>.ply where the scene has whitewater on, lists the files
 /// `outputs(frame)` names in DIR/.pbf/files/ (so that a later `pbf run` can tell they are pbf's:
 /// a file under a final name is always listed, even when the job is killed while writing) and
 /// calls `process` to write them. A frame that cannot be read (missing, a folder or a dangling
@@ -36,7 +37,7 @@ std::vector<int> frames_to_process(const FrameFolder& folder, const std::string&
 /// stderr unless quiet. Returns 0, or 1 if any failed.
 /// A SceneError from `process` (a setting refused before any work) propagates: exit 2.
 int process_frames(const std::string& tool, const FrameFolder& folder, const std::vector<int>& frames, bool quiet,
-                   const std::function<std::vector<std::filesystem::path>(int frame)>& outputs,
+                   bool whitewater, const std::function<std::vector<std::filesystem::path>(int frame)>& outputs,
                    const std::function<void(const ParticleFrame&)>& process);
 
 }  // namespace pbf::app

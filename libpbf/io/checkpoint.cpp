@@ -134,15 +134,16 @@ Checkpoint parse_checkpoint(const std::filesystem::path& path, std::optional<std
   h.get<std::uint32_t>();
   const std::uint64_t emitters = h.get<std::uint32_t>();
   if (emitters > kMaxEmitters) throw CheckpointError(name + ": checkpoint header is corrupt (emitter count)");
+  std::vector<std::uint64_t> emitted;
+  h.get_array(emitted, emitters);
   std::uint64_t white = 0;
   if (version >= 4) {
-    for (std::uint64_t e = 0; e < emitters; ++e) h.get<std::uint64_t>();
     white = h.get<std::uint32_t>();
-    h.get<std::uint32_t>();
-    h.get<std::uint32_t>();
+    h.get<std::uint32_t>();  // whitewater next id
+    h.get<std::uint32_t>();  // dropped
   }
-  const std::uint64_t expected = h.offset() + (version >= 4 ? 0 : 8 * emitters) + n * kBytesPerParticle +
-                                 white * kBytesPerWhitewater + sizeof(std::uint64_t);
+  const std::uint64_t expected =
+      h.offset() + n * kBytesPerParticle + white * kBytesPerWhitewater + sizeof(std::uint64_t);
   if (expected != file_size)
     throw CheckpointError(name + ": checkpoint is " + std::to_string(file_size) + " bytes, its header (" +
                           std::to_string(n) + " particles) says " + std::to_string(expected));

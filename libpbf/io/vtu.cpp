@@ -189,22 +189,27 @@ void check_sizes(const ParticleFrame& frame) {
   }
 }
 
-vtkSmartPointer<vtkUnstructuredGrid> grid_of(const ParticleFrame& frame) {
-  check_sizes(frame);
+/// Vertex cells at `positions` (3 floats a point) with field data TimeValue = time; the caller
+/// adds the point data.
+vtkSmartPointer<vtkUnstructuredGrid> point_cloud(const std::vector<float>& positions, double time_value) {
   vtkNew<vtkPoints> points;
-  points->SetData(view_array<vtkFloatArray>(frame.positions, 3, "Points"));
-
+  points->SetData(view_array<vtkFloatArray>(positions, 3, "Points"));
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   grid->SetPoints(points);
-  grid->SetCells(VTK_VERTEX, vertex_cells(static_cast<vtkIdType>(frame.size())));
+  grid->SetCells(VTK_VERTEX, vertex_cells(static_cast<vtkIdType>(positions.size() / 3)));
+  vtkNew<vtkDoubleArray> time;
+  time->SetName(kTimeValue);
+  time->InsertNextValue(time_value);
+  grid->GetFieldData()->AddArray(time);
+  return grid;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> grid_of(const ParticleFrame& frame) {
+  check_sizes(frame);
+  vtkSmartPointer<vtkUnstructuredGrid> grid = point_cloud(frame.positions, frame.time);
   grid->GetPointData()->AddArray(view_array<vtkFloatArray>(frame.velocities, 3, "velocity"));
   grid->GetPointData()->AddArray(view_array<vtkFloatArray>(frame.densities, 1, "density"));
   grid->GetPointData()->AddArray(view_array<vtkTypeUInt32Array>(frame.ids, 1, "id"));
-
-  vtkNew<vtkDoubleArray> time;
-  time->SetName(kTimeValue);
-  time->InsertNextValue(frame.time);
-  grid->GetFieldData()->AddArray(time);
   return grid;
 }
 
@@ -357,19 +362,11 @@ void write_whitewater_vtu(const WhitewaterFrame& frame, const fs::path& path) {
   if (frame.positions.size() != 3 * n || frame.velocities.size() != 3 * n || frame.types.size() != n ||
       frame.ages.size() != n)
     throw std::invalid_argument(path.string() + ": cannot write VTU (the whitewater frame's arrays disagree in size)");
-  vtkNew<vtkPoints> points;
-  points->SetData(view_array<vtkFloatArray>(frame.positions, 3, "Points"));
-  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
-  grid->SetPoints(points);
-  grid->SetCells(VTK_VERTEX, vertex_cells(static_cast<vtkIdType>(n)));
+  vtkSmartPointer<vtkUnstructuredGrid> grid = point_cloud(frame.positions, frame.time);
   grid->GetPointData()->AddArray(view_array<vtkFloatArray>(frame.velocities, 3, "velocity"));
   grid->GetPointData()->AddArray(view_array<vtkUnsignedCharArray>(frame.types, 1, "type"));
   grid->GetPointData()->AddArray(view_array<vtkFloatArray>(frame.ages, 1, "age"));
   grid->GetPointData()->AddArray(view_array<vtkTypeUInt32Array>(frame.ids, 1, "id"));
-  vtkNew<vtkDoubleArray> time;
-  time->SetName(kTimeValue);
-  time->InsertNextValue(frame.time);
-  grid->GetFieldData()->AddArray(time);
   write_text_atomically(path, vtu_bytes(grid, path));
 }
 

@@ -381,7 +381,7 @@ std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particl
   // targets and the frame's start, and the scanned flags; per fluid slot the emission counts.
   double whitewater = 0;
   if (scene.whitewater.enabled) {
-    const double slots_white = scene.whitewater.max_particles > 0 ? scene.whitewater.max_particles : 2 * n;
+    const double slots_white = whitewater_capacity(scene, num_particles);
     whitewater = slots_white * (3 * (2 * float4 + word) + word + word / 256) + n * (word + word / 256);
   }
   return saturate(n * per_particle + cells * per_cell + distance_grids + whitewater + sizeof(PbfParams) + 4096);

@@ -68,7 +68,6 @@ struct Solver::Impl {
   // last frame's end (the device holds it in white_state[0] inside a frame); buffers hold
   // white_capacity. The scans run over fixed lengths, capacity + 1, their last entry the total.
   struct Whitewater {
-    bool on = false;
     PbfWhitewater settings{};
     std::uint32_t white_n = 0, capacity = 0;
     cl::Buffer settings_buffer, state;  // state: live count, next id, dropped, unused
@@ -157,6 +156,7 @@ struct Solver::Impl {
   void whitewater(const Solids& solids);
   void keep_whitewater_frame_start();
   void return_whitewater_to_frame_start();
+  void copy_whitewater_frame(bool keep);  // keep: live -> frame_*; else back
   std::uint32_t read_whitewater_count();
   void read_whitewater_state(SolverState& state);
   void write_whitewater_state(const SolverState& state);

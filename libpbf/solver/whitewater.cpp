@@ -41,11 +41,16 @@ PbfWhitewater whitewater_settings(const Scene& scene, std::uint32_t capacity) {
 
 }  // namespace
 
+std::uint32_t whitewater_capacity(const Scene& scene, std::size_t fluid_capacity) {
+  if (!scene.whitewater.enabled) return 0;
+  return scene.whitewater.max_particles > 0 ? scene.whitewater.max_particles
+                                            : static_cast<std::uint32_t>(2 * fluid_capacity);
+}
+
 void Solver::Impl::allocate_whitewater() {
   Whitewater& w = white;
-  w.on = scene.whitewater.enabled;
-  if (!w.on) return;
-  w.capacity = scene.whitewater.max_particles > 0 ? scene.whitewater.max_particles : 2 * capacity;
+  if (!scene.whitewater.enabled) return;
+  w.capacity = whitewater_capacity(scene, capacity);
   w.settings = whitewater_settings(scene, w.capacity);
   w.settings_buffer = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfWhitewater),
                                  &w.settings);
@@ -67,7 +72,7 @@ void Solver::Impl::allocate_whitewater() {
 // fluid traps air or breaks. Normals go to `delta`, free after the solve.
 void Solver::Impl::whitewater(const Solids& solids) {
   Whitewater& w = white;
-  if (!w.on) return;
+  if (!scene.whitewater.enabled) return;
   WhitewaterKernels& k = *w.kernels;
   KernelProfile* prof = cl.profiling() ? &profile : nullptr;
   const cl_uint alive_length = w.capacity + 1, emission_length = capacity + 1;
@@ -94,34 +99,33 @@ void Solver::Impl::whitewater(const Solids& solids) {
 }
 
 std::uint32_t Solver::Impl::read_whitewater_count() {
-  if (!white.on) return 0;
+  if (!scene.whitewater.enabled) return 0;
   cl_uint count = 0;
   cl.queue().enqueueReadBuffer(white.state, CL_TRUE, 0, sizeof count, &count);
   return count;
 }
 
-// A frame redone after its neighbor lists grew starts from the same diffuse particles.
-void Solver::Impl::keep_whitewater_frame_start() {
-  Whitewater& w = white;
-  if (!w.on) return;
-  copy(w.state, w.frame_state, 4 * sizeof(cl_uint));
-  copy(w.position, w.frame_position, kFloat4 * w.white_n);
-  copy(w.velocity, w.frame_velocity, kFloat4 * w.white_n);
-  copy(w.ids, w.frame_ids, sizeof(cl_uint) * w.white_n);
-}
+// A frame redone after its neighbor lists grew starts from the same diffuse particles: the live
+// ones and the state, copied on the device into the frame_* buffers and back.
+void Solver::Impl::keep_whitewater_frame_start() { copy_whitewater_frame(true); }
 
-void Solver::Impl::return_whitewater_to_frame_start() {
+void Solver::Impl::return_whitewater_to_frame_start() { copy_whitewater_frame(false); }
+
+void Solver::Impl::copy_whitewater_frame(bool keep) {
   Whitewater& w = white;
-  if (!w.on) return;
-  copy(w.frame_state, w.state, 4 * sizeof(cl_uint));
-  copy(w.frame_position, w.position, kFloat4 * w.white_n);
-  copy(w.frame_velocity, w.velocity, kFloat4 * w.white_n);
-  copy(w.frame_ids, w.ids, sizeof(cl_uint) * w.white_n);
+  if (!scene.whitewater.enabled) return;
+  const auto pair = [&](cl::Buffer& live, cl::Buffer& kept, std::size_t bytes) {
+    keep ? copy(live, kept, bytes) : copy(kept, live, bytes);
+  };
+  pair(w.state, w.frame_state, 4 * sizeof(cl_uint));
+  pair(w.position, w.frame_position, kFloat4 * w.white_n);
+  pair(w.velocity, w.frame_velocity, kFloat4 * w.white_n);
+  pair(w.ids, w.frame_ids, sizeof(cl_uint) * w.white_n);
 }
 
 void Solver::Impl::read_whitewater_state(SolverState& state) {
   Whitewater& w = white;
-  if (!w.on) return;
+  if (!scene.whitewater.enabled) return;
   cl::CommandQueue& q = cl.queue();
   cl_uint head[4] = {0, 0, 0, 0};
   q.enqueueReadBuffer(w.state, CL_TRUE, 0, sizeof head, head);
@@ -142,7 +146,7 @@ void Solver::Impl::read_whitewater_state(SolverState& state) {
 void Solver::Impl::write_whitewater_state(const SolverState& state) {
   Whitewater& w = white;
   const std::size_t count = state.white_ids.size();
-  if (!w.on) {
+  if (!scene.whitewater.enabled) {
     if (count > 0)
       throw InputError("checkpoint holds " + std::to_string(count) + " whitewater particles, the scene has " +
                        "whitewater off");
@@ -168,7 +172,7 @@ WhitewaterFrame Solver::read_whitewater(int frame_index) {
   WhitewaterFrame frame;
   frame.frame = frame_index;
   frame.time = time();
-  if (!s.white.on) return frame;
+  if (!s.scene.whitewater.enabled) return frame;
   SolverState device_order;
   try {
     s.read_whitewater_state(device_order);

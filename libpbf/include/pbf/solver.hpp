@@ -71,6 +71,10 @@ std::vector<float> collider_distance_grids(const Scene& scene);
 /// Every collider's pose at time t, as the kernels read it.
 std::vector<PbfPose> collider_poses(const Scene& scene, double t);
 
+/// Whitewater's diffuse-particle slots: whitewater.max_particles, or twice the fluid's capacity
+/// (0 where whitewater is off).
+std::uint32_t whitewater_capacity(const Scene& scene, std::size_t fluid_capacity);
+
 /// Device memory the solver allocates for a scene with num_particles (and neighbor lists of
 /// max_neighbors slots; 0: the initial capacity).
 std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particles, std::uint32_t max_neighbors = 0);
