@@ -1,17 +1,25 @@
 // Surface tension and adhesion (Akinci, Akinci & Teschner 2013) from a scene's sigma in N/m: the
 // model's coefficients, the adhesion kernel's half-space table, and the capillary time-step limit.
 //
-// The model's gamma is a pair-force strength, not sigma. Two half-spaces of fluid held by the
-// cohesion pair force F(r) = -gamma M m C(r) (M the particle's inertial mass, m the kernels' mass)
-// have, per unit area, the work of cohesion 2 sigma = n^2 M m gamma pi / 4 int_0^h C(s) s^4 ds
-// (n = 1 / s^3 particles per volume; pairs straddling a plane, integrated over their separation):
-// gamma follows from sigma. The adhesion coefficient is set the same way: a wall's pull on the
-// fluid beside it releases, per unit area, the work of adhesion sigma (1 + cos theta), so a
-// collider's `adhesion` (1 + cos theta) / 2 is 1 for a wall water wets fully, 0.5 for a contact
-// angle of 90 degrees, 0 for none.
+// The curvature term -curvature sum_j K_ij (n_i - n_j) carries the surface tension: its
+// coefficient makes it push a sphere's surface layer inwards with Laplace's 2 sigma / R (measured
+// on lattice spheres below), so a drop's pace follows sigma at any spacing. The cohesion pair
+// force F(r) = -gamma M m C(r) (M the particle's inertial mass, m the kernels' mass) holds the
+// surface layer, which the curvature term alone pulls outwards (particles leave the surface), at
+// a quarter of sigma's work of cohesion: two half-spaces held by it would have, per unit area,
+// 2 sigma / 4 = n^2 M m gamma pi / 4 int_0^h C(s) s^4 ds (n = 1 / s^3 particles per volume; pairs
+// straddling a plane, integrated over their separation). At the full work of cohesion its pull
+// between every pair at the rest spacing makes the fluid a soft solid whose stiffness grows as
+// sigma / s against the Laplace pressure sigma / R: a drop stops short of round at fine spacings.
+// The adhesion coefficient follows the work of adhesion: a wall's pull on the fluid beside it
+// releases, per unit area, sigma (1 + cos theta), so a collider's `adhesion` (1 + cos theta) / 2 is
+// 1 for a wall water wets fully, 0.5 for a contact angle of 90 degrees, 0 for none.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "pbf/solver.hpp"
 
@@ -20,6 +28,9 @@ namespace pbf {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+
+// The share of sigma's work of cohesion the cohesion force carries (see the top of the file).
+constexpr double kCohesionShare = 0.25;
 
 // Akinci's cohesion spline C(r), with its 32 / (pi h^9).
 double cohesion_kernel(double r, double h) {
@@ -45,6 +56,84 @@ double integrate(F&& f, double a, double b, int intervals = 2048) {
   return sum * step / 3;
 }
 
+
+// The pressure the curvature term with coefficient 1 builds at the centre of a large sphere, times
+// its radius R: each particle's inward push M a . (-x / |x|) spread over its shell 4 pi |x|^2,
+// summed. The particles fill spheres of 6 and 10 h on the scene's lattice (spacing s), with the
+// device's kernels (spiky density and gradient, K_ij from the densities). The term sums over
+// neighbors within h without a kernel weight, and a lattice has pairs at exactly h (at h = 2 s, 6
+// of a particle's 38) that rounding would put in or out of the sum: they count half, as in a fluid,
+// where as many pairs cross h inwards as outwards. The two radii extrapolate, linearly in 1 / R,
+// to R -> infinity (the term's pressure has a 1 / R^2 part: at R = 5 h the coefficient would be 6%
+// smaller, at 14 h 2%).
+double curvature_pressure_times_radius(double s, double h, double kernel_mass, double inertial_mass, double rho0) {
+  using Point = std::array<double, 3>;
+  const double spiky = 15 / (kPi * std::pow(h, 6)), spiky_gradient = -45 / (kPi * std::pow(h, 6));
+  const double radii_in_h[2] = {6, 10};
+  double pressure_times_radius[2] = {0, 0};
+  for (int which = 0; which < 2; ++which) {
+    const double radius = radii_in_h[which] * h;
+    const int reach = static_cast<int>(std::ceil(radius / s));
+    std::vector<Point> x;
+    for (int k = -reach; k < reach; ++k)
+      for (int j = -reach; j < reach; ++j)
+        for (int i = -reach; i < reach; ++i) {
+          const Point q = {(i + 0.5) * s, (j + 0.5) * s, (k + 0.5) * s};
+          if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] < radius * radius) x.push_back(q);
+        }
+    // Cells of size h over [-radius - h, radius + h]: every pair within h is in neighboring cells.
+    const int cells = 2 * static_cast<int>(std::ceil(radius / h)) + 3;
+    const double origin = -(cells / 2) * h - h / 2;
+    auto cell_of = [&](const Point& q, int a) { return static_cast<int>(std::floor((q[a] - origin) / h)); };
+    std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(cells) * cells * cells);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      members[(static_cast<std::size_t>(cell_of(x[i], 2)) * cells + cell_of(x[i], 1)) * cells + cell_of(x[i], 0)]
+          .push_back(i);
+    auto for_neighbors = [&](std::size_t i, auto&& f) {
+      const int c[3] = {cell_of(x[i], 0), cell_of(x[i], 1), cell_of(x[i], 2)};
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            for (std::size_t j :
+                 members[(static_cast<std::size_t>(c[2] + dz) * cells + c[1] + dy) * cells + c[0] + dx]) {
+              const Point r = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+              const double length = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+              if (j != i && length < h * (1 + 1e-9)) f(j, r, length);
+            }
+    };
+    std::vector<double> density(x.size());
+    std::vector<Point> normal(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      double rho = kernel_mass * spiky * h * h * h;
+      Point n = {0, 0, 0};
+      for_neighbors(i, [&](std::size_t, const Point& r, double length) {
+        if (length >= h) return;
+        const double d = h - length;
+        rho += kernel_mass * spiky * d * d * d;
+        const double g = spiky_gradient * d * d / length;
+        for (int a = 0; a < 3; ++a) n[a] += h * kernel_mass / rho0 * g * r[a];
+      });
+      density[i] = rho;
+      normal[i] = n;
+    }
+    double pressure = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      Point a = {0, 0, 0};
+      for_neighbors(i, [&](std::size_t j, const Point&, double length) {
+        const double k = (length < h * (1 - 1e-9) ? 1.0 : 0.5) * 2 * rho0 / (density[i] + density[j]);
+        for (int q = 0; q < 3; ++q) a[q] -= k * (normal[i][q] - normal[j][q]);
+      });
+      const double r2 = x[i][0] * x[i][0] + x[i][1] * x[i][1] + x[i][2] * x[i][2];
+      const double inward = -(a[0] * x[i][0] + a[1] * x[i][1] + a[2] * x[i][2]) / std::sqrt(r2);
+      pressure += inertial_mass * inward / (4 * kPi * r2);
+    }
+    pressure_times_radius[which] = pressure * radius;
+  }
+  // P R = A + B / R: A from the two radii.
+  return (pressure_times_radius[1] * radii_in_h[1] - pressure_times_radius[0] * radii_in_h[0]) /
+         (radii_in_h[1] - radii_in_h[0]);
+}
+
 }  // namespace
 
 double adhesion_half_space(double d, double h) {
@@ -61,12 +150,10 @@ SurfaceTensionCoefficients surface_tension_coefficients(const Scene& scene, cons
   const double h = scene.solver.kernel_radius, s = scene.solver.particle_spacing;
   const double n = 1 / (s * s * s);
   const double moment = integrate([&](double r) { return cohesion_kernel(r, h) * std::pow(r, 4); }, 0, h);
-  out.gamma = 8 * sigma / (kPi * n * c.particle_mass * n * c.mass * moment);
+  out.gamma = kCohesionShare * 8 * sigma / (kPi * n * c.particle_mass * n * c.mass * moment);
   out.cohesion = out.gamma * c.mass * 32 / (kPi * std::pow(h, 9));
-  // Akinci's curvature term takes the same gamma, as the paper has it, although its units differ
-  // from the cohesion's (an acceleration per unit of normal, not a pair force per mass squared): at
-  // water's density it sets the drop's pace near Rayleigh's; docs/performance.md has what is open.
-  out.curvature = out.gamma;
+  // Laplace: 2 sigma / R = curvature * (the pressure of coefficient 1 at radius R).
+  out.curvature = 2 * sigma / curvature_pressure_times_radius(s, h, c.mass, c.particle_mass, scene.solver.rest_density);
   // W_a = n M B int_0^h d A_half(d) dd for a pull B per unit of the table: B per unit of `adhesion`.
   const double work = integrate([&](double d) { return d * adhesion_half_space(d, h); }, 0, h, 256);
   out.adhesion_per_unit = 2 * sigma / (n * c.particle_mass * work);

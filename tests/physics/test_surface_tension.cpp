@@ -1,8 +1,9 @@
 // Surface tension against theory: an 11 x 8 x 8 mm block of water in zero gravity pulls round in a
 // quarter of Rayleigh's n = 2 period, swings past round, and settles as a sphere that keeps its
 // particles and little of the surface energy it released (validation/drop_cases.hpp; pbf-physics
-// drop prints the figures). Without surface tension the block stays a block; with the cohesion or
-// curvature force wrong it rounds at another pace; with too long a time step it jitters.
+// drop prints the figures), at two spacings. Without surface tension the block stays a block; with
+// the cohesion or curvature force wrong it rounds at another pace or stops short of round; with too
+// long a time step it jitters.
 #include <catch2/catch.hpp>
 
 #include "drop_cases.hpp"
@@ -20,11 +21,28 @@ TEST_CASE("a block of water in zero gravity rounds into a drop in a quarter of R
                  << r.peak_kinetic_energy << " J, last third " << r.settled_kinetic_energy << " J, of "
                  << r.released_surface_energy << " J released; detached " << r.detached << "; " << r.steps
                  << " steps");
-  CHECK(r.measured_period == Approx(r.rayleigh_period).epsilon(0.15));
+  CHECK(r.measured_period == Approx(r.rayleigh_period).epsilon(0.12));
   CHECK(r.min_aspect < 0.98);                       // it overshoots: inertia, not creep
   CHECK(r.final_aspect == Approx(1).margin(0.03));  // and ends round
   CHECK(r.peak_kinetic_energy < 1.5 * r.released_surface_energy);
   CHECK(r.settled_kinetic_energy < 0.15 * r.released_surface_energy);
+  CHECK(r.final_particles == r.particles);
+  CHECK(r.detached == 0);
+}
+
+TEST_CASE("the drop keeps its pace at a finer spacing", "[physics][surface_tension]") {
+  // The same block at 0.35 mm (16,928 particles), to the swing's turn: the surface forces' strength
+  // follows sigma at any spacing (a cohesion at sigma's full work of cohesion stiffened the fluid
+  // here and the block crept to aspect 1.06 and stopped).
+  DropCase c;
+  c.length = 0.011;
+  c.spacing = 0.00035;
+  c.seconds = 0.07;
+  const DropResult r = run_drop(c);
+  INFO("period " << r.measured_period << " s (Rayleigh " << r.rayleigh_period << " s); aspect " << r.aspect.front()
+                 << " -> least " << r.min_aspect << "; detached " << r.detached << "; " << r.steps << " steps");
+  CHECK(r.measured_period == Approx(r.rayleigh_period).epsilon(0.15));
+  CHECK(r.min_aspect < 0.95);
   CHECK(r.final_particles == r.particles);
   CHECK(r.detached == 0);
 }

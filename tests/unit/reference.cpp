@@ -442,7 +442,7 @@ double adhesion_pull(double h, double d) {
 
 SurfaceTension surface_tension_constants(const Constants& c, double sigma) {
   SurfaceTension t;
-  // Midpoint sums of the paper's kernels: 2 sigma = n^2 M m gamma pi / 4 int C(r) r^4 dr.
+  // Midpoint sums of the paper's kernels: 2 sigma / 4 = n^2 M m gamma pi / 4 int C(r) r^4 dr.
   constexpr int steps = 200000;
   double moment = 0;
   for (int k = 0; k < steps; ++k) {
@@ -450,7 +450,7 @@ SurfaceTension surface_tension_constants(const Constants& c, double sigma) {
     moment += cohesion_kernel(c.h, r) * std::pow(r, 4) * c.h / steps;
   }
   const double n = 1 / std::pow(c.spacing, 3), particle_mass = c.rest_density * std::pow(c.spacing, 3);
-  t.gamma = 8 * sigma / (kPi * n * particle_mass * n * c.mass * moment);
+  t.gamma = 2 * sigma / (kPi * n * particle_mass * n * c.mass * moment);
   // Work of adhesion sigma (1 + cos theta) = 2 sigma adhesion = n M B int d pull(d) dd.
   constexpr int samples = 64;
   double work = 0;
@@ -470,6 +470,40 @@ std::vector<V3> surface_normals(const Constants& c, const std::vector<V3>& x, co
   return n;
 }
 
+double curvature_pressure_in_sphere(const Constants& c, double curvature, double radius) {
+  const double s = c.spacing, h = c.h;
+  std::vector<V3> x;
+  const int reach = static_cast<int>(std::ceil(radius / s));
+  for (int k = -reach; k < reach; ++k)
+    for (int j = -reach; j < reach; ++j)
+      for (int i = -reach; i < reach; ++i) {
+        const V3 q{(i + 0.5) * s, (j + 0.5) * s, (k + 0.5) * s};
+        if (dot(q, q) < radius * radius) x.push_back(q);
+      }
+  // Pairs at exactly h (the lattice has them) are neighbors that count half in the curvature sum.
+  Neighbors nb(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (i != j && len(sub(x[i], x[j])) < h * (1 + 1e-9)) nb[i].push_back(static_cast<std::uint32_t>(j));
+  const std::vector<V3> n = surface_normals(c, x, nb);
+  std::vector<double> density(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    density[i] = c.mass * spiky(h, 0);
+    for (std::uint32_t j : nb[i]) density[i] += c.mass * spiky(h, len(sub(x[i], x[j])));
+  }
+  double pressure = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    V3 a{0, 0, 0};
+    for (std::uint32_t j : nb[i])
+      a = add(a, mul(-curvature * (len(sub(x[i], x[j])) < h * (1 - 1e-9) ? 1.0 : 0.5) * 2 * c.rest_density /
+                         (density[i] + density[j]),
+                     sub(n[i], n[j])));
+    const double r = len(x[i]);
+    pressure += c.rest_density * s * s * s * -dot(a, x[i]) / r / (4 * kPi * r * r);
+  }
+  return pressure;
+}
+
 std::vector<V3> surface_tension(const PbfParams& p, const Constants& c, const SurfaceTension& t,
                                 const std::vector<V3>& x, std::vector<V3>& v, const Neighbors& nb,
                                 const std::vector<double>& density, const Walls& w, double wall_adhesion,
@@ -481,7 +515,7 @@ std::vector<V3> surface_tension(const PbfParams& p, const Constants& c, const Su
     for (std::uint32_t j : nb[i]) {
       const V3 r = sub(x[i], x[j]);
       const double l = len(r), k = 2 * c.rest_density / (density[i] + density[j]);
-      V3 pair = mul(-t.gamma, sub(n[i], n[j]));
+      V3 pair = mul(-t.curvature, sub(n[i], n[j]));
       if (l > 0) pair = add(pair, mul(-t.gamma * c.mass * cohesion_kernel(c.h, l) / l, r));
       a = add(a, mul(k, pair));
     }

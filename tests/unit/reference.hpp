@@ -75,9 +75,16 @@ std::vector<V3> vorticity_and_viscosity(const PbfParams& p, const Constants& c, 
 /// midpoint sums: the pair-force gamma, and the adhesion pull (m/s^2 per unit of its half-space
 /// sum) of a solid whose adhesion is 1.
 struct SurfaceTension {
-  double gamma = 0, pull_per_adhesion = 0;
+  double gamma = 0;      ///< the cohesion's, at a quarter of sigma's work of cohesion
+  double curvature = 0;  ///< the curvature term's coefficient (not derived here: the caller sets it)
+  double pull_per_adhesion = 0;
 };
 SurfaceTension surface_tension_constants(const Constants& c, double sigma);
+/// The pressure Akinci's curvature term (coefficient `curvature`, K_ij from the densities) builds
+/// at the centre of a sphere of particles on the lattice (cell centres within `radius`): each
+/// particle's inward push M a spread over its shell 4 pi r^2, summed; pairs at exactly h count
+/// half. Laplace's is 2 sigma / R.
+double curvature_pressure_in_sphere(const Constants& c, double curvature, double radius);
 /// n_i = h sum_j (m / rho_0) grad W_ij.
 std::vector<V3> surface_normals(const Constants& c, const std::vector<V3>& x, const Neighbors& nb);
 /// The acceleration a from cohesion and curvature between neighbors (K_ij = 2 rho_0 / (rho_i + rho_j),
