@@ -142,17 +142,18 @@ struct Cost {
 };
 std::map<std::string, Cost> kernel_costs(double n, double c) {
   // Counted from kernels/solver.cl and grid.cl: + - * and compares as 1 flop, rsqrt, sqrt and
-  // division as 1; float4 loads and stores as 16 bytes, indices and scalars as 4.
+  // division as 1; float4 loads and stores as 16 bytes, indices and scalars as 4, a neighbor
+  // list's header as 8 and each of its slots as 2.
   return {
-      {"find_neighbors", {8 * c, 16 + 4 + 4 * n}},                               // r, r2, test; list written
-      {"compute_lambda", {36 * n + 30, 16 + 4 + 4 * n + 4 + 4 + 16}},          // spiky and its gradient
-      {"compute_delta_p", {41 * n + 15, 16 + 4 + 4 * n + 4 * n + 16 + 4 + 16}},  // spiky again, poly6, s_corr; lambda_j
+      {"find_neighbors", {8 * c, 16 + 8 + 2 * n}},                               // r, r2, test; list written
+      {"compute_lambda", {36 * n + 30, 16 + 8 + 2 * n + 4 + 4 + 16}},          // spiky and its gradient
+      {"compute_delta_p", {41 * n + 15, 16 + 8 + 2 * n + 4 * n + 16 + 4 + 16}},  // spiky again, poly6, s_corr; lambda_j
       {"apply_delta_p", {12, 16 + 16 + 16}},
       {"apply_delta_p_accelerated", {18, 16 + 16 + 16 + 16 + 16}},
       {"predict_positions", {12, 16 + 16 + 16 + 16}},
       {"update_velocity", {7, 16 + 16 + 16 + 16}},
-      {"compute_vorticity", {35 * n, 16 + 16 + 4 + 4 * n + 16}},
-      {"apply_vorticity_and_viscosity", {45 * n + 30, 16 + 16 + 16 + 4 + 4 * n + 16}},
+      {"compute_vorticity", {35 * n, 16 + 16 + 8 + 2 * n + 16}},
+      {"apply_vorticity_and_viscosity", {45 * n + 30, 16 + 16 + 16 + 8 + 2 * n + 16}},
       {"reduce_solver_error", {8, 4 + 16}},
   };
 }

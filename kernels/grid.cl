@@ -84,10 +84,11 @@ __kernel void reorder_particles(Params p, __global const uint* sorted_index,
 }
 
 /* Neighbor list of each particle within the kernel radius, in canonical order (cells z, y, x,
- * then cell order), laid out by the strides in PbfParams. Lists longer than max_neighbors are
- * truncated and counted. */
+ * then cell order: rising indices), encoded as pbf_shared.h's neighbor_walk reads it and laid
+ * out by the strides in PbfParams. Lists longer than max_neighbors slots are truncated and
+ * counted. */
 __kernel void find_neighbors(Params p, __global const uint* cell_start, __global const float4* predicted,
-                             __global uint* neighbor_count, __global uint* neighbors,
+                             __global uint2* neighbor_header, __global ushort* neighbors,
                              __global PbfCounters* counters) {
   const uint i = get_global_id(0);
   const uint n = p->num_particles;
@@ -95,10 +96,14 @@ __kernel void find_neighbors(Params p, __global const uint* cell_start, __global
   const float3 xi = predicted[i].xyz;
   const int3 c = cell_of_position(p, xi);
   const int x_lo = max(c.x - 1, 0), x_hi = min(c.x + 1, p->grid_dims[0] - 1);
-  uint count = 0;
+  const int y_lo = max(c.y - 1, 0), z_lo = max(c.z - 1, 0);
+  /* Steps count from just before the first row's first particle, so the first is small too
+   * (wrapping at 0: the step to particle 0 is still 1). */
+  const uint before_first = cell_start[cell_index(p, (int3)(x_lo, y_lo, z_lo))] - 1u;
+  uint slots = 0, found = 0, last = before_first;
   bool overflow = false;
-  for (int z = max(c.z - 1, 0); z <= min(c.z + 1, p->grid_dims[2] - 1); ++z) {
-    for (int y = max(c.y - 1, 0); y <= min(c.y + 1, p->grid_dims[1] - 1); ++y) {
+  for (int z = z_lo; z <= min(c.z + 1, p->grid_dims[2] - 1); ++z) {
+    for (int y = y_lo; y <= min(c.y + 1, p->grid_dims[1] - 1); ++y) {
       /* The cells x_lo..x_hi of one row are contiguous in sorted order: one range. */
       const uint begin = cell_start[cell_index(p, (int3)(x_lo, y, z))];
       const uint end = cell_start[cell_index(p, (int3)(x_hi, y, z)) + 1];
@@ -106,15 +111,28 @@ __kernel void find_neighbors(Params p, __global const uint* cell_start, __global
         if (j == i) continue;
         const float3 r = xi - predicted[j].xyz;
         if (dot(r, r) >= p->h2) continue;
-        if (count < p->max_neighbors) {
-          neighbors[neighbor_slot(p, i, count)] = j;
-          ++count;
+        const uint step = j - last;
+        if (step < 0x10000u) {
+          if (slots >= p->max_neighbors) {
+            overflow = true;
+            continue;
+          }
+          neighbors[neighbor_slot(p, i, slots++)] = (ushort)step;
         } else {
-          overflow = true;
+          if (slots + 3u > p->max_neighbors) {
+            overflow = true;
+            continue;
+          }
+          neighbors[neighbor_slot(p, i, slots)] = 0;
+          neighbors[neighbor_slot(p, i, slots + 1u)] = (ushort)(step >> 16);
+          neighbors[neighbor_slot(p, i, slots + 2u)] = (ushort)(step & 0xFFFFu);
+          slots += 3u;
         }
+        ++found;
+        last = j;
       }
     }
   }
-  neighbor_count[i] = count;
+  neighbor_header[i] = (uint2)(slots | found << 16, before_first);
   if (overflow) atomic_inc(&counters->neighbor_overflow);
 }

@@ -61,9 +61,9 @@ typedef struct PbfPose {
 typedef struct PbfParams {
   pbf_uint num_particles;
   pbf_uint max_neighbors;     /* neighbor list capacity per particle */
-  /* Slot k of particle i's neighbor list is at i * neighbor_stride_i + k * neighbor_stride_k:
-   * particle-major (stride_i = max_neighbors, stride_k = 1) keeps one work-item's list in one
-   * cache line on CPUs, neighbor-major (1, num_particles) coalesces adjacent work-items on GPUs. */
+  /* Slot k (16 bits) of particle i's neighbor list is at i * neighbor_stride_i + k * neighbor_stride_k:
+   * particle-major (stride_i = max_neighbors, stride_k = 1) keeps one work-item's list in two
+   * cache lines on CPUs, neighbor-major (1, capacity) coalesces adjacent work-items on GPUs. */
   pbf_uint neighbor_stride_i;
   pbf_uint neighbor_stride_k;
   pbf_uint num_cells;
@@ -167,6 +167,38 @@ typedef __constant const PbfParams* Params;
  * keeps particles x max_neighbors below 2^32 (parameters.cpp). */
 static inline uint neighbor_slot(Params p, uint i, uint k) {
   return i * p->neighbor_stride_i + k * p->neighbor_stride_k;
+}
+
+/* Particle i's neighbors, as find_neighbors lists them: a header per particle, (the slots used |
+ * the neighbors << 16, the index just before the first neighbor), and per neighbor the step from
+ * the index before it, in 16 bits. The list rises (find_neighbors visits the rows of cells in
+ * sorted order), so the steps are small but for the jumps between rows; a step of 2^16 or more
+ * takes three slots: 0, then its high and low halves. Walked as
+ *   NeighborWalk walk = neighbor_walk(neighbor_header, i);
+ *   while (next_neighbor(p, neighbors, i, &walk)) { const uint j = walk.j; ... } */
+typedef struct {
+  uint slot, slots, j;
+} NeighborWalk;
+
+static inline NeighborWalk neighbor_walk(__global const uint2* neighbor_header, uint i) {
+  const uint2 header = neighbor_header[i];
+  const NeighborWalk walk = {0u, header.x & 0xFFFFu, header.y};
+  return walk;
+}
+
+static inline uint neighbors_of(__global const uint2* neighbor_header, uint i) {
+  return neighbor_header[i].x >> 16;
+}
+
+static inline bool next_neighbor(Params p, __global const ushort* neighbors, uint i, NeighborWalk* walk) {
+  if (walk->slot >= walk->slots) return false;
+  uint step = neighbors[neighbor_slot(p, i, walk->slot++)];
+  if (step == 0u) {
+    step = (uint)neighbors[neighbor_slot(p, i, walk->slot)] << 16 | neighbors[neighbor_slot(p, i, walk->slot + 1u)];
+    walk->slot += 2u;
+  }
+  walk->j += step;
+  return true;
 }
 #endif
 

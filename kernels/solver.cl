@@ -3,7 +3,7 @@
  * s_corr; apply delta p with collisions, plain or Chebyshev-accelerated; velocity update and commit;
  * vorticity confinement; XSPH viscosity. Last, the reduction the host reads to end the solve.
  * Arrays are in cell order (grid.cl); neighbor lists are laid out as PbfParams' strides say
- * (neighbor_slot). box_min / box_max are the domain walls at the end of this step (one may be
+ * (neighbor_walk, neighbor_slot). box_min / box_max are the domain walls at the end of this step (one may be
  * animated); the solids' terms are in solid_boundary.h, the SPH kernels in sph.h. */
 #include "sph.h"
 #include "solid_boundary.h"
@@ -59,8 +59,8 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  *   the same positions (they do not move in between) with the same pair_spiky, which costs an
  *   rsqrt a pair and spares a 16-byte store and load per neighbor slot. The solids' gradient is
  *   kept per particle. */
-__kernel void compute_lambda(Params p, __global const float4* predicted, __global const uint* neighbor_count,
-                             __global const uint* neighbors, __global const uint* ids, __global float* density,
+__kernel void compute_lambda(Params p, __global const float4* predicted, __global const uint2* neighbor_header,
+                             __global const ushort* neighbors, __global const uint* ids, __global float* density,
                              __global float* lambda, __global float4* boundary_gradient,
                              float4 box_min, float4 box_max, __global const PbfPose* poses,
                              __global const float* sdf) {
@@ -73,9 +73,9 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   float rho = p->mass * p->spiky * p->h * p->h * p->h;  /* the particle itself: W(0) = spiky h^3 */
   float3 grad_i = (float3)(0.0f);
   float sum_grad2 = 0.0f;
-  const uint count = neighbor_count[i];
-  for (uint k = 0; k < count; ++k) {
-    const uint j = neighbors[neighbor_slot(p, i, k)];
+  NeighborWalk walk = neighbor_walk(neighbor_header, i);
+  while (next_neighbor(p, neighbors, i, &walk)) {
+    const uint j = walk.j;
     const float3 r = xi - predicted[j].xyz;
     const float r2 = dot(r, r);
     float3 gradient;
@@ -102,19 +102,19 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
  * A correction is limited to half a kernel radius per iteration: with large time steps a
  * particle squeezed between fluid and a solid can get a lambda whose full step would throw it
  * across the domain; the limit leaves ordinary corrections untouched. */
-__kernel void compute_delta_p(Params p, __global const float4* predicted, __global const uint* neighbor_count, __global const uint* neighbors,
+__kernel void compute_delta_p(Params p, __global const float4* predicted, __global const uint2* neighbor_header, __global const ushort* neighbors,
                               __global const uint* ids, __global const float4* boundary_gradient,
                               __global const float* lambda, __global float4* delta) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
   const float lambda_i = lambda[i];
   float3 dp = (float3)(0.0f);
-  const uint count = neighbor_count[i];
   const float3 up = (float3)(p->up[0], p->up[1], p->up[2]);
   const float3 xi = predicted[i].xyz;
   const bool scaled = p->mass_scaling_rate != 0.0f;  /* the same for every work-item */
-  for (uint k = 0; k < count; ++k) {
-    const uint j = neighbors[neighbor_slot(p, i, k)];
+  NeighborWalk walk = neighbor_walk(neighbor_header, i);
+  while (next_neighbor(p, neighbors, i, &walk)) {
+    const uint j = walk.j;
     /* The pair's terms as compute_lambda had them, from the same positions. */
     const float3 r = xi - predicted[j].xyz;
     const float r2 = dot(r, r);
@@ -169,15 +169,15 @@ __kernel void update_velocity(Params p, __global float4* position, __global cons
 
 /* Line 22, first half: vorticity omega_i = sum_j (m / rho_j) (v_j - v_i) x grad_j W_ij. */
 __kernel void compute_vorticity(Params p, __global const float4* position, __global const float4* velocity,
-                                __global const uint* neighbor_count, __global const uint* neighbors,
+                                __global const uint2* neighbor_header, __global const ushort* neighbors,
                                 __global const float* density, __global float4* vorticity) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
   const float3 xi = position[i].xyz, vi = velocity[i].xyz;
   float3 omega = (float3)(0.0f);
-  const uint count = neighbor_count[i];
-  for (uint k = 0; k < count; ++k) {
-    const uint j = neighbors[neighbor_slot(p, i, k)];
+  NeighborWalk walk = neighbor_walk(neighbor_header, i);
+  while (next_neighbor(p, neighbors, i, &walk)) {
+    const uint j = walk.j;
     const float3 r = xi - position[j].xyz;
     const float r2 = dot(r, r);
     if (r2 >= p->h2) continue;
@@ -195,7 +195,7 @@ __kernel void compute_vorticity(Params p, __global const float4* position, __glo
  * Reads velocity, writes velocity_out (Jacobi style: every particle sees the same old field). */
 __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* position,
                                             __global const float4* velocity, __global const float4* vorticity,
-                                            __global const uint* neighbor_count, __global const uint* neighbors,
+                                            __global const uint2* neighbor_header, __global const ushort* neighbors,
                                             __global const float* density, __global float4* velocity_out,
                                             float4 box_min, float4 box_max, __global const PbfPose* poses,
                                             __global const float* sdf) {
@@ -207,9 +207,9 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
   const float omega_len_i = length(omega_i);
   float3 eta = (float3)(0.0f);
   float3 smoothing = (float3)(0.0f);
-  const uint count = neighbor_count[i];
-  for (uint k = 0; k < count; ++k) {
-    const uint j = neighbors[neighbor_slot(p, i, k)];
+  NeighborWalk walk = neighbor_walk(neighbor_header, i);
+  while (next_neighbor(p, neighbors, i, &walk)) {
+    const uint j = walk.j;
     const float3 r = xi - position[j].xyz;
     const float r2 = dot(r, r);
     if (r2 >= p->h2) continue;

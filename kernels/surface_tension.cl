@@ -20,8 +20,8 @@ static inline float cohesion_spline(float r, float h) {
  * has it) and the surface normal n_i = h sum_j (m / rho_0) grad W_ij (each neighbor at its rest
  * volume: rho_j is not known yet in this pass): long at the surface, about 0 inside, pointing into
  * the fluid (towards the neighbors). Written to `normal` as (n_i, rho_i). */
-__kernel void compute_surface_normals(Params p, __global const float4* predicted, __global const uint* neighbor_count,
-                                      __global const uint* neighbors, __global float4* normal, float4 box_min,
+__kernel void compute_surface_normals(Params p, __global const float4* predicted, __global const uint2* neighbor_header,
+                                      __global const ushort* neighbors, __global float4* normal, float4 box_min,
                                       float4 box_max, __global const PbfPose* poses, __global const float* sdf) {
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
@@ -29,9 +29,9 @@ __kernel void compute_surface_normals(Params p, __global const float4* predicted
   const float3 xi = predicted[i].xyz;
   float3 n = (float3)(0.0f);
   float rho = p->mass * p->spiky * p->h * p->h * p->h;  /* the particle itself */
-  const uint count = neighbor_count[i];
-  for (uint k = 0; k < count; ++k) {
-    const uint j = neighbors[neighbor_slot(p, i, k)];
+  NeighborWalk walk = neighbor_walk(neighbor_header, i);
+  while (next_neighbor(p, neighbors, i, &walk)) {
+    const uint j = walk.j;
     const float3 r = xi - predicted[j].xyz;
     const float r2 = dot(r, r);
     float3 gradient;
@@ -48,8 +48,8 @@ __kernel void compute_surface_normals(Params p, __global const float4* predicted
  * the solids' adhesion (solid_adhesion). Applied as an external force on the prediction, before
  * the density solve: v_i += dt a_i and x*_i += dt^2 a_i (into predicted_out), so the solve answers
  * the pull within the same step and the step's velocity holds no unanswered kick. */
-__kernel void apply_surface_tension(Params p, __global const float4* predicted, __global const uint* neighbor_count,
-                                    __global const uint* neighbors, __global const float4* normal,
+__kernel void apply_surface_tension(Params p, __global const float4* predicted, __global const uint2* neighbor_header,
+                                    __global const ushort* neighbors, __global const float4* normal,
                                     __global float4* velocity, __global float4* predicted_out, float4 box_min,
                                     float4 box_max, __global const PbfPose* poses, __global const float* sdf) {
   const uint i = get_global_id(0);
@@ -58,9 +58,9 @@ __kernel void apply_surface_tension(Params p, __global const float4* predicted, 
   const float3 xi = predicted[i].xyz, ni = normal[i].xyz;
   const float rho_i = normal[i].w;
   float3 a = (float3)(0.0f);
-  const uint count = neighbor_count[i];
-  for (uint k = 0; k < count; ++k) {
-    const uint j = neighbors[neighbor_slot(p, i, k)];
+  NeighborWalk walk = neighbor_walk(neighbor_header, i);
+  while (next_neighbor(p, neighbors, i, &walk)) {
+    const uint j = walk.j;
     const float3 r = xi - predicted[j].xyz;
     const float r2 = dot(r, r);
     if (r2 >= p->h2) continue;

@@ -45,7 +45,7 @@ static inline float3 outward_normal(float4 n) {
  * k_wc ramp(I_wc)) dt, rounded by a draw. Slots num_particles..length-1 get 0, for the scan. */
 __kernel void whitewater_emission_counts(Params p, Whitewater w, __global const float4* position,
                                          __global const float4* velocity, __global const uint* ids,
-                                         __global const uint* neighbor_count, __global const uint* neighbors,
+                                         __global const uint2* neighbor_header, __global const ushort* neighbors,
                                          __global const float4* normal, uint step, uint slots,
                                          __global uint* counts) {
   const uint i = get_global_id(0);
@@ -62,9 +62,9 @@ __kernel void whitewater_emission_counts(Params p, Whitewater w, __global const 
     const float3 ni = outward_normal(normal[i]);
     const bool crest = dot(ni, ni) > 0.0f && dot(vi, ni) >= 0.6f * speed;
     float trapped_air = 0.0f, curvature = 0.0f;
-    const uint count = neighbor_count[i];
-    for (uint k = 0; k < count; ++k) {
-      const uint j = neighbors[neighbor_slot(p, i, k)];
+    NeighborWalk walk = neighbor_walk(neighbor_header, i);
+    while (next_neighbor(p, neighbors, i, &walk)) {
+      const uint j = walk.j;
       const float3 x_ij = xi - position[j].xyz;
       const float r = length(x_ij);
       if (r <= 0.0f) continue;
@@ -90,7 +90,7 @@ __kernel void whitewater_emission_counts(Params p, Whitewater w, __global const 
  * travel, moving with it plus a spread away from the axis. Born as the fluid around it says: the
  * emitter's neighbors and the emitter itself, as advect_whitewater will count them. Those past the capacity are dropped. */
 __kernel void emit_whitewater(Params p, Whitewater w, __global const float4* position, __global const float4* velocity,
-                              __global const uint* ids, __global const uint* neighbor_count,
+                              __global const uint* ids, __global const uint2* neighbor_header,
                               __global const uint* offsets, uint step, __global const uint* state,
                               __global float4* white_position, __global float4* white_velocity,
                               __global uint* white_ids) {
@@ -103,7 +103,7 @@ __kernel void emit_whitewater(Params p, Whitewater w, __global const float4* pos
   const float3 axis = speed > 0.0f ? vi / speed : (float3)(0.0f, 0.0f, 1.0f);
   const float3 helper = fabs(axis.x) < 0.9f ? (float3)(1.0f, 0.0f, 0.0f) : (float3)(0.0f, 1.0f, 0.0f);
   const float3 e1 = normalize(cross(axis, helper)), e2 = cross(axis, e1);
-  const uint nb = neighbor_count[i] + 1;  /* advect_whitewater counts the emitter among the fluid around */
+  const uint nb = neighbors_of(neighbor_header, i) + 1;  /* advect_whitewater counts the emitter among the fluid around */
   const float type = nb < w->spray_below ? 0.0f : nb > w->bubble_above ? 2.0f : 1.0f;
   for (uint k = 0; k < count; ++k) {
     const uint slot = state[0] + begin + k;

@@ -26,14 +26,14 @@ double chebyshev_omega(int k, double rho, double previous_omega) {
 
 // Lines 9-11: density and lambda of the current positions (the error reads this density).
 void Solver::Impl::compute_lambda(const Solids& solids) {
-  launch(n_bound, kernels->compute_lambda(params_buffer, predicted, neighbor_count, neighbors, ids, density, lambda,
+  launch(n_bound, kernels->compute_lambda(params_buffer, predicted, neighbor_header, neighbors, ids, density, lambda,
                                           boundary_gradient, solids));
 }
 
 // Lines 12-13: the position correction, from compute_lambda's lambda and solids' gradients.
 void Solver::Impl::compute_delta_p() {
-  launch(n_bound, kernels->compute_delta_p(params_buffer, predicted, neighbor_count, neighbors, ids,
-                                           boundary_gradient, lambda, delta));
+  launch(n_bound, kernels->compute_delta_p(params_buffer, predicted, neighbor_header, neighbors, ids,
+                                           boundary_gradient, lambda, delta()));
 }
 
 Solver::Impl::DensitySolve Solver::Impl::solve_density(const Solids& solids) {
@@ -49,7 +49,7 @@ Solver::Impl::DensitySolve Solver::Impl::solve_fixed_count(const Solids& solids)
   for (int iteration = 1; iteration <= count; ++iteration) {
     compute_lambda(solids);
     compute_delta_p();
-    launch(n_bound, kernels->apply_delta_p(params_buffer, predicted, delta, solids));
+    launch(n_bound, kernels->apply_delta_p(params_buffer, predicted, delta(), solids));
     if (iteration < count && iteration % kIterationsPerNeighborGrid == 0) build_neighbor_grid();
   }
   return {count, 0};
@@ -80,11 +80,11 @@ Solver::Impl::DensitySolve Solver::Impl::solve_to_error(const Solids& solids) {
     const int k = solve.iterations - settings.min_iterations;
     if (settings.chebyshev > 0 && k >= 0) {
       omega = chebyshev_omega(k, settings.chebyshev, omega);
-      if (k == 0) copy(predicted, previous, kFloat4 * n_bound);
-      launch(n_bound, kernels->apply_delta_p_accelerated(params_buffer, predicted, delta, previous,
+      if (k == 0) copy(predicted, previous(), kFloat4 * n_bound);
+      launch(n_bound, kernels->apply_delta_p_accelerated(params_buffer, predicted, delta(), previous(),
                                                          static_cast<float>(omega), solids));
     } else {
-      launch(n_bound, kernels->apply_delta_p(params_buffer, predicted, delta, solids));
+      launch(n_bound, kernels->apply_delta_p(params_buffer, predicted, delta(), solids));
     }
     ++solve.iterations;
   }

@@ -1,5 +1,6 @@
 // The solver's device buffers: allocation, device-side copies, and the particle arrays to and from the host.
 #include <algorithm>
+#include <numeric>
 #include <type_traits>
 
 #include "solver_impl.hpp"
@@ -15,11 +16,11 @@ void Solver::Impl::allocate() {
   params_buffer = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfParams), &params);
   counters = buffer(sizeof(PbfCounters));
   for (cl::Buffer* b : {&position, &velocity, &predicted, &position_next, &velocity_next, &predicted_next,
-                        &frame_position, &frame_velocity, &delta, &vorticity, &velocity_smoothed, &boundary_gradient,
-                        &previous})
+                        &frame_position, &frame_velocity, &boundary_gradient})
     *b = buffer(kFloat4 * capacity);
-  for (cl::Buffer* b : {&ids, &ids_next, &frame_ids, &density, &lambda, &particle_cell, &sorted_index, &neighbor_count})
+  for (cl::Buffer* b : {&ids, &ids_next, &frame_ids, &density, &lambda, &particle_cell, &sorted_index})
     *b = buffer(sizeof(std::uint32_t) * capacity);
+  neighbor_header = buffer(sizeof(cl_uint2) * capacity);
   allocate_neighbor_lists();
   cell_start = buffer(sizeof(std::uint32_t) * cells);
   cell_fill = buffer(sizeof(std::uint32_t) * cells);
@@ -28,7 +29,6 @@ void Solver::Impl::allocate() {
   partials_host.resize(groups);
   prefix_sum = std::make_unique<PrefixSum>(cl, static_cast<std::uint32_t>(cells));
   fill_zero(counters, sizeof(PbfCounters));
-  fill_zero(vorticity, kFloat4 * capacity);
   fill_zero(density, sizeof(float) * capacity);
   const std::vector<float> grids = collider_distance_grids(scene);
   distance_grids = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(float) * grids.size(),
@@ -45,7 +45,7 @@ void Solver::Impl::allocate() {
 }
 
 void Solver::Impl::allocate_neighbor_lists() {
-  neighbors = buffer(sizeof(std::uint32_t) * capacity * params.max_neighbors);
+  neighbors = buffer(sizeof(cl_ushort) * capacity * params.max_neighbors);
 }
 
 void Solver::Impl::fill_zero(cl::Buffer& b, std::size_t bytes) {
@@ -109,22 +109,82 @@ void Solver::Impl::read_particles(std::uint32_t count, SolverState& host) { copy
 
 void Solver::Impl::write_particles(std::uint32_t count, const SolverState& host) { copy_particles(count, host); }
 
-// The lattice fill, with ids 0..n-1 in fill order; densities follow from compute_initial_density.
-void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
-  SolverState initial;
-  initial.positions.assign(4 * n, 0.0f);
-  initial.velocities.assign(4 * n, 0.0f);
-  initial.densities.assign(n, 0.0f);
-  initial.ids.resize(n);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      initial.positions[4 * i + a] = static_cast<float>(fill.positions[i][a]);
-      initial.velocities[4 * i + a] = static_cast<float>(fill.velocities[i][a]);
+namespace {
+
+constexpr std::uint32_t kChunk = 1u << 16;  // particles one host staging chunk holds
+
+// Calls take(first, count, values) for consecutive chunks of the first `count` particles of a
+// device array holding `per_particle` values of T each: the host stages one chunk at a time.
+template <class T, class F>
+void read_in_chunks(cl::CommandQueue& q, const cl::Buffer& device, std::uint32_t count, std::size_t per_particle,
+                    F&& take) {
+  std::vector<T> staging;
+  for (std::uint32_t first = 0; first < count; first += kChunk) {
+    const std::uint32_t m = std::min(kChunk, count - first);
+    staging.resize(per_particle * m);
+    q.enqueueReadBuffer(device, CL_TRUE, sizeof(T) * per_particle * first, sizeof(T) * staging.size(),
+                        staging.data());
+    take(first, m, staging.data());
+  }
+}
+
+}  // namespace
+
+// The frame's particles in id order (the device's is the grid's): ids are unique, so the order
+// is the same every run. Each array comes back in chunks that go straight to their places, so a
+// large frame's read-back costs the host little more than the frame itself.
+void Solver::Impl::read_frame_particles(std::uint32_t count, ParticleFrame& frame) {
+  cl::CommandQueue& q = cl.queue();
+  std::vector<std::uint32_t> rank(count);  // device index -> place in id order
+  {
+    std::vector<std::uint32_t> id(count), order(count);
+    if (count > 0) q.enqueueReadBuffer(ids, CL_TRUE, 0, sizeof(std::uint32_t) * count, id.data());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; });
+    frame.ids.resize(count);
+    for (std::uint32_t i = 0; i < count; ++i) {
+      rank[order[i]] = i;
+      frame.ids[i] = id[order[i]];
     }
-    initial.ids[i] = i;
+  }
+  auto xyz = [&](const cl::Buffer& device, std::vector<float>& out) {
+    out.resize(3 * static_cast<std::size_t>(count));
+    read_in_chunks<float>(q, device, count, 4, [&](std::uint32_t first, std::uint32_t m, const float* v) {
+      for (std::uint32_t k = 0; k < m; ++k)
+        for (int a = 0; a < 3; ++a) out[3 * static_cast<std::size_t>(rank[first + k]) + a] = v[4 * k + a];
+    });
+  };
+  xyz(position, frame.positions);
+  xyz(velocity, frame.velocities);
+  frame.densities.resize(count);
+  read_in_chunks<float>(q, density, count, 1, [&](std::uint32_t first, std::uint32_t m, const float* v) {
+    for (std::uint32_t k = 0; k < m; ++k) frame.densities[rank[first + k]] = v[k];
+  });
+}
+
+// The lattice fill, with ids 0..n-1 in fill order, in chunks; densities (zero since allocate)
+// follow from compute_initial_density.
+void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
+  cl::CommandQueue& q = cl.queue();
+  std::vector<float> positions, velocities;
+  std::vector<std::uint32_t> id;
+  for (std::uint32_t first = 0; first < n; first += kChunk) {
+    const std::uint32_t m = std::min(kChunk, n - first);
+    positions.assign(4 * static_cast<std::size_t>(m), 0.0f);
+    velocities.assign(4 * static_cast<std::size_t>(m), 0.0f);
+    id.resize(m);
+    for (std::uint32_t k = 0; k < m; ++k) {
+      for (int a = 0; a < 3; ++a) {
+        positions[4 * k + a] = static_cast<float>(fill.positions[first + k][a]);
+        velocities[4 * k + a] = static_cast<float>(fill.velocities[first + k][a]);
+      }
+      id[k] = first + k;
+    }
+    q.enqueueWriteBuffer(position, CL_TRUE, kFloat4 * first, kFloat4 * m, positions.data());
+    q.enqueueWriteBuffer(velocity, CL_TRUE, kFloat4 * first, kFloat4 * m, velocities.data());
+    q.enqueueWriteBuffer(ids, CL_TRUE, sizeof(std::uint32_t) * first, sizeof(std::uint32_t) * m, id.data());
   }
   next_id = n;
-  write_particles(n, initial);
 }
 
 }  // namespace pbf

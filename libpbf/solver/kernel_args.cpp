@@ -49,18 +49,18 @@ cl::Kernel& SolverKernels::predict_positions(const cl::Buffer& params, const cl:
 }
 
 cl::Kernel& SolverKernels::compute_lambda(const cl::Buffer& params, const cl::Buffer& predicted,
-                                          const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                          const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                           const cl::Buffer& ids, const cl::Buffer& density, const cl::Buffer& lambda,
                                           const cl::Buffer& boundary_gradient, const Solids& solids) {
-  return bind(compute_lambda_, params, predicted, neighbor_count, neighbors, ids, density, lambda, boundary_gradient,
+  return bind(compute_lambda_, params, predicted, neighbor_header, neighbors, ids, density, lambda, boundary_gradient,
               solids.box_min, solids.box_max, solids.poses, solids.distance_grids);
 }
 
 cl::Kernel& SolverKernels::compute_delta_p(const cl::Buffer& params, const cl::Buffer& predicted,
-                                           const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                           const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                            const cl::Buffer& ids, const cl::Buffer& boundary_gradient,
                                            const cl::Buffer& lambda, const cl::Buffer& delta) {
-  return bind(compute_delta_p_, params, predicted, neighbor_count, neighbors, ids, boundary_gradient, lambda, delta);
+  return bind(compute_delta_p_, params, predicted, neighbor_header, neighbors, ids, boundary_gradient, lambda, delta);
 }
 
 cl::Kernel& SolverKernels::apply_delta_p(const cl::Buffer& params, const cl::Buffer& predicted,
@@ -82,33 +82,33 @@ cl::Kernel& SolverKernels::update_velocity(const cl::Buffer& params, const cl::B
 }
 
 cl::Kernel& SolverKernels::compute_vorticity(const cl::Buffer& params, const cl::Buffer& position,
-                                             const cl::Buffer& velocity, const cl::Buffer& neighbor_count,
+                                             const cl::Buffer& velocity, const cl::Buffer& neighbor_header,
                                              const cl::Buffer& neighbors, const cl::Buffer& density,
                                              const cl::Buffer& vorticity) {
-  return bind(compute_vorticity_, params, position, velocity, neighbor_count, neighbors, density, vorticity);
+  return bind(compute_vorticity_, params, position, velocity, neighbor_header, neighbors, density, vorticity);
 }
 
 cl::Kernel& SolverKernels::apply_vorticity_and_viscosity(const cl::Buffer& params, const cl::Buffer& position,
                                                          const cl::Buffer& velocity, const cl::Buffer& vorticity,
-                                                         const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                                         const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                                          const cl::Buffer& density, const cl::Buffer& velocity_out,
                                                          const Solids& solids) {
-  return bind(apply_vorticity_and_viscosity_, params, position, velocity, vorticity, neighbor_count, neighbors, density,
+  return bind(apply_vorticity_and_viscosity_, params, position, velocity, vorticity, neighbor_header, neighbors, density,
               velocity_out, solids.box_min, solids.box_max, solids.poses, solids.distance_grids);
 }
 
 cl::Kernel& SolverKernels::compute_surface_normals(const cl::Buffer& params, const cl::Buffer& predicted,
-                                                   const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                                   const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                                    const cl::Buffer& normal, const Solids& solids) {
-  return bind(compute_surface_normals_, params, predicted, neighbor_count, neighbors, normal, solids.box_min,
+  return bind(compute_surface_normals_, params, predicted, neighbor_header, neighbors, normal, solids.box_min,
               solids.box_max, solids.poses, solids.distance_grids);
 }
 
 cl::Kernel& SolverKernels::apply_surface_tension(const cl::Buffer& params, const cl::Buffer& predicted,
-                                                 const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                                 const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                                  const cl::Buffer& normal, const cl::Buffer& velocity,
                                                  const cl::Buffer& predicted_out, const Solids& solids) {
-  return bind(apply_surface_tension_, params, predicted, neighbor_count, neighbors, normal, velocity, predicted_out,
+  return bind(apply_surface_tension_, params, predicted, neighbor_header, neighbors, normal, velocity, predicted_out,
               solids.box_min, solids.box_max, solids.poses, solids.distance_grids);
 }
 
@@ -145,9 +145,9 @@ cl::Kernel& SolverKernels::reorder_particles(const cl::Buffer& params, const cl:
 }
 
 cl::Kernel& SolverKernels::find_neighbors(const cl::Buffer& params, const cl::Buffer& cell_start,
-                                          const cl::Buffer& predicted, const cl::Buffer& neighbor_count,
+                                          const cl::Buffer& predicted, const cl::Buffer& neighbor_header,
                                           const cl::Buffer& neighbors, const cl::Buffer& counters) {
-  return bind(find_neighbors_, params, cell_start, predicted, neighbor_count, neighbors, counters);
+  return bind(find_neighbors_, params, cell_start, predicted, neighbor_header, neighbors, counters);
 }
 
 cl::Kernel& SolverKernels::emit_particles(const cl::Buffer& params, const cl::Buffer& points, cl_uint first_point,
@@ -172,20 +172,20 @@ WhitewaterKernels::WhitewaterKernels(const cl::Program& program)
 
 cl::Kernel& WhitewaterKernels::whitewater_emission_counts(const cl::Buffer& params, const cl::Buffer& whitewater,
                                                           const cl::Buffer& position, const cl::Buffer& velocity,
-                                                          const cl::Buffer& ids, const cl::Buffer& neighbor_count,
+                                                          const cl::Buffer& ids, const cl::Buffer& neighbor_header,
                                                           const cl::Buffer& neighbors, const cl::Buffer& normal,
                                                           cl_uint step, cl_uint length, const cl::Buffer& counts) {
-  return bind(whitewater_emission_counts_, params, whitewater, position, velocity, ids, neighbor_count, neighbors,
+  return bind(whitewater_emission_counts_, params, whitewater, position, velocity, ids, neighbor_header, neighbors,
               normal, step, length, counts);
 }
 
 cl::Kernel& WhitewaterKernels::emit_whitewater(const cl::Buffer& params, const cl::Buffer& whitewater,
                                                const cl::Buffer& position, const cl::Buffer& velocity,
-                                               const cl::Buffer& ids, const cl::Buffer& neighbor_count,
+                                               const cl::Buffer& ids, const cl::Buffer& neighbor_header,
                                                const cl::Buffer& offsets, cl_uint step, const cl::Buffer& state,
                                                const cl::Buffer& white_position, const cl::Buffer& white_velocity,
                                                const cl::Buffer& white_ids) {
-  return bind(emit_whitewater_, params, whitewater, position, velocity, ids, neighbor_count, offsets, step, state,
+  return bind(emit_whitewater_, params, whitewater, position, velocity, ids, neighbor_header, offsets, step, state,
               white_position, white_velocity, white_ids);
 }
 

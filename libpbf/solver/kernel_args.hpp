@@ -31,10 +31,10 @@ class SolverKernels {
   // kernels/solver.cl: the step of Algorithm 1.
   cl::Kernel& predict_positions(const cl::Buffer& params, const cl::Buffer& position, const cl::Buffer& velocity,
                                 const cl::Buffer& predicted, const Solids& solids);
-  cl::Kernel& compute_lambda(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& neighbor_count,
+  cl::Kernel& compute_lambda(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& neighbor_header,
                              const cl::Buffer& neighbors, const cl::Buffer& ids, const cl::Buffer& density,
                              const cl::Buffer& lambda, const cl::Buffer& boundary_gradient, const Solids& solids);
-  cl::Kernel& compute_delta_p(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& neighbor_count,
+  cl::Kernel& compute_delta_p(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& neighbor_header,
                               const cl::Buffer& neighbors, const cl::Buffer& ids,
                               const cl::Buffer& boundary_gradient, const cl::Buffer& lambda, const cl::Buffer& delta);
   cl::Kernel& apply_delta_p(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& delta,
@@ -44,19 +44,19 @@ class SolverKernels {
   cl::Kernel& update_velocity(const cl::Buffer& params, const cl::Buffer& position, const cl::Buffer& predicted,
                               const cl::Buffer& velocity);
   cl::Kernel& compute_vorticity(const cl::Buffer& params, const cl::Buffer& position, const cl::Buffer& velocity,
-                                const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                 const cl::Buffer& density, const cl::Buffer& vorticity);
   cl::Kernel& apply_vorticity_and_viscosity(const cl::Buffer& params, const cl::Buffer& position,
                                             const cl::Buffer& velocity, const cl::Buffer& vorticity,
-                                            const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                            const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                             const cl::Buffer& density, const cl::Buffer& velocity_out,
                                             const Solids& solids);
   // kernels/surface_tension.cl: surface tension and adhesion.
   cl::Kernel& compute_surface_normals(const cl::Buffer& params, const cl::Buffer& predicted,
-                                      const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                      const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                       const cl::Buffer& normal, const Solids& solids);
   cl::Kernel& apply_surface_tension(const cl::Buffer& params, const cl::Buffer& predicted,
-                                    const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                    const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                     const cl::Buffer& normal, const cl::Buffer& velocity,
                                     const cl::Buffer& predicted_out, const Solids& solids);
   /// `work_group` sizes the local scratch: one float4 per work-item.
@@ -77,7 +77,7 @@ class SolverKernels {
                                 const cl::Buffer& position_out, const cl::Buffer& velocity_out,
                                 const cl::Buffer& predicted_out, const cl::Buffer& ids_out);
   cl::Kernel& find_neighbors(const cl::Buffer& params, const cl::Buffer& cell_start, const cl::Buffer& predicted,
-                             const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                             const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                              const cl::Buffer& counters);
 
   // kernels/emit.cl: emitters.
@@ -101,11 +101,11 @@ class WhitewaterKernels {
 
   cl::Kernel& whitewater_emission_counts(const cl::Buffer& params, const cl::Buffer& whitewater,
                                          const cl::Buffer& position, const cl::Buffer& velocity, const cl::Buffer& ids,
-                                         const cl::Buffer& neighbor_count, const cl::Buffer& neighbors,
+                                         const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                          const cl::Buffer& normal, cl_uint step, cl_uint length,
                                          const cl::Buffer& counts);
   cl::Kernel& emit_whitewater(const cl::Buffer& params, const cl::Buffer& whitewater, const cl::Buffer& position,
-                              const cl::Buffer& velocity, const cl::Buffer& ids, const cl::Buffer& neighbor_count,
+                              const cl::Buffer& velocity, const cl::Buffer& ids, const cl::Buffer& neighbor_header,
                               const cl::Buffer& offsets, cl_uint step, const cl::Buffer& state,
                               const cl::Buffer& white_position, const cl::Buffer& white_velocity,
                               const cl::Buffer& white_ids);

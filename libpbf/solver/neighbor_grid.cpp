@@ -26,7 +26,7 @@ void Solver::Impl::build_neighbor_grid() {
   std::swap(velocity, velocity_next);
   std::swap(predicted, predicted_next);
   std::swap(ids, ids_next);
-  launch(n_bound, kernels->find_neighbors(params_buffer, cell_start, predicted, neighbor_count, neighbors, counters));
+  launch(n_bound, kernels->find_neighbors(params_buffer, cell_start, predicted, neighbor_header, neighbors, counters));
 }
 
 // How many neighbors the frame's lists could not hold (0: none overflowed). Waits for the queue.
@@ -41,7 +41,7 @@ std::uint32_t Solver::Impl::read_overflow() {
 // would have: growing keeps runs reproducible.
 void Solver::Impl::grow_neighbor_lists() {
   const std::uint32_t grown = (params.max_neighbors * 3 / 2 + 7) / 8 * 8;
-  const std::uint64_t bytes = static_cast<std::uint64_t>(capacity) * grown * kFloat4;
+  const std::uint64_t bytes = static_cast<std::uint64_t>(capacity) * grown * sizeof(cl_ushort);
   if (grown > PBF_MAX_NEIGHBORS || bytes > cl.info().max_allocation ||
       estimate_device_memory(scene, capacity, grown) > cl.info().global_memory * 9 / 10)
     throw DivergenceError("frame " + std::to_string(frame + 1) + ": particles have more than " +

@@ -365,14 +365,16 @@ std::uint64_t estimate_device_memory(const Scene& scene, std::size_t num_particl
   const double cells = cell_count(c) + 1;
   const double float4 = 16, word = 4;
   const double per_particle =
-      6 * float4                 // position, velocity, predicted, and their reorder targets
+      6 * float4                 // position, velocity, predicted, and their reorder targets (which
+                                 // hold delta p, the vorticity, the velocity after viscosity)
       + 2 * float4 + word        // the frame's start (position, velocity, ids), to redo a frame
-      + 4 * float4               // delta p, vorticity, velocity after viscosity, solids' gradient
+      + float4                   // the solids' gradient
       + 2 * word                 // density, lambda
       + 2 * word                 // ids and their reorder target
-      + 3 * word                 // particle cell, sorted index, neighbor count
+      + 2 * word                 // particle cell, sorted index
+      + 2 * word                 // the neighbor list's header
       + 4 * word / 256 + 1       // error partials per work-group
-      + slots * word;            // neighbor lists
+      + slots * 2;               // neighbor lists, 16 bits a slot
   const double per_cell = 2 * word + word / 128 + 1;  // start table, fill counters, scan sums
   double distance_grids = 0;  // SDF colliders
   for (const Collider& col : scene.colliders)
@@ -391,7 +393,7 @@ void check_fits_device(const Scene& scene, std::size_t num_particles, const Devi
   const SolverConstants c = derive_constants(scene);
   const double cells = cell_count(c);
   const std::uint64_t need = estimate_device_memory(scene, num_particles);
-  const std::uint64_t largest = saturate(static_cast<double>(num_particles) * c.max_neighbors * 4);  // neighbor lists
+  const std::uint64_t largest = saturate(static_cast<double>(num_particles) * c.max_neighbors * 2);  // neighbor lists
   auto mib = [](std::uint64_t b) { return std::to_string((b >> 20) + ((b & 0xfffff) != 0)) + " MiB"; };
   const std::string spacing = "solver.particle_spacing";
   const FileLoc at = scene.where(spacing);

@@ -30,11 +30,11 @@ void Solver::Impl::step(double step_dt, double t_start, double t_end, int step_i
 void Solver::Impl::vorticity_and_viscosity(const Solids& solids) {
   if (params.vorticity <= 0 && params.viscosity <= 0 && !colliders_grip) return;
   if (params.vorticity > 0)
-    launch(n_bound, kernels->compute_vorticity(params_buffer, position, velocity, neighbor_count, neighbors, density,
-                                               vorticity));
-  launch(n_bound, kernels->apply_vorticity_and_viscosity(params_buffer, position, velocity, vorticity, neighbor_count,
-                                                         neighbors, density, velocity_smoothed, solids));
-  std::swap(velocity, velocity_smoothed);
+    launch(n_bound, kernels->compute_vorticity(params_buffer, position, velocity, neighbor_header, neighbors, density,
+                                               vorticity()));
+  launch(n_bound, kernels->apply_vorticity_and_viscosity(params_buffer, position, velocity, vorticity(), neighbor_header,
+                                                         neighbors, density, velocity_smoothed(), solids));
+  std::swap(velocity, velocity_smoothed());
 }
 
 // Surface tension and adhesion (kernels/surface_tension.cl), an external force on the prediction
@@ -42,10 +42,10 @@ void Solver::Impl::vorticity_and_viscosity(const Solids& solids) {
 // `delta` and the new prediction to `previous`, both free until the solve.
 void Solver::Impl::surface_tension(const Solids& solids) {
   if (params.cohesion <= 0) return;
-  launch(n_bound, kernels->compute_surface_normals(params_buffer, predicted, neighbor_count, neighbors, delta, solids));
-  launch(n_bound, kernels->apply_surface_tension(params_buffer, predicted, neighbor_count, neighbors, delta, velocity,
-                                                 previous, solids));
-  std::swap(predicted, previous);
+  launch(n_bound, kernels->compute_surface_normals(params_buffer, predicted, neighbor_header, neighbors, delta(), solids));
+  launch(n_bound, kernels->apply_surface_tension(params_buffer, predicted, neighbor_header, neighbors, delta(), velocity,
+                                                 previous(), solids));
+  std::swap(predicted, previous());
 }
 
 void Solver::Impl::count_step(const DensitySolve& solve) {
@@ -133,34 +133,14 @@ std::uint32_t Solver::neighbor_capacity() const { return impl_->params.max_neigh
 ParticleFrame Solver::read_frame(int frame_index) {
   Impl& s = *impl_;
   const std::uint32_t n = s.n;
-  SolverState device_order;
-  try {
-    s.read_particles(n, device_order);
-    if (s.cl.profiling()) s.profile.collect();
-  } catch (const cl::Error& e) {
-    throw_device_error(e, "reading particles back");
-  }
-
   ParticleFrame frame;
   frame.frame = frame_index;
   frame.time = time();
-  frame.positions.resize(3 * n);
-  frame.velocities.resize(3 * n);
-  frame.densities.resize(n);
-  frame.ids.resize(n);
-  // In id order (the device's is the grid's): ids are unique, so the order is the same every run.
-  const std::vector<std::uint32_t>& id = device_order.ids;
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; });
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t k = order[i];
-    for (int a = 0; a < 3; ++a) {
-      frame.positions[3 * i + a] = device_order.positions[4 * k + a];
-      frame.velocities[3 * i + a] = device_order.velocities[4 * k + a];
-    }
-    frame.densities[i] = device_order.densities[k];
-    frame.ids[i] = id[k];
+  try {
+    s.read_frame_particles(n, frame);
+    if (s.cl.profiling()) s.profile.collect();
+  } catch (const cl::Error& e) {
+    throw_device_error(e, "reading particles back");
   }
   frame.whitewater = read_whitewater(frame_index);
   return frame;

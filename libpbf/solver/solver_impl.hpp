@@ -49,10 +49,18 @@ struct Solver::Impl {
   cl::Buffer position, velocity, predicted, ids;
   cl::Buffer position_next, velocity_next, predicted_next, ids_next;
   cl::Buffer frame_position, frame_velocity, frame_ids;  // the frame's start, to redo it after growing lists
-  cl::Buffer delta, vorticity, velocity_smoothed, density, lambda;
-  cl::Buffer previous;  // the iterate before the last, for Chebyshev acceleration
-  cl::Buffer particle_cell, sorted_index, neighbor_count, neighbors;
+  cl::Buffer density, lambda;
+  cl::Buffer particle_cell, sorted_index, neighbor_header, neighbors;
   cl::Buffer boundary_gradient;  // per particle, from compute_lambda
+  // A step's scratch arrays are the reorder targets, which hold nothing from one grid build's
+  // reorder to the next: delta p, and the normals of surface tension and whitewater, in
+  // position_next; the iterate before the last (Chebyshev acceleration; surface tension's new
+  // prediction), and after the solve the vorticity, in predicted_next; the velocity after
+  // viscosity in velocity_next. Swapping one with a particle array swaps the reorder target.
+  cl::Buffer& delta() { return position_next; }
+  cl::Buffer& previous() { return predicted_next; }
+  cl::Buffer& vorticity() { return predicted_next; }
+  cl::Buffer& velocity_smoothed() { return velocity_next; }
   cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
   cl::Buffer error_partials;         // per work-group (compression sum, max speed^2, max compression)
   cl::Buffer poses, distance_grids;  // colliders where they are at the step's end; SDF colliders' grids
@@ -101,6 +109,7 @@ struct Solver::Impl {
   void write_count(std::uint32_t count);
   std::uint32_t read_live_count();
   void upload_initial_particles(const LatticeFill& fill);
+  void read_frame_particles(std::uint32_t count, ParticleFrame& frame);
   void read_particles(std::uint32_t count, SolverState& host);
   void write_particles(std::uint32_t count, const SolverState& host);
   template <class Host>

@@ -88,12 +88,12 @@ void Solver::Impl::whitewater(const Solids& solids) {
   std::swap(w.velocity, w.velocity_next);
   std::swap(w.ids, w.ids_next);
 
-  launch(n_bound, kernels->compute_surface_normals(params_buffer, position, neighbor_count, neighbors, delta, solids));
+  launch(n_bound, kernels->compute_surface_normals(params_buffer, position, neighbor_header, neighbors, delta(), solids));
   launch(emission_length, k.whitewater_emission_counts(params_buffer, w.settings_buffer, position, velocity, ids,
-                                                       neighbor_count, neighbors, delta, step_seed, emission_length,
+                                                       neighbor_header, neighbors, delta(), step_seed, emission_length,
                                                        w.emission));
   w.emission_scan->enqueue(w.emission, prof);
-  launch(n_bound, k.emit_whitewater(params_buffer, w.settings_buffer, position, velocity, ids, neighbor_count,
+  launch(n_bound, k.emit_whitewater(params_buffer, w.settings_buffer, position, velocity, ids, neighbor_header,
                                     w.emission, step_seed, w.state, w.position, w.velocity, w.ids));
   launch(1, k.finish_whitewater_emission(w.settings_buffer, w.emission, emission_length, w.state));
 }

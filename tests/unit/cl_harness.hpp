@@ -1,6 +1,7 @@
 #pragma once
 // Runs single kernels on small inputs for the unit tests.
 #include <random>
+#include <algorithm>
 #include <vector>
 
 #include "pbf/cl.hpp"
@@ -73,12 +74,62 @@ inline std::vector<reference::V3> random_points(std::size_t n, const reference::
   return as_float(pts);
 }
 
-/// Neighbor lists in the layout the params' strides describe.
-inline std::vector<std::uint32_t> device_neighbor_lists(const reference::Neighbors& nb, const PbfParams& p) {
-  std::vector<std::uint32_t> out(nb.size() * p.max_neighbors, 0);
-  for (std::size_t i = 0; i < nb.size(); ++i)
-    for (std::size_t k = 0; k < nb[i].size() && k < p.max_neighbors; ++k)
-      out[i * p.neighbor_stride_i + k * p.neighbor_stride_k] = nb[i][k];
+/// Neighbor lists as find_neighbors writes them (kernels/pbf_shared.h, neighbor_walk): per particle
+/// a header (slots used | neighbors << 16, the index just before the first neighbor), and per
+/// neighbor its step from the index before it in 16 bits (0 and two halves for a step of 2^16 or
+/// more), in the layout the params' strides describe. Each list is put in rising order first, as
+/// the device's are.
+struct DeviceNeighborLists {
+  std::vector<std::uint32_t> headers;  ///< two words a particle (cl_uint2)
+  std::vector<std::uint16_t> slots;
+};
+
+inline DeviceNeighborLists device_neighbor_lists(const reference::Neighbors& nb, const PbfParams& p) {
+  DeviceNeighborLists out{std::vector<std::uint32_t>(2 * nb.size(), 0),
+                          std::vector<std::uint16_t>(nb.size() * p.max_neighbors, 0)};
+  for (std::size_t i = 0; i < nb.size(); ++i) {
+    std::vector<std::uint32_t> rising(nb[i].begin(), nb[i].end());
+    std::sort(rising.begin(), rising.end());
+    std::uint32_t used = 0, held = 0, last = rising.empty() ? 0 : rising[0] - 1;
+    out.headers[2 * i + 1] = last;
+    auto put = [&](std::uint32_t k, std::uint32_t value) {
+      out.slots[i * p.neighbor_stride_i + k * p.neighbor_stride_k] = static_cast<std::uint16_t>(value);
+    };
+    for (std::uint32_t j : rising) {
+      const std::uint32_t step = j - last, need = step < 0x10000u ? 1 : 3;
+      if (used + need > p.max_neighbors) break;
+      if (need == 1) {
+        put(used, step);
+      } else {
+        put(used, 0);
+        put(used + 1, step >> 16);
+        put(used + 2, step & 0xFFFFu);
+      }
+      used += need;
+      ++held;
+      last = j;
+    }
+    out.headers[2 * i] = used | held << 16;
+  }
+  return out;
+}
+
+/// Particle i's neighbors in a device list, decoded.
+inline std::vector<std::uint32_t> decode_neighbor_list(const DeviceNeighborLists& lists, std::size_t i,
+                                                       const PbfParams& p) {
+  std::vector<std::uint32_t> out;
+  const std::uint32_t used = lists.headers[2 * i] & 0xFFFFu;
+  std::uint32_t j = lists.headers[2 * i + 1];
+  auto at = [&](std::uint32_t k) { return std::uint32_t{lists.slots[i * p.neighbor_stride_i + k * p.neighbor_stride_k]}; };
+  for (std::uint32_t k = 0; k < used; ++k) {
+    std::uint32_t step = at(k);
+    if (step == 0) {
+      step = at(k + 1) << 16 | at(k + 2);
+      k += 2;
+    }
+    j += step;
+    out.push_back(j);
+  }
   return out;
 }
 

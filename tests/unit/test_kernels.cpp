@@ -109,10 +109,8 @@ std::vector<std::uint32_t> identity_ids(std::size_t n) {
 
 std::vector<double> lambdas_on_device(Fixture& f, const reference::Neighbors& nb, std::vector<float>* density_out = nullptr) {
   const std::size_t n = f.x.size();
-  std::vector<std::uint32_t> counts(n);
-  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
-  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
-             lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
+  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(device_neighbor_lists(nb, f.params).headers),
+             lists = upload(device_neighbor_lists(nb, f.params).slots), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
              boundary_gradient = upload(std::vector<float>(4 * n));
   run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, boundary_gradient, f.resting_solids()),
@@ -178,8 +176,8 @@ TEST_CASE("neighbor grid: counting sort, canonical order and neighbor lists matc
              cell_fill = upload(std::vector<std::uint32_t>(cells + 1, 0)),
              sorted_index = upload(std::vector<std::uint32_t>(n)), pos_out = upload(zeros4), vel_out = upload(zeros4),
              pred_out = upload(zeros4), ids_out = upload(std::vector<std::uint32_t>(n)),
-             counts = upload(std::vector<std::uint32_t>(n)),
-             lists = upload(std::vector<std::uint32_t>(n * f.params.max_neighbors)),
+             counts = upload(std::vector<std::uint32_t>(2 * n)),
+             lists = upload(std::vector<std::uint16_t>(n * f.params.max_neighbors)),
              counters = upload(std::vector<std::uint32_t>(4, 0));
   cl::Buffer no_sinks = upload(std::vector<std::uint32_t>(1, 0));
   run(kernels().count_particles_per_cell(params, predicted, no_sinks, 0, particle_cell, cell_start), n);
@@ -213,21 +211,80 @@ TEST_CASE("neighbor grid: counting sort, canonical order and neighbor lists matc
 
   SECTION("neighbor lists hold exactly the particles within h") {
     run(kernels().find_neighbors(params, cell_start, pred_out, counts, lists, counters), n);
-    const auto count = download<std::uint32_t>(counts, n);
-    const auto list = download<std::uint32_t>(lists, n * f.params.max_neighbors);
+    const DeviceNeighborLists got_lists{download<std::uint32_t>(counts, 2 * n),
+                                        download<std::uint16_t>(lists, n * f.params.max_neighbors)};
     REQUIRE(download<std::uint32_t>(counters, 4)[0] == 0);
     const reference::Neighbors brute = reference::brute_force_neighbors(f.params, sorted_x);
     std::size_t total = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      std::set<std::uint32_t> got;
-      for (std::uint32_t k = 0; k < count[i]; ++k)
-        got.insert(list[i * f.params.neighbor_stride_i + k * f.params.neighbor_stride_k]);
-      REQUIRE(got.size() == count[i]);  // no duplicates
+      const std::vector<std::uint32_t> list = decode_neighbor_list(got_lists, i, f.params);
+      REQUIRE(std::is_sorted(list.begin(), list.end()));
+      const std::set<std::uint32_t> got(list.begin(), list.end());
+      REQUIRE(got.size() == list.size());  // no duplicates
+      REQUIRE(list.size() == got_lists.headers[2 * i] >> 16);
       REQUIRE(got == std::set<std::uint32_t>(brute[i].begin(), brute[i].end()));
-      total += count[i];
+      total += list.size();
     }
     REQUIRE(total > 20 * n);  // the test data really exercises dense neighborhoods
   }
+}
+
+TEST_CASE("neighbor lists step over 2^16 sorted particles in three slots, which the kernels decode", "[grid]") {
+  // A cluster of 27 particles around a corner shared by cells of two z layers, and 70,000 lone
+  // particles (1.5 h apart) in the lower layer's cells that sort between the cluster's: the lists
+  // of the cluster's lower particles jump over them, a step past 16 bits.
+  Fixture f(1);
+  const double h = f.ref.h;
+  Scene scene = f.scene;
+  scene.domain.box = {{0, 0, 0}, {400 * h, 400 * h, 4 * h}};
+  const SolverConstants constants = derive_constants(scene);
+  std::vector<V3> x;
+  for (int k = 0; k < 27; ++k)
+    x.push_back({5 * h + 0.2 * h * (k % 3 - 1), 5 * h + 0.2 * h * (k / 3 % 3 - 1), 2 * h + 0.2 * h * (k / 9 - 1)});
+  for (int k = 0; x.size() < 70027; ++k) x.push_back({(1 + 1.5 * (k % 260)) * h, (8 + 1.5 * (k / 260)) * h, 1.5 * h});
+  const std::size_t n = x.size();
+  PbfParams params = make_params(scene, constants, static_cast<std::uint32_t>(n));
+  // Sorted by cell, as the grid's reorder leaves them, and the cells' starts.
+  std::stable_sort(x.begin(), x.end(), [&](const V3& a, const V3& b) {
+    return reference::cell_index(params, a) < reference::cell_index(params, b);
+  });
+  std::vector<std::uint32_t> per_cell(params.num_cells + 1, 0);
+  for (const V3& p : x) per_cell[reference::cell_index(params, p)]++;
+  const std::vector<std::uint32_t> starts = reference::exclusive_scan(per_cell);
+  cl::Buffer params_buf = upload_params(params), pos = upload(to_float4(x)), cell_start = upload(starts),
+             headers = upload(std::vector<std::uint32_t>(2 * n)),
+             lists = upload(std::vector<std::uint16_t>(n * params.max_neighbors)),
+             counters = upload(std::vector<std::uint32_t>(4, 0));
+  run(kernels().find_neighbors(params_buf, cell_start, pos, headers, lists, counters), n);
+  REQUIRE(download<std::uint32_t>(counters, 4)[0] == 0);
+  const DeviceNeighborLists got{download<std::uint32_t>(headers, 2 * n),
+                                download<std::uint16_t>(lists, n * params.max_neighbors)};
+  reference::Neighbors nb(n);
+  std::size_t escaped = 0;
+  auto distance = [&](std::size_t i, std::size_t j) {
+    return std::hypot(x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (x[i][1] > 6 * h) continue;  // the lone ones have no neighbors (checked below)
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != i && distance(i, j) < h) nb[i].push_back(static_cast<std::uint32_t>(j));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    INFO("particle " << i);
+    REQUIRE(decode_neighbor_list(got, i, params) == nb[i]);
+    const std::uint32_t slots = got.headers[2 * i] & 0xFFFFu, neighbors = got.headers[2 * i] >> 16;
+    REQUIRE((slots - neighbors) % 2 == 0);  // each long step takes two slots more
+    escaped += slots > neighbors;
+  }
+  REQUIRE(escaped >= 9);  // the cluster's lower particles: their step from the lower to the upper layer
+
+  // compute_vorticity walks the device's lists: the cluster's vorticity as the reference has it.
+  const std::vector<V3> v = random_points(n, {-1, -1, -1}, {1, 1, 1}, 5);
+  const std::vector<double> density(n, f.ref.rest_density);
+  cl::Buffer vel = upload(to_float4(v)), rho = upload(std::vector<float>(n, static_cast<float>(f.ref.rest_density))),
+             omega = upload(std::vector<float>(4 * n));
+  run(kernels().compute_vorticity(params_buf, pos, vel, headers, lists, rho, omega), n);
+  check_vectors(from_float4(download<float>(omega, 4 * n)), reference::vorticity(f.ref, x, v, nb, density), 1e-3);
 }
 
 TEST_CASE("density and lambda match the reference, walls and colliders included", "[lambda]") {
@@ -332,10 +389,8 @@ TEST_CASE("delta p with artificial pressure matches the reference", "[delta_p]")
   const std::size_t n = f.x.size();
   std::vector<float> lambda_f(ref_lambda.begin(), ref_lambda.end());
   std::vector<double> lambda_d(lambda_f.begin(), lambda_f.end());
-  std::vector<std::uint32_t> counts(n);
-  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
-  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
-             lists = upload(device_neighbor_lists(nb, f.params)), lambda = upload(lambda_f), ids = upload(identity_ids(n)),
+  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(device_neighbor_lists(nb, f.params).headers),
+             lists = upload(device_neighbor_lists(nb, f.params).slots), lambda = upload(lambda_f), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)),
              boundary_gradient = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
   // compute_lambda leaves the solids' gradients delta p reads; then the reference's
@@ -378,10 +433,8 @@ TEST_CASE("vorticity and XSPH viscosity match the reference", "[vorticity][xsph]
   reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, density, lambda);
   std::vector<float> density_f(density.begin(), density.end());
   density.assign(density_f.begin(), density_f.end());
-  std::vector<std::uint32_t> counts(n);
-  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), vel = upload(to_float4(v)),
-             cnt = upload(counts), lists = upload(device_neighbor_lists(nb, f.params)),
+             cnt = upload(device_neighbor_lists(nb, f.params).headers), lists = upload(device_neighbor_lists(nb, f.params).slots),
              rho = upload(density_f), omega = upload(std::vector<float>(4 * n)), out = upload(std::vector<float>(4 * n));
 
   run(kernels().compute_vorticity(params, pos, vel, cnt, lists, rho, omega), n);
@@ -446,10 +499,8 @@ TEST_CASE("surface tension and adhesion match the reference, walls and colliders
   reference::density_and_lambda(f.params, f.ref, f.x, nb, f.walls, density, lambda);
   std::vector<float> density_f(density.begin(), density.end());
   density.assign(density_f.begin(), density_f.end());
-  std::vector<std::uint32_t> counts(n);
-  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
   cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), vel = upload(to_float4(v)),
-             cnt = upload(counts), lists = upload(device_neighbor_lists(nb, f.params)),
+             cnt = upload(device_neighbor_lists(nb, f.params).headers), lists = upload(device_neighbor_lists(nb, f.params).slots),
              normal = upload(std::vector<float>(4 * n)), predicted_out = upload(std::vector<float>(4 * n));
   run(kernels().compute_surface_normals(params, pos, cnt, lists, normal, f.resting_solids()), n);
   const std::vector<float> normal_and_density = download<float>(normal, 4 * n);
@@ -510,11 +561,9 @@ TEST_CASE("particles on one point are pushed apart, opposite ways, the same way 
   f.x = {{0.3, 0.25, 0.2}, {0.3, 0.25, 0.2}, {0.3 + 0.4 * f.ref.spacing, 0.25, 0.2}};
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
   const std::size_t n = f.x.size();
-  std::vector<std::uint32_t> counts(n);
-  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
   auto delta_p_on_device = [&] {
-    cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
-               lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
+    cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(device_neighbor_lists(nb, f.params).headers),
+               lists = upload(device_neighbor_lists(nb, f.params).slots), ids = upload(identity_ids(n)),
                density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
                  boundary_gradient = upload(std::vector<float>(4 * n)), delta = upload(std::vector<float>(4 * n));
     run(kernels().compute_lambda(params, pos, cnt, lists, ids, density, lambda, boundary_gradient,
@@ -553,10 +602,8 @@ TEST_CASE("moving colliders: density, collision, drag and friction match the ref
   REQUIRE(std::abs(poses[0].spin[1]) > 0.5);      // turning (rad/s)
   REQUIRE(std::abs(poses[1].velocity[0]) > 0.1);  // moving
   const reference::Neighbors nb = reference::brute_force_neighbors(f.params, f.x);
-  std::vector<std::uint32_t> counts(n);
-  for (std::size_t i = 0; i < n; ++i) counts[i] = static_cast<std::uint32_t>(nb[i].size());
-  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(counts),
-             lists = upload(device_neighbor_lists(nb, f.params)), ids = upload(identity_ids(n)),
+  cl::Buffer params = upload_params(f.params), pos = upload(to_float4(f.x)), cnt = upload(device_neighbor_lists(nb, f.params).headers),
+             lists = upload(device_neighbor_lists(nb, f.params).slots), ids = upload(identity_ids(n)),
              density = upload(std::vector<float>(n)), lambda = upload(std::vector<float>(n)),
              boundary_gradient = upload(std::vector<float>(4 * n));
   const Solids posed{f.box_min, f.box_max, upload(poses), upload(std::vector<float>(1))};
@@ -681,8 +728,8 @@ struct EmissionCase {
     pos = upload(to_float4(f.x));
     vel = upload(to_float4(v));
     id_buf = upload(ids);
-    cnt = upload(neighbor_count);
-    lists = upload(device_neighbor_lists(nb, f.params));
+    cnt = upload(device_neighbor_lists(nb, f.params).headers);
+    lists = upload(device_neighbor_lists(nb, f.params).slots);
     normal = upload(std::vector<float>(4 * n));
     run(kernels().compute_surface_normals(params, pos, cnt, lists, normal, f.resting_solids()), n);
     normals = from_float4(download<float>(normal, 4 * n));
@@ -788,7 +835,10 @@ TEST_CASE("emit_whitewater fills each emitter's cylinder, ids and types in scan 
     if (i % 5 == 0) type_count[i] = static_cast<std::uint32_t>(i / 5 % 8);
     if (i % 5 == 1) type_count[i] = i / 5 % 2 ? e.w.spray_below - 1 : e.w.bubble_above - 1 + (i / 10 % 2);
   }
-  cl::Buffer type_cnt = upload(type_count);
+  // emit_whitewater reads the count from the neighbor lists' headers (neighbors << 16).
+  std::vector<std::uint32_t> type_headers(2 * n, 0);
+  for (std::size_t i = 0; i < n; ++i) type_headers[2 * i] = type_count[i] << 16;
+  cl::Buffer type_cnt = upload(type_headers);
   const std::uint32_t buffer_slots = live + total + 64;  // room past the capacity, to see nothing lands there
   PbfWhitewater w = e.w;
   w.capacity = capacity;
