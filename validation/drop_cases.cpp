@@ -169,4 +169,45 @@ DropResult run_drop(const DropCase& c) {
   return r;
 }
 
+WettingResult run_wetting(const WettingCase& c) {
+  Scene s;
+  s.name = "wetting";
+  s.source = "wetting";
+  s.domain.box = {{0, 0, 0}, {0.016, 0.008, 0.016}};
+  s.domain.adhesion = c.adhesion;
+  FluidVolume v;
+  v.box = {{0.006, 0, 0.006}, {0.010, 0.002, 0.010}};
+  s.fluid = {v};
+  s.output.particles = false;
+  s.output.fps = 20;
+  s.solver.particle_spacing = c.spacing;
+  s.solver.kernel_radius = 2 * c.spacing;
+  s.solver.surface_tension = c.sigma;
+  const Scene scene = resolve_solver_defaults(s);
+  ClContext cl("", false);
+  Solver solver(scene, cl);
+  const int frames = std::max(1, static_cast<int>(std::lround(c.seconds * scene.output.fps)));
+  for (int k = 0; k < frames; ++k) solver.advance_frame();
+  const ParticleFrame f = solver.read_frame(frames);
+  WettingResult r;
+  r.particles = f.size();
+  // The cap: from the lowest layer's outermost particle to the highest particle, each counted to
+  // its outer edge (half a spacing).
+  double cx = 0, cz = 0, lowest = 1e30, highest = -1e30;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    cx += f.positions[3 * i] / f.size();
+    cz += f.positions[3 * i + 2] / f.size();
+    lowest = std::min<double>(lowest, f.positions[3 * i + 1]);
+    highest = std::max<double>(highest, f.positions[3 * i + 1]);
+  }
+  double radius = 0;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.positions[3 * i + 1] < lowest + 0.5 * c.spacing)
+      radius = std::max(radius, std::hypot(f.positions[3 * i] - cx, f.positions[3 * i + 2] - cz));
+  r.contact_radius = radius + 0.5 * c.spacing;
+  r.height = highest - lowest + c.spacing;
+  r.contact_angle = 2 * std::atan(r.height / r.contact_radius) * 180 / kPi;
+  return r;
+}
+
 }  // namespace pbf::validation

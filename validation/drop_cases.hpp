@@ -45,4 +45,22 @@ struct DropResult {
 
 DropResult run_drop(const DropCase& c);
 
+/// Wetting: a 4 x 2 x 4 mm block of water settles on the floor of a box whose walls have
+/// `adhesion`, under gravity, into a cap whose contact angle follows from its height H and contact
+/// radius a, tan(theta / 2) = H / a. Young-Dupre: cos theta = 2 adhesion - 1.
+struct WettingCase {
+  double adhesion = 0.5;
+  double spacing = 0.0003;
+  double sigma = 0.0728;
+  double seconds = 0.1;
+};
+
+struct WettingResult {
+  std::size_t particles = 0;
+  double contact_radius = 0, height = 0;  ///< m
+  double contact_angle = 0;               ///< degrees
+};
+
+WettingResult run_wetting(const WettingCase& c);
+
 }  // namespace pbf::validation

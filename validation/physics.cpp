@@ -66,12 +66,13 @@ void print_whitewater(pbf::Scene scene, int every) {
 
 int main(int argc, char** argv) {
   const std::string which = argc >= 2 ? argv[1] : "";
-  if (which != "pool" && which != "dam" && which != "drop" && which != "whitewater") {
+  if (which != "pool" && which != "dam" && which != "drop" && which != "whitewater" && which != "wetting") {
     std::fprintf(stderr,
                  "usage: pbf-physics pool [layers=20 spacing=0.015 width=8 seconds=3 first_step=N]\n"
                  "       pbf-physics dam  [a=0.1 spacing=0.01 depth=0.05 seconds=0 quantile=0.95]\n"
                  "  both: substeps= iterations= error= cfl= fps= chebyshev=   (absent: the scene defaults)\n"
                  "       pbf-physics drop [length=0.016 width=0.008 spacing=0.0005 sigma=0.0728 seconds=0.3 fps=500]\n"
+                 "       pbf-physics wetting [spacing=0.0003 seconds=0.1]   (contact angles at adhesion 0 to 1)\n"
                  "       pbf-physics whitewater [SCENE.yaml (default scenes/dam_break.yaml)] [every=3]\n"
                  "         counts of spray, foam and bubbles over the scene's run, then over a still pool\n");
     return 2;
@@ -93,6 +94,21 @@ int main(int argc, char** argv) {
                                                  "fluid:\n  - box: { min: [0, 0, 0], max: [1.6, 0.2, 0.5] }\n",
                                                  "still_pool"),
                      30);
+    return 0;
+  }
+  if (which == "wetting") {
+    WettingCase c;
+    c.spacing = num(o, "spacing", c.spacing);
+    c.seconds = num(o, "seconds", c.seconds);
+    std::printf("a 4 x 2 x 4 mm block settling on a floor, spacing %g mm, sigma %g N/m, %g s\n", 1e3 * c.spacing,
+                c.sigma, c.seconds);
+    for (double adhesion : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+      c.adhesion = adhesion;
+      const WettingResult r = run_wetting(c);
+      std::printf("  adhesion %.2f: contact angle %5.1f degrees (Young-Dupre %5.1f): contact radius %.2f mm, height %.2f mm, %zu particles\n",
+                  adhesion, r.contact_angle, std::acos(2 * adhesion - 1) * 180 / 3.14159265358979323846,
+                  1e3 * r.contact_radius, 1e3 * r.height, r.particles);
+    }
     return 0;
   }
   if (which == "drop") {

@@ -11,9 +11,13 @@
 // straddling a plane, integrated over their separation). At the full work of cohesion its pull
 // between every pair at the rest spacing makes the fluid a soft solid whose stiffness grows as
 // sigma / s against the Laplace pressure sigma / R: a drop stops short of round at fine spacings.
-// The adhesion coefficient follows the work of adhesion: a wall's pull on the fluid beside it
-// releases, per unit area, sigma (1 + cos theta), so a collider's `adhesion` (1 + cos theta) / 2 is
-// 1 for a wall water wets fully, 0.5 for a contact angle of 90 degrees, 0 for none.
+// The adhesion coefficient follows the work of adhesion, doubled: a wall's pull on the fluid
+// beside it would release, per unit area, 2 sigma (1 + cos theta), so that a collider's `adhesion`
+// (1 + cos theta) / 2 is 1 for a wall water wets fully, 0.5 for a contact angle of 90 degrees.
+// Measured on a 4 mm block of water settling on a floor (docs/performance.md): at the work of
+// adhesion itself `adhesion` 1 left a contact angle of 92 degrees, not a film; doubled, 1 spreads
+// and 0.5 gives 91-92 degrees at 0.3, 0.2 and 0.15 mm (below 0.5 the angles stop short of theory:
+// 100 degrees at 0.25, 127-137 with no adhesion, where PBF's walls hold a drop as a cap).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -31,6 +35,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 // The share of sigma's work of cohesion the cohesion force carries (see the top of the file).
 constexpr double kCohesionShare = 0.25;
+// What the adhesion's pull carries of the work of adhesion (see the top of the file).
+constexpr double kAdhesionShare = 2;
 
 // Akinci's cohesion spline C(r), with its 32 / (pi h^9).
 double cohesion_kernel(double r, double h) {
@@ -156,7 +162,7 @@ SurfaceTensionCoefficients surface_tension_coefficients(const Scene& scene, cons
   out.curvature = 2 * sigma / curvature_pressure_times_radius(s, h, c.mass, c.particle_mass, scene.solver.rest_density);
   // W_a = n M B int_0^h d A_half(d) dd for a pull B per unit of the table: B per unit of `adhesion`.
   const double work = integrate([&](double d) { return d * adhesion_half_space(d, h); }, 0, h, 256);
-  out.adhesion_per_unit = 2 * sigma / (n * c.particle_mass * work);
+  out.adhesion_per_unit = kAdhesionShare * 2 * sigma / (n * c.particle_mass * work);
   return out;
 }
 

@@ -46,3 +46,23 @@ TEST_CASE("the drop keeps its pace at a finer spacing", "[physics][surface_tensi
   CHECK(r.final_particles == r.particles);
   CHECK(r.detached == 0);
 }
+
+TEST_CASE("water on a wall: adhesion 1 spreads, 0.5 stands at 90 degrees, none beads up", "[physics][surface_tension]") {
+  // A 4 x 2 x 4 mm block settling on a floor at 0.3 mm (1,183 particles): the contact angle of its
+  // cap against Young-Dupre's cos theta = 2 adhesion - 1 (with none, PBF's walls hold a cap of
+  // about 130 degrees rather than a ball).
+  WettingCase c;
+  c.adhesion = 1.0;
+  const WettingResult full = run_wetting(c);
+  c.adhesion = 0.5;
+  const WettingResult half = run_wetting(c);
+  c.adhesion = 0.0;
+  const WettingResult none = run_wetting(c);
+  INFO("contact angles " << full.contact_angle << ", " << half.contact_angle << ", " << none.contact_angle
+                         << " degrees; contact radii " << full.contact_radius << ", " << half.contact_radius << ", "
+                         << none.contact_radius << " m");
+  CHECK(full.contact_angle < 40);
+  CHECK(half.contact_angle == Approx(90).margin(10));
+  CHECK(none.contact_angle > 115);
+  CHECK(full.particles == half.particles);
+}

@@ -451,14 +451,14 @@ SurfaceTension surface_tension_constants(const Constants& c, double sigma) {
   }
   const double n = 1 / std::pow(c.spacing, 3), particle_mass = c.rest_density * std::pow(c.spacing, 3);
   t.gamma = 2 * sigma / (kPi * n * particle_mass * n * c.mass * moment);
-  // Work of adhesion sigma (1 + cos theta) = 2 sigma adhesion = n M B int d pull(d) dd.
+  // Twice the work of adhesion, 2 sigma (1 + cos theta) = 4 sigma adhesion = n M B int d pull(d) dd.
   constexpr int samples = 64;
   double work = 0;
   for (int k = 0; k < samples; ++k) {
     const double d = (k + 0.5) * c.h / samples;
     work += d * adhesion_pull(c.h, d) * c.h / samples;
   }
-  t.pull_per_adhesion = 2 * sigma / (n * particle_mass * work);
+  t.pull_per_adhesion = 2 * 2 * sigma / (n * particle_mass * work);  // doubled, as the host has it
   return t;
 }
 
