@@ -130,17 +130,22 @@ void read_in_chunks(cl::CommandQueue& q, const cl::Buffer& device, std::uint32_t
 
 }  // namespace
 
-// The frame's particles in id order (the device's is the grid's): ids are unique, so the order
-// is the same every run. Each array comes back in chunks that go straight to their places, so a
+std::vector<std::uint32_t> id_order(const std::vector<std::uint32_t>& ids) {
+  std::vector<std::uint32_t> order(ids.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return ids[a] < ids[b]; });
+  return order;
+}
+
+// The frame's particles in id order (id_order). Each array comes back in chunks that go straight to their places, so a
 // large frame's read-back costs the host little more than the frame itself.
 void Solver::Impl::read_frame_particles(std::uint32_t count, ParticleFrame& frame) {
   cl::CommandQueue& q = cl.queue();
   std::vector<std::uint32_t> rank(count);  // device index -> place in id order
   {
-    std::vector<std::uint32_t> id(count), order(count);
+    std::vector<std::uint32_t> id(count);
     if (count > 0) q.enqueueReadBuffer(ids, CL_TRUE, 0, sizeof(std::uint32_t) * count, id.data());
-    std::iota(order.begin(), order.end(), 0u);
-    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; });
+    const std::vector<std::uint32_t> order = id_order(id);
     frame.ids.resize(count);
     for (std::uint32_t i = 0; i < count; ++i) {
       rank[order[i]] = i;

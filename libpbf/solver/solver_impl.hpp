@@ -13,6 +13,10 @@
 
 namespace pbf {
 
+/// The indices of `ids` in rising id order: frames list particles by id (the device holds them in
+/// the grid's order); ids are unique, so the order is the same every run.
+std::vector<std::uint32_t> id_order(const std::vector<std::uint32_t>& ids);
+
 constexpr std::size_t kFloat4 = 4 * sizeof(float);
 
 inline cl_float4 to_float4(const Vec3& v) {

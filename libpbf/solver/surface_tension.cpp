@@ -73,66 +73,70 @@ double integrate(F&& f, double a, double b, int intervals = 2048) {
 // to R -> infinity (the term's pressure has a 1 / R^2 part: at R = 5 h the coefficient would be 6%
 // smaller, at 14 h 2%).
 double curvature_pressure_times_radius(double s, double h, double kernel_mass, double inertial_mass, double rho0) {
-  using Point = std::array<double, 3>;
-  const double spiky = 15 / (kPi * std::pow(h, 6)), spiky_gradient = -45 / (kPi * std::pow(h, 6));
+  // The particles are lattice sites, so their neighbors are the lattice offsets within h (ties at
+  // exactly h weighted 1/2), each with its kernel terms, looked up through a dense index of sites.
+  struct Offset {
+    int di, dj, dk;
+    double weight, density, gradient[3];  // the pair's share of the sum, m W(r), (m / rho0) grad W
+  };
+  std::vector<Offset> offsets;
+  const int reach = static_cast<int>(std::ceil(h / s));
+  for (int k = -reach; k <= reach; ++k)
+    for (int j = -reach; j <= reach; ++j)
+      for (int i = -reach; i <= reach; ++i) {
+        const double r = s * std::sqrt(double(i * i + j * j + k * k));
+        if ((i == 0 && j == 0 && k == 0) || r > h * (1 + 1e-9)) continue;
+        const double d = std::max(h - r, 0.0);
+        const double g = -45 / (kPi * std::pow(h, 6)) * d * d / r * kernel_mass / rho0;  // grad W = W'(r) x / r
+        offsets.push_back({i, j, k, r < h * (1 - 1e-9) ? 1.0 : 0.5, kernel_mass * 15 / (kPi * std::pow(h, 6)) * d * d * d,
+                           {g * i * s, g * j * s, g * k * s}});
+      }
+  const double self_density = kernel_mass * 15 / (kPi * std::pow(h, 3));
   const double radii_in_h[2] = {6, 10};
   double pressure_times_radius[2] = {0, 0};
   for (int which = 0; which < 2; ++which) {
     const double radius = radii_in_h[which] * h;
-    const int reach = static_cast<int>(std::ceil(radius / s));
-    std::vector<Point> x;
-    for (int k = -reach; k < reach; ++k)
-      for (int j = -reach; j < reach; ++j)
-        for (int i = -reach; i < reach; ++i) {
-          const Point q = {(i + 0.5) * s, (j + 0.5) * s, (k + 0.5) * s};
-          if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] < radius * radius) x.push_back(q);
-        }
-    // Cells of size h over [-radius - h, radius + h]: every pair within h is in neighboring cells.
-    const int cells = 2 * static_cast<int>(std::ceil(radius / h)) + 3;
-    const double origin = -(cells / 2) * h - h / 2;
-    auto cell_of = [&](const Point& q, int a) { return static_cast<int>(std::floor((q[a] - origin) / h)); };
-    std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(cells) * cells * cells);
-    for (std::size_t i = 0; i < x.size(); ++i)
-      members[(static_cast<std::size_t>(cell_of(x[i], 2)) * cells + cell_of(x[i], 1)) * cells + cell_of(x[i], 0)]
-          .push_back(i);
-    auto for_neighbors = [&](std::size_t i, auto&& f) {
-      const int c[3] = {cell_of(x[i], 0), cell_of(x[i], 1), cell_of(x[i], 2)};
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx)
-            for (std::size_t j :
-                 members[(static_cast<std::size_t>(c[2] + dz) * cells + c[1] + dy) * cells + c[0] + dx]) {
-              const Point r = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
-              const double length = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-              if (j != i && length < h * (1 + 1e-9)) f(j, r, length);
-            }
+    // Sites (i + 1/2, j + 1/2, k + 1/2) s for i, j, k in [-side, side), with a margin of reach.
+    const int side = static_cast<int>(std::ceil(radius / s)), width = 2 * (side + reach);
+    auto site = [&](int i, int j, int k) {
+      return (static_cast<std::size_t>(k + side + reach) * width + (j + side + reach)) * width + (i + side + reach);
     };
-    std::vector<double> density(x.size());
-    std::vector<Point> normal(x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      double rho = kernel_mass * spiky * h * h * h;
-      Point n = {0, 0, 0};
-      for_neighbors(i, [&](std::size_t, const Point& r, double length) {
-        if (length >= h) return;
-        const double d = h - length;
-        rho += kernel_mass * spiky * d * d * d;
-        const double g = spiky_gradient * d * d / length;
-        for (int a = 0; a < 3; ++a) n[a] += h * kernel_mass / rho0 * g * r[a];
-      });
-      density[i] = rho;
-      normal[i] = n;
-    }
+    auto inside = [&](int i, int j, int k) {
+      const double x = (i + 0.5) * s, y = (j + 0.5) * s, z = (k + 0.5) * s;
+      return x * x + y * y + z * z < radius * radius;
+    };
+    std::vector<double> density(static_cast<std::size_t>(width) * width * width, 0.0);
+    std::vector<std::array<double, 3>> normal(density.size(), {0, 0, 0});
+    for (int k = -side; k < side; ++k)
+      for (int j = -side; j < side; ++j)
+        for (int i = -side; i < side; ++i) {
+          if (!inside(i, j, k)) continue;
+          double& rho = density[site(i, j, k)];
+          std::array<double, 3>& n = normal[site(i, j, k)];
+          rho = self_density;
+          for (const Offset& o : offsets) {
+            if (!inside(i + o.di, j + o.dj, k + o.dk)) continue;
+            rho += o.density;
+            for (int a = 0; a < 3; ++a) n[a] -= h * o.gradient[a];  // r = x_i - x_j = -offset
+          }
+        }
     double pressure = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      Point a = {0, 0, 0};
-      for_neighbors(i, [&](std::size_t j, const Point&, double length) {
-        const double k = (length < h * (1 - 1e-9) ? 1.0 : 0.5) * 2 * rho0 / (density[i] + density[j]);
-        for (int q = 0; q < 3; ++q) a[q] -= k * (normal[i][q] - normal[j][q]);
-      });
-      const double r2 = x[i][0] * x[i][0] + x[i][1] * x[i][1] + x[i][2] * x[i][2];
-      const double inward = -(a[0] * x[i][0] + a[1] * x[i][1] + a[2] * x[i][2]) / std::sqrt(r2);
-      pressure += inertial_mass * inward / (4 * kPi * r2);
-    }
+    for (int k = -side; k < side; ++k)
+      for (int j = -side; j < side; ++j)
+        for (int i = -side; i < side; ++i) {
+          if (!inside(i, j, k)) continue;
+          const std::size_t me = site(i, j, k);
+          double a[3] = {0, 0, 0};
+          for (const Offset& o : offsets) {
+            if (!inside(i + o.di, j + o.dj, k + o.dk)) continue;
+            const std::size_t other = site(i + o.di, j + o.dj, k + o.dk);
+            const double weight = o.weight * 2 * rho0 / (density[me] + density[other]);
+            for (int q = 0; q < 3; ++q) a[q] -= weight * (normal[me][q] - normal[other][q]);
+          }
+          const double x[3] = {(i + 0.5) * s, (j + 0.5) * s, (k + 0.5) * s};
+          const double r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+          pressure += inertial_mass * -(a[0] * x[0] + a[1] * x[1] + a[2] * x[2]) / std::sqrt(r2) / (4 * kPi * r2);
+        }
     pressure_times_radius[which] = pressure * radius;
   }
   // P R = A + B / R: A from the two radii.

@@ -181,9 +181,7 @@ WhitewaterFrame Solver::read_whitewater(int frame_index) {
   }
   const std::vector<std::uint32_t>& id = device_order.white_ids;
   const std::size_t n = id.size();
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; });
+  const std::vector<std::uint32_t> order = id_order(id);
   frame.positions.resize(3 * n);
   frame.velocities.resize(3 * n);
   frame.types.resize(n);
