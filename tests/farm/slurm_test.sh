@@ -17,7 +17,13 @@ pids=()
 cleanup() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-  [ -f "$work/munged.pid" ] && kill "$(cat "$work/munged.pid")" 2>/dev/null || true
+  # munged writes its seed file as it exits: wait for it (it is not this shell's child) before
+  # the folder goes, or rm races that write.
+  if [ -f "$work/munged.pid" ]; then
+    munged_pid=$(cat "$work/munged.pid")
+    kill "$munged_pid" 2>/dev/null || true
+    for _ in $(seq 50); do kill -0 "$munged_pid" 2>/dev/null || break; sleep 0.1; done
+  fi
   rm -rf "$work"
 }
 trap cleanup EXIT
