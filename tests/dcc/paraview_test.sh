@@ -18,8 +18,8 @@ python3 "$source/tests/dcc/make_whitewater.py" "$work/out" --vtu
 # One X server for both runs (pvbatch needs GLX; Debian's ParaView has no offscreen-only build),
 # its number searched from one that depends on this process. On a loaded machine Xvfb sometimes
 # is not accepting connections when pvbatch starts ("bad X server connection"): that, and only
-# that, is retried.
-for attempt in 1 2 3; do
+# that, is retried, with a growing pause.
+for attempt in 1 2 3 4 5 6; do
   status=0
   PYTHONPATH="$modules" xvfb-run -a -n $((100 + $$ % 800 + attempt)) bash -euo pipefail -c '
     pvbatch "$1/tests/dcc/paraview_check.py" "$2/out" "$1/scripts" "$2"
@@ -30,6 +30,7 @@ for attempt in 1 2 3; do
   cat "$work/pvbatch.log"
   grep -q "bad X server connection" "$work/pvbatch.log" || break
   echo "paraview_test: the X server was not ready (attempt $attempt), again"
+  sleep "$attempt"  # under load Xvfb can refuse three quick starts in a row (seen in CI): back off
 done
 [ "$status" -eq 0 ] || exit 1
 test -s "$work/out/small_dam.pvsm"
