@@ -200,6 +200,72 @@ static inline bool next_neighbor(Params p, __global const ushort* neighbors, uin
   walk->j += step;
   return true;
 }
+
+/* The next (up to) eight of particle i's neighbors, for kernels that take eight pairs at once in
+ * float8 lanes (an AVX register on CPUs; GPUs scalarise them). Lanes 0 .. count - 1 hold the
+ * neighbors in list order; the others repeat the last and are off in `valid` (-1: on). Walked as
+ *   NeighborChunk chunk;
+ *   while (next_neighbor_chunk(p, neighbors, i, &walk, &chunk)) { ... chunk.j[k], chunk.valid ... } */
+typedef struct {
+  uint j[8];
+  uint count;
+  int8 valid;
+} NeighborChunk;
+
+static inline bool next_neighbor_chunk(Params p, __global const ushort* neighbors, uint i, NeighborWalk* walk,
+                                       NeighborChunk* chunk) {
+  if (walk->slot >= walk->slots) return false;
+  const uint remaining = walk->slots - walk->slot;
+  chunk->count = min(remaining, 8u);
+  chunk->valid = (int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int)chunk->count;
+  /* Particle-major lists hold the eight slots side by side: one load, and the indices are the
+   * running sum of the steps (three shifted adds), unless a long step's escape is among them. */
+  if (p->neighbor_stride_k == 1u && walk->slot + 8u <= p->max_neighbors) {
+    const uint8 steps = convert_uint8(vload8(0, neighbors + neighbor_slot(p, i, walk->slot))) & as_uint8(chunk->valid);
+    if (!any((steps == 0u) & (chunk->valid != 0))) {
+      uint8 sum = steps;
+      sum += (uint8)(0u, sum.s0, sum.s1, sum.s2, sum.s3, sum.s4, sum.s5, sum.s6);
+      sum += (uint8)(0u, 0u, sum.s0, sum.s1, sum.s2, sum.s3, sum.s4, sum.s5);
+      sum += (uint8)(0u, 0u, 0u, 0u, sum.s0, sum.s1, sum.s2, sum.s3);
+      const uint8 j = walk->j + sum;
+      vstore8(j, 0, chunk->j);
+      walk->j = j.s7;
+      walk->slot += chunk->count;
+      return true;
+    }
+  }
+  uint count = 0;
+  for (uint k = 0; k < 8u; ++k) {
+    if (next_neighbor(p, neighbors, i, walk)) ++count;
+    chunk->j[k] = walk->j;
+  }
+  chunk->count = count;
+  chunk->valid = (int8)(0, 1, 2, 3, 4, 5, 6, 7) < (int)count;
+  return count > 0u;
+}
+
+/* The chunk's neighbors' positions, one coordinate a vector. */
+static inline void gather_positions(__global const float4* position, const NeighborChunk* chunk, float8* x, float8* y,
+                                    float8* z) {
+  float4 a[8];
+  for (int k = 0; k < 8; ++k) a[k] = position[chunk->j[k]];
+  *x = (float8)(a[0].x, a[1].x, a[2].x, a[3].x, a[4].x, a[5].x, a[6].x, a[7].x);
+  *y = (float8)(a[0].y, a[1].y, a[2].y, a[3].y, a[4].y, a[5].y, a[6].y, a[7].y);
+  *z = (float8)(a[0].z, a[1].z, a[2].z, a[3].z, a[4].z, a[5].z, a[6].z, a[7].z);
+}
+
+static inline float8 gather_float(__global const float* values, const NeighborChunk* chunk) {
+  const uint* j = chunk->j;
+  return (float8)(values[j[0]], values[j[1]], values[j[2]], values[j[3]], values[j[4]], values[j[5]], values[j[6]],
+                  values[j[7]]);
+}
+
+/* The lanes' sum, in a fixed order. */
+static inline float lane_sum(float8 v) {
+  const float4 a = v.lo + v.hi;
+  const float2 b = a.lo + a.hi;
+  return b.x + b.y;
+}
 #endif
 
 #endif /* PBF_SHARED_H */

@@ -16,12 +16,34 @@ static inline float power(float x, int n) {
   return result;
 }
 
+/* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
+ * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
+ * it pushes the free surface of a pool at rest upward every iteration). */
+static inline float artificial_pressure(Params p, float r2) {
+  return -p->scorr_k * power(fmax(poly6(p, r2) - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n);
+}
+
+/* The same for eight pairs; lanes at or beyond h come out as anything (their gradient is 0). */
+static inline float8 artificial_pressure8(Params p, float8 r2) {
+  const float8 d = p->h2 - r2;
+  const float8 base = fmax(p->poly6 * d * d * d - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq;
+  float8 result = 1.0f;
+  for (int k = 0; k < p->scorr_n; ++k) result *= base;
+  return -p->scorr_k * result;
+}
+
 /* The inverse mass of a neighbor standing x / kappa higher than the particle (mass_scaling_rate),
  * relative to the particle's own: exp(x) as its (2, 2) Pade approximant, within 0.1% of it for
  * |x| < 1.4 (neighbors within h = 2 s at kappa = ln 2 / s), far cheaper, and exactly
  * 1 / mass_scaling_weight(-x), so the pair's two ratios stay each other's inverse. 1 where kappa = 0. */
 static inline float mass_scaling_weight(float x) {
   const float x2 = x * x;
+  return (12.0f + 6.0f * x + x2) / (12.0f - 6.0f * x + x2);
+}
+
+/* The same for eight pairs. */
+static inline float8 mass_scaling_weight8(float8 x) {
+  const float8 x2 = x * x;
   return (12.0f + 6.0f * x + x2) / (12.0f - 6.0f * x + x2);
 }
 
@@ -55,6 +77,8 @@ __kernel void predict_positions(Params p, __global const float4* position, __glo
  *   inverse masses by exp(kappa height), and compute_delta_p gives i the inverse ratio of j's
  *   multiplier: a correction lifts the particle above instead of pushing down the one below, so
  *   the floor's support climbs the column in a few iterations.
+ * - Neighbors are taken eight at a time in float8 lanes (next_neighbor_chunk): one AVX register on
+ *   CPUs, where PoCL does not vectorise across work-items whose neighbor loops differ in length.
  * - The per-pair terms (spiky gradient, s_corr) are not stored: compute_delta_p takes them from
  *   the same positions (they do not move in between) with the same pair_spiky, which costs an
  *   rsqrt a pair and spares a 16-byte store and load per neighbor slot. The solids' gradient is
@@ -70,22 +94,53 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   const float3 xi = predicted[i].xyz;
   const float grad_scale = p->mass * p->inv_rest_density;
   const float3 up = (float3)(p->up[0], p->up[1], p->up[2]);
+  const float kappa = p->mass_scaling_rate;
   float rho = p->mass * p->spiky * p->h * p->h * p->h;  /* the particle itself: W(0) = spiky h^3 */
   float3 grad_i = (float3)(0.0f);
   float sum_grad2 = 0.0f;
+  /* Eight neighbors a pass, one per float8 lane (next_neighbor_chunk); the lanes' sums are added at the end. */
+  float8 rho8 = 0.0f, grad_x8 = 0.0f, grad_y8 = 0.0f, grad_z8 = 0.0f, sum_grad2_8 = 0.0f;
   NeighborWalk walk = neighbor_walk(neighbor_header, i);
-  while (next_neighbor(p, neighbors, i, &walk)) {
-    const uint j = walk.j;
-    const float3 r = xi - predicted[j].xyz;
-    const float r2 = dot(r, r);
-    float3 gradient;
-    rho += p->mass * pair_spiky(p, r, r2, ids, i, j, &gradient);  /* 0 beyond h */
-    const float3 grad_j = grad_scale * gradient;
-    grad_i += grad_j;
+  NeighborChunk chunk;
+  while (next_neighbor_chunk(p, neighbors, i, &walk, &chunk)) {
+    float8 rx, ry, rz;
+    gather_positions(predicted, &chunk, &rx, &ry, &rz);
+    rx = xi.x - rx;
+    ry = xi.y - ry;
+    rz = xi.z - rz;
+    const float8 r2 = rx * rx + ry * ry + rz * rz;
+    int8 inside = chunk.valid & (r2 < p->h2);
+    const int8 coincident = inside & (r2 <= p->coincident_r2);
+    if (any(coincident)) {
+      /* Rare: these pairs take their direction from ids (pair_spiky), one lane at a time. */
+      for (uint k = 0; k < chunk.count; ++k) {
+        const uint j = chunk.j[k];
+        const float3 r = xi - predicted[j].xyz;
+        const float r2_k = dot(r, r);
+        if (r2_k > p->coincident_r2) continue;
+        float3 gradient;
+        rho += p->mass * pair_spiky(p, r, r2_k, ids, i, j, &gradient);
+        const float3 grad_j = grad_scale * gradient;
+        grad_i += grad_j;
+        sum_grad2 += (kappa != 0.0f ? mass_scaling_weight(kappa * dot(up, -r)) : 1.0f) * dot(grad_j, grad_j);
+      }
+      inside &= ~coincident;
+    }
+    float8 gradient_over_r;
+    const float8 w = spiky_and_gradient8(p, r2, inside, &gradient_over_r);
+    rho8 += p->mass * w;
+    const float8 g = grad_scale * gradient_over_r;  /* grad_j = g r */
+    grad_x8 += g * rx;
+    grad_y8 += g * ry;
+    grad_z8 += g * rz;
+    float8 grad2 = g * g * r2;
     /* j's inverse mass relative to i's: j stands dot(up, -r) higher */
-    const float inv_mass_ratio = p->mass_scaling_rate != 0.0f ? mass_scaling_weight(p->mass_scaling_rate * dot(up, -r)) : 1.0f;
-    sum_grad2 += inv_mass_ratio * dot(grad_j, grad_j);
+    if (kappa != 0.0f) grad2 *= mass_scaling_weight8(-kappa * (up.x * rx + up.y * ry + up.z * rz));
+    sum_grad2_8 += grad2;
   }
+  rho += lane_sum(rho8);
+  grad_i += (float3)(lane_sum(grad_x8), lane_sum(grad_y8), lane_sum(grad_z8));
+  sum_grad2 += lane_sum(sum_grad2_8);
   float3 wall_gradient;
   rho += boundary_density(p, &solids, xi, &wall_gradient);
   boundary_gradient[i] = (float4)(wall_gradient, 0.0f);
@@ -111,22 +166,44 @@ __kernel void compute_delta_p(Params p, __global const float4* predicted, __glob
   float3 dp = (float3)(0.0f);
   const float3 up = (float3)(p->up[0], p->up[1], p->up[2]);
   const float3 xi = predicted[i].xyz;
-  const bool scaled = p->mass_scaling_rate != 0.0f;  /* the same for every work-item */
+  const float kappa = p->mass_scaling_rate;
+  float8 dp_x8 = 0.0f, dp_y8 = 0.0f, dp_z8 = 0.0f;
   NeighborWalk walk = neighbor_walk(neighbor_header, i);
-  while (next_neighbor(p, neighbors, i, &walk)) {
-    const uint j = walk.j;
+  NeighborChunk chunk;
+  while (next_neighbor_chunk(p, neighbors, i, &walk, &chunk)) {
     /* The pair's terms as compute_lambda had them, from the same positions. */
-    const float3 r = xi - predicted[j].xyz;
-    const float r2 = dot(r, r);
-    float3 gradient;
-    pair_spiky(p, r, r2, ids, i, j, &gradient);
-    /* s_corr = -k ((W(r) - W(s)) / (W(dq) - W(s)))^n for pairs closer than the rest spacing s:
-     * the paper's form, shifted so that the rest lattice feels no artificial pressure (unshifted,
-     * it pushes the free surface of a pool at rest upward every iteration). */
-    const float scorr = -p->scorr_k * power(fmax(poly6(p, r2) - p->scorr_w_rest, 0.0f) * p->scorr_inv_w_dq, p->scorr_n);
-    const float inv_mass_ratio = scaled ? mass_scaling_weight(p->mass_scaling_rate * dot(up, r)) : 1.0f;
-    dp += (lambda_i + inv_mass_ratio * lambda[j] + scorr) * gradient;
+    float8 rx, ry, rz;
+    gather_positions(predicted, &chunk, &rx, &ry, &rz);
+    rx = xi.x - rx;
+    ry = xi.y - ry;
+    rz = xi.z - rz;
+    const float8 r2 = rx * rx + ry * ry + rz * rz;
+    int8 inside = chunk.valid & (r2 < p->h2);
+    const int8 coincident = inside & (r2 <= p->coincident_r2);
+    if (any(coincident)) {
+      for (uint k = 0; k < chunk.count; ++k) {
+        const uint j = chunk.j[k];
+        const float3 r = xi - predicted[j].xyz;
+        const float r2_k = dot(r, r);
+        if (r2_k > p->coincident_r2) continue;
+        float3 gradient;
+        pair_spiky(p, r, r2_k, ids, i, j, &gradient);
+        const float ratio = kappa != 0.0f ? mass_scaling_weight(kappa * dot(up, r)) : 1.0f;
+        dp += (lambda_i + ratio * lambda[j] + artificial_pressure(p, r2_k)) * gradient;
+      }
+      inside &= ~coincident;
+    }
+    float8 gradient_over_r;
+    spiky_and_gradient8(p, r2, inside, &gradient_over_r);
+    float8 ratio = 1.0f;
+    if (kappa != 0.0f) ratio = mass_scaling_weight8(kappa * (up.x * rx + up.y * ry + up.z * rz));
+    const float8 lambda_j = gather_float(lambda, &chunk);
+    const float8 coefficient = (lambda_i + ratio * lambda_j + artificial_pressure8(p, r2)) * gradient_over_r;
+    dp_x8 += coefficient * rx;
+    dp_y8 += coefficient * ry;
+    dp_z8 += coefficient * rz;
   }
+  dp += (float3)(lane_sum(dp_x8), lane_sum(dp_y8), lane_sum(dp_z8));
   dp = p->mass * p->inv_rest_density * dp + lambda_i * p->inv_rest_density * boundary_gradient[i].xyz;
   const float limit = 0.5f * p->h, len = length(dp);
   if (len > limit) dp *= limit / len;

@@ -29,6 +29,15 @@ static inline float spiky_and_gradient(Params p, float3 r, float r2, float3* gra
   return p->spiky * d * d * d;
 }
 
+/* spiky_and_gradient for eight pairs off the coincident case (r2 above 1e-24): W, and in
+ * *gradient_over_r the factor g with grad W = g r; both 0 in lanes that are not `inside`. */
+static inline float8 spiky_and_gradient8(Params p, float8 r2, int8 inside, float8* gradient_over_r) {
+  const float8 inv_len = rsqrt(r2);
+  const float8 d = p->h - r2 * inv_len;
+  *gradient_over_r = select((float8)(0.0f), p->spiky_grad * d * d * inv_len, inside);
+  return select((float8)(0.0f), p->spiky * d * d * d, inside);
+}
+
 /* The gradient alone (the compiler drops the unused value). */
 static inline float3 spiky_gradient(Params p, float3 r, float r2) {
   float3 gradient;

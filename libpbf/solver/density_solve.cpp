@@ -66,11 +66,21 @@ Solver::Impl::DensitySolve Solver::Impl::solve_to_error(const Solids& solids) {
   const SolverSettings& settings = scene.solver;
   DensitySolve solve;
   double omega = 1;
+  bool accelerate = settings.chebyshev > 0;
+  double peak = 0;
   for (;;) {
     compute_lambda(solids);
     if (solve.iterations >= settings.min_iterations) {
       const Reduced r = reduce();
+      // The acceleration assumes the Jacobi iteration contracts at a steady rate; where an
+      // iteration leaves more compression than the one before (a head-on collision squeezed
+      // within a step), it overshoots and the overshoot becomes velocity: plain iterations finish
+      // such a step.
+      if (solve.iterations > settings.min_iterations &&
+          (r.mean_compression > solve.error || r.peak_compression > 1.25 * peak))
+        accelerate = false;
       solve.error = r.mean_compression;
+      peak = r.peak_compression;
       if (solve.error <= settings.max_density_error &&
           r.peak_compression <= kPeakErrorFactor * settings.max_density_error)
         break;
@@ -78,7 +88,7 @@ Solver::Impl::DensitySolve Solver::Impl::solve_to_error(const Solids& solids) {
     if (solve.iterations == settings.max_iterations) break;
     compute_delta_p();
     const int k = solve.iterations - settings.min_iterations;
-    if (settings.chebyshev > 0 && k >= 0) {
+    if (accelerate && k >= 0) {
       omega = chebyshev_omega(k, settings.chebyshev, omega);
       if (k == 0) copy(predicted, previous(), kFloat4 * n_bound);
       launch(n_bound, kernels->apply_delta_p_accelerated(params_buffer, predicted, delta(), previous(),

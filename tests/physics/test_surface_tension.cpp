@@ -4,6 +4,7 @@
 // drop prints the figures), at two spacings. Without surface tension the block stays a block; with
 // the cohesion or curvature force wrong it rounds at another pace or stops short of round; with too
 // long a time step it jitters.
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include "drop_cases.hpp"
@@ -16,14 +17,25 @@ TEST_CASE("a block of water in zero gravity rounds into a drop in a quarter of R
   c.length = 0.011;
   c.seconds = 0.15;
   const DropResult r = run_drop(c);
+  // Round at the end: the aspect over the run's last third (about half a period of what is left
+  // of the swing, a few percent either way) averages to 1 and swings little.
+  const std::size_t last_third = r.aspect.size() * 2 / 3;
+  double mean = 0, least = 1e9, most = 0;
+  for (std::size_t k = last_third; k < r.aspect.size(); ++k) {
+    mean += r.aspect[k] / double(r.aspect.size() - last_third);
+    least = std::min(least, r.aspect[k]);
+    most = std::max(most, r.aspect[k]);
+  }
   INFO("period " << r.measured_period << " s (Rayleigh " << r.rayleigh_period << " s); aspect " << r.aspect.front()
-                 << " -> least " << r.min_aspect << " -> " << r.final_aspect << "; kinetic energy: peak "
+                 << " -> least " << r.min_aspect << " -> " << r.final_aspect << " (last third: mean " << mean
+                 << ", " << least << " to " << most << "); kinetic energy: peak "
                  << r.peak_kinetic_energy << " J, last third " << r.settled_kinetic_energy << " J, of "
                  << r.released_surface_energy << " J released; detached " << r.detached << "; " << r.steps
                  << " steps");
   CHECK(r.measured_period == Approx(r.rayleigh_period).epsilon(0.12));
   CHECK(r.min_aspect < 0.98);                       // it overshoots: inertia, not creep
-  CHECK(r.final_aspect == Approx(1).margin(0.03));  // and ends round
+  CHECK(mean == Approx(1).margin(0.02));  // and ends round
+  CHECK(most - least < 0.1);
   CHECK(r.peak_kinetic_energy < 1.5 * r.released_surface_energy);
   CHECK(r.settled_kinetic_energy < 0.15 * r.released_surface_energy);
   CHECK(r.final_particles == r.particles);
