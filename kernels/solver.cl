@@ -47,6 +47,27 @@ static inline float8 mass_scaling_weight8(float8 x) {
   return (12.0f + 6.0f * x + x2) / (12.0f - 6.0f * x + x2);
 }
 
+/* The vectors r = x_i - x_j of a chunk's pairs, one coordinate a vector, their squared lengths, the
+ * lanes that hold a neighbor within h (`inside`), and those of them on (almost) one point with i
+ * (`coincident`: their direction comes from ids, lane by lane). compute_lambda and compute_delta_p
+ * take their pairs from here. */
+typedef struct {
+  float8 x, y, z, r2;
+  int8 inside, coincident;
+} ChunkPairs;
+
+static inline ChunkPairs chunk_pairs(Params p, __global const float4* position, const NeighborChunk* chunk, float3 xi) {
+  ChunkPairs pairs;
+  gather_positions(position, chunk, &pairs.x, &pairs.y, &pairs.z);
+  pairs.x = xi.x - pairs.x;
+  pairs.y = xi.y - pairs.y;
+  pairs.z = xi.z - pairs.z;
+  pairs.r2 = pairs.x * pairs.x + pairs.y * pairs.y + pairs.z * pairs.z;
+  pairs.inside = chunk->valid & (pairs.r2 < p->h2);
+  pairs.coincident = pairs.inside & (pairs.r2 <= p->coincident_r2);
+  return pairs;
+}
+
 /* Lines 1-4: apply forces, predict positions, and keep the prediction out of the solids. */
 __kernel void predict_positions(Params p, __global const float4* position, __global float4* velocity,
                                 __global float4* predicted, float4 box_min, float4 box_max,
@@ -103,14 +124,10 @@ __kernel void compute_lambda(Params p, __global const float4* predicted, __globa
   NeighborWalk walk = neighbor_walk(neighbor_header, i);
   NeighborChunk chunk;
   while (next_neighbor_chunk(p, neighbors, i, &walk, &chunk)) {
-    float8 rx, ry, rz;
-    gather_positions(predicted, &chunk, &rx, &ry, &rz);
-    rx = xi.x - rx;
-    ry = xi.y - ry;
-    rz = xi.z - rz;
-    const float8 r2 = rx * rx + ry * ry + rz * rz;
-    int8 inside = chunk.valid & (r2 < p->h2);
-    const int8 coincident = inside & (r2 <= p->coincident_r2);
+    const ChunkPairs pairs = chunk_pairs(p, predicted, &chunk, xi);
+    const float8 rx = pairs.x, ry = pairs.y, rz = pairs.z, r2 = pairs.r2;
+    int8 inside = pairs.inside;
+    const int8 coincident = pairs.coincident;
     if (any(coincident)) {
       /* Rare: these pairs take their direction from ids (pair_spiky), one lane at a time. */
       for (uint k = 0; k < chunk.count; ++k) {
@@ -172,14 +189,10 @@ __kernel void compute_delta_p(Params p, __global const float4* predicted, __glob
   NeighborChunk chunk;
   while (next_neighbor_chunk(p, neighbors, i, &walk, &chunk)) {
     /* The pair's terms as compute_lambda had them, from the same positions. */
-    float8 rx, ry, rz;
-    gather_positions(predicted, &chunk, &rx, &ry, &rz);
-    rx = xi.x - rx;
-    ry = xi.y - ry;
-    rz = xi.z - rz;
-    const float8 r2 = rx * rx + ry * ry + rz * rz;
-    int8 inside = chunk.valid & (r2 < p->h2);
-    const int8 coincident = inside & (r2 <= p->coincident_r2);
+    const ChunkPairs pairs = chunk_pairs(p, predicted, &chunk, xi);
+    const float8 rx = pairs.x, ry = pairs.y, rz = pairs.z, r2 = pairs.r2;
+    int8 inside = pairs.inside;
+    const int8 coincident = pairs.coincident;
     if (any(coincident)) {
       for (uint k = 0; k < chunk.count; ++k) {
         const uint j = chunk.j[k];
