@@ -16,6 +16,7 @@ option(PBF_WITH_OSMESA "Build off-screen preview rendering (OSMesa + libpng)" ON
 option(PBF_WITH_OPENVDB "Build OpenVDB surface output" ON)
 option(PBF_BUILD_BENCH "Build the benchmark programs in bench/ (scripts/dev/bench_*.sh)" ON)
 option(PBF_BUILD_VALIDATION "Build the physics validation (pbf-physics; the physics tests need it)" ON)
+option(PBF_WITH_MPI "Build runs across MPI ranks (mpirun -np N pbf run ...)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -45,6 +46,14 @@ if(PBF_WITH_OSMESA)
   if(NOT OSMESA_FOUND OR NOT PNG_FOUND)
     message(WARNING "OSMesa or libpng not found: building without preview rendering")
     set(PBF_WITH_OSMESA OFF)
+  endif()
+endif()
+
+if(PBF_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(WARNING "MPI not found: building without runs across ranks")
+    set(PBF_WITH_MPI OFF)
   endif()
 endif()
 

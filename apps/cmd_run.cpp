@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
+#include "pbf/ranks.hpp"
 #include "pbf/run.hpp"
 #include "pbf/scene.hpp"
 #include "progress.hpp"
@@ -50,12 +52,29 @@ extern "C" void request_stop(int signal) {
   std::signal(signal, SIG_DFL);
 }
 
+// --device's entry for this process: across MPI ranks, a list "0:0,0:1" gives the ranks on a
+// node one entry each, by local rank (round robin).
+std::string device_of_this_rank(const std::string& devices) {
+  std::vector<std::string> entries;
+  std::size_t from = 0;
+  for (;;) {
+    const std::size_t comma = devices.find(',', from);
+    entries.push_back(devices.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  return entries[static_cast<std::size_t>(Ranks::world().local_rank()) % entries.size()];
+}
+
 int run(const RunArgs& args) {
   const Scene scene = load_scene(args.scene);
-  Progress progress(args.quiet, args.log_format == "json");
+  Ranks& ranks = Ranks::world();
+  check_ranks_fit(resolve_solver_defaults(scene), ranks.size());
+  const bool root = ranks.root();
+  Progress progress(args.quiet || !root, args.log_format == "json");
   RunOptions options;
   options.output_dir = args.output;
-  options.device = args.device;
+  options.device = device_of_this_rank(args.device);
   options.resume = args.resume;
   options.allow_device_change = args.allow_device_change;
   if (!args.frames.empty()) {
@@ -65,10 +84,16 @@ int run(const RunArgs& args) {
   options.on_frame = [&](const FrameReport& r) { progress.frame(r); };
   options.on_note = [&](const std::string& m) { progress.note(m); };
   options.on_warning = [&](const std::string& m) { progress.warning(m); };
-  for (const std::string& w : scene.warnings) progress.warning(w);
+  if (root)
+    for (const std::string& w : scene.warnings) progress.warning(w);
   std::signal(SIGTERM, request_stop);
   std::signal(SIGINT, request_stop);
   std::signal(SIGHUP, request_stop);
+  ranks.share_stop_flag(&stop_requested);
+  if (!root) {
+    serve_scene(scene, options);
+    return 0;
+  }
 
   RunSummary summary;
   try {
@@ -76,8 +101,10 @@ int run(const RunArgs& args) {
   } catch (const Interrupted& e) {
     progress.finish();
     const std::string output = args.output.empty() ? "" : " -o " + shell_quoted(args.output);
-    std::fprintf(stderr, "pbf: %s\npbf: resume with: pbf run %s%s --resume --frames %d:%d\n", e.what(),
-                 shell_quoted(args.scene).c_str(), output.c_str(), e.checkpoint_frame(),
+    // Across ranks: any number of ranks resumes it (the checkpoint is the particles).
+    const std::string launcher = ranks.parallel() ? "mpirun -np " + std::to_string(ranks.size()) + " " : "";
+    std::fprintf(stderr, "pbf: %s\npbf: resume with: %spbf run %s%s --resume --frames %d:%d\n", e.what(),
+                 launcher.c_str(), shell_quoted(args.scene).c_str(), output.c_str(), e.checkpoint_frame(),
                  options.frames ? options.frames->last : scene.output.frames);
     return 1;
   } catch (...) {
@@ -89,14 +116,20 @@ int run(const RunArgs& args) {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
     const double steps_per_second = summary.seconds > 0 ? summary.steps / summary.seconds : 0.0;
+    const PartitionStats& ranks_used = summary.partition;
+    const double exchange_share = summary.seconds > 0 ? ranks_used.exchange_seconds / summary.seconds : 0.0;
+    const double mib_per_step =
+        summary.steps > 0 ? static_cast<double>(ranks_used.bytes_sent) / summary.steps / (1 << 20) : 0.0;
     if (args.log_format == "json")
       std::fprintf(stderr,
                    "{\"summary\": {\"first_frame\": %d, \"last_frame\": %d, \"frames_written\": %d, "
                    "\"particles\": %zu, \"seconds\": %.3f, \"steps\": %llu, \"steps_per_second\": %.3f, "
-                   "\"frames_capped\": %d, \"peak_memory_mib\": %.0f}}\n",
+                   "\"frames_capped\": %d, \"peak_memory_mib\": %.0f, \"ranks\": %d, \"rebalances\": %u, "
+                   "\"exchange_seconds\": %.3f, \"mib_sent_per_step\": %.4f}}\n",
                    summary.first_frame, summary.last_frame, summary.frames_written, summary.particles, summary.seconds,
                    static_cast<unsigned long long>(summary.steps), steps_per_second, summary.frames_capped,
-                   usage.ru_maxrss / 1024.0);
+                   usage.ru_maxrss / 1024.0, ranks_used.ranks, ranks_used.rebalances, ranks_used.exchange_seconds,
+                   mib_per_step);
     else {
       const std::string capped = summary.frames_capped > 0 ? ", " + std::to_string(summary.frames_capped) +
                                                                   " frames capped at the substep limit"
@@ -107,6 +140,11 @@ int run(const RunArgs& args) {
                    summary.first_frame, summary.last_frame, summary.frames_written, summary.particles, summary.seconds,
                    steps_per_second, summary.device.c_str(), usage.ru_maxrss / 1024.0, capped.c_str(),
                    summary.output_dir.string().c_str());
+      if (ranks_used.ranks > 1)
+        std::fprintf(stderr,
+                     "pbf: %d MPI ranks: rank 0 spent %.0f%% of the run exchanging particles (%.2f MiB sent a step), "
+                     "the slabs moved %u times, the busiest rank held %.2fx the mean at the end\n",
+                     ranks_used.ranks, 100 * exchange_share, mib_per_step, ranks_used.rebalances, ranks_used.imbalance);
     }
   }
   return 0;

@@ -1,11 +1,14 @@
 // pbf: the command-line driver. Sub-commands live in cmd_*.cpp; this file maps errors to exit
 // codes: 0 success, 2 invalid input (arguments or scene), 1 anything else.
+#include <chrono>
 #include <iostream>
+#include <thread>
 
 #include "commands.hpp"
 #include "pbf/cl.hpp"
 #include "pbf/errors.hpp"
 #include "pbf/preview.hpp"
+#include "pbf/ranks.hpp"
 #include "pbf/surface.hpp"
 
 namespace {
@@ -16,17 +19,50 @@ std::string version_text() {
          ", headers up to OpenCL " + std::to_string(CL_TARGET_OPENCL_VERSION / 100) + "." +
          std::to_string(CL_TARGET_OPENCL_VERSION / 10 % 10) + "; surfaces: " +
          (pbf::surface_available() ? "OpenVDB" : "unavailable") +
-         ", previews: " + (pbf::preview_available() ? "OSMesa" : "unavailable") + ")";
+         ", previews: " + (pbf::preview_available() ? "OSMesa" : "unavailable") +
+         ", MPI ranks: " + (pbf::ranks_available() ? "yes" : "no") + ")";
+}
+
+// Across MPI ranks, bad input is the same on every rank and rank 0 reports it: the others hold
+// back a second, in which ending rank 0 ends them, and speak only where rank 0 did not (input
+// only one node cannot read). Other errors are each rank's own: it says which rank it is.
+void hold_back_input_error() {
+  const pbf::Ranks& ranks = pbf::Ranks::world();
+  if (ranks.parallel() && !ranks.root()) std::this_thread::sleep_for(std::chrono::seconds(3));
+}
+
+std::string rank_prefix() {
+  const pbf::Ranks& ranks = pbf::Ranks::world();
+  return ranks.parallel() && !ranks.root() ? "MPI rank " + std::to_string(ranks.rank()) + ": " : "";
 }
 
 int print_error(const std::string& message, int status) {
-  std::cerr << "pbf: " << message << "\n";
+  std::cerr << "pbf: " << rank_prefix() << message << "\n";
   return status;
 }
 
 }  // namespace
 
+int run_command(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  // Under mpirun or srun, every rank runs this program; MPI ends with it whatever happens.
+  try {
+    pbf::start_ranks(argc, argv);
+  } catch (const pbf::InputError& e) {
+    return print_error(e.what(), 2);
+  }
+  const int status = run_command(argc, argv);
+  // A rank ending with an error exits at once, without MPI_Finalize (which waits for every rank):
+  // the launcher then ends the other ranks. Rank 0's success lets the others quit (they wait for
+  // its word). A rank failing inside a collective step ends every rank: Solver::Impl::on_every_rank.
+  if (status != 0) return status;
+  pbf::Ranks::world().release_workers();
+  pbf::finish_ranks();
+  return status;
+}
+
+int run_command(int argc, char** argv) {
   CLI::App app{"pbf: Position Based Fluids (Macklin & Mueller 2013) on OpenCL.\n"
                "Simulates a YAML scene and writes VTK particles, OpenVDB surfaces and PNG previews per frame.\n"
                "Start with: pbf run scenes/dam_break.yaml   (outputs in out/dam_break/)",
@@ -61,9 +97,11 @@ int main(int argc, char** argv) {
       if (c.sub->parsed()) return c.run();
     return print_error("no sub-command given (see pbf --help)", 2);
   } catch (const pbf::SceneError& e) {
+    hold_back_input_error();
     std::cerr << e.what() << "\n";  // file:line:col first, as compilers print, so editors can jump to it
     return 2;
   } catch (const pbf::InputError& e) {
+    hold_back_input_error();
     return print_error(e.what(), 2);
   } catch (const pbf::DeviceError& e) {
     return print_error(std::string("device error: ") + e.what(), 1);

@@ -38,6 +38,22 @@ __kernel void count_particles_per_cell(Params p, __global const float4* predicte
   atomic_inc(&cell_start[c]);
 }
 
+/* Runs across MPI ranks (solver/decomposition.cpp): the grid's z layer of each particle, the
+ * slabs' unit, or `grid_dims[2]` for one inside a sink (which leaves the run), into bucket[],
+ * counted per layer in layer_count[] (zeroed before). scatter_particles_to_cells then groups
+ * the particles by layer. */
+__kernel void count_particles_per_layer(Params p, __global const float4* predicted, __global const PbfSink* sinks,
+                                        uint num_sinks, __global uint* bucket, __global uint* layer_count) {
+  const uint i = get_global_id(0);
+  if (i >= p->num_particles) return;
+  const float3 x = predicted[i].xyz;
+  bool sunk = false;
+  for (uint k = 0; k < num_sinks && !sunk; ++k) sunk = inside_sink(&sinks[k], x);
+  const uint layer = sunk ? (uint)p->grid_dims[2] : (uint)cell_of_position(p, x).z;
+  bucket[i] = layer;
+  atomic_inc(&layer_count[layer]);
+}
+
 /* Places particle indices into their cell's slots; the order inside a cell is arbitrary here
  * and made canonical by sort_cells_by_id. */
 __kernel void scatter_particles_to_cells(Params p, __global const uint* particle_cell,

@@ -316,28 +316,34 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
 }
 
 /* The solve's error and the flow's top speed, as per work-group partials the host finishes:
- * x = sum of compression max(rho / rho_0 - 1, 0), y = max speed^2, z = the largest compression.
+ * the sum of compression max(rho / rho_0 - 1, 0) in fixed point (PBF_COMPRESSION_SCALE units, a
+ * 64-bit integer: integer sums are exact, so the total is the same whatever the order or the
+ * split of the particles over work-groups and MPI ranks), the max speed^2 and the largest
+ * compression. partial[g] = (sum low 32 bits, sum high 32 bits, speed^2 bits, peak bits).
  * The auto solve reads them after compute_lambda to decide whether to stop, and the top speed
- * picks the next frame's substeps (CFL). A fixed tree order, so the sums are the same in every
- * run. The work-group size must be a power of two. */
+ * picks the next frame's substeps (CFL). The work-group size must be a power of two. */
 __kernel void reduce_solver_error(Params p, __global const float* density, __global const float4* velocity,
-                                  __global float4* partial, __local float4* scratch) {
+                                  __global uint4* partial, __local ulong* sums, __local float2* maxima) {
   const uint i = get_global_id(0), l = get_local_id(0);
-  float4 mine = (float4)(0.0f);
+  ulong sum = 0;
+  float2 top = (float2)(0.0f);
   if (i < p->num_particles) {
-    mine.x = fmax(density[i] * p->inv_rest_density - 1.0f, 0.0f);
-    mine.z = mine.x;
+    const float compression = fmin(fmax(density[i] * p->inv_rest_density - 1.0f, 0.0f), PBF_MAX_COMPRESSION);
+    sum = convert_ulong_rte(compression * PBF_COMPRESSION_SCALE);
     const float3 v = velocity[i].xyz;
-    mine.y = dot(v, v);
+    top = (float2)(dot(v, v), compression);
   }
-  scratch[l] = mine;
+  sums[l] = sum;
+  maxima[l] = top;
   barrier(CLK_LOCAL_MEM_FENCE);
   for (uint half_size = get_local_size(0) / 2; half_size > 0; half_size /= 2) {
     if (l < half_size) {
-      scratch[l].x += scratch[l + half_size].x;
-      scratch[l].yz = fmax(scratch[l].yz, scratch[l + half_size].yz);
+      sums[l] += sums[l + half_size];
+      maxima[l] = fmax(maxima[l], maxima[l + half_size]);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
   }
-  if (l == 0) partial[get_group_id(0)] = scratch[0];
+  if (l == 0)
+    partial[get_group_id(0)] =
+        (uint4)((uint)sums[0], (uint)(sums[0] >> 32), as_uint(maxima[0].x), as_uint(maxima[0].y));
 }

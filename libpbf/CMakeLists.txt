@@ -2,6 +2,7 @@
 add_subdirectory(util)      # pbf_util:    FNV-1a, the hash io and run write into files
 add_subdirectory(geometry)  # pbf_geometry: mesh / level-set files -> triangles + signed distance
 add_subdirectory(scene)     # pbf_scene:   YAML -> Scene, validation with file:line:col
+add_subdirectory(mpi)       # pbf_mpi:     the ranks of a run (MPI collectives, or one rank)
 add_subdirectory(cl)        # pbf_cl:      OpenCL context, program builds, error names, profiling
 add_subdirectory(solver)    # pbf_solver:  PBF step on the device, neighbor grid
 add_subdirectory(io)        # pbf_io:      atomic files, VTU/PVD, stats.csv

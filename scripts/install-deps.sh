@@ -14,6 +14,7 @@ packages=(
   libosmesa6-dev libpng-dev
   catch2
   python3
+  openmpi-bin libopenmpi-dev   # runs across MPI ranks (mpirun -np N pbf run ...)
   slurm-wlm munge          # the farm recipe's test runs a real single-node Slurm
   blender python3-numpy python3-yaml   # the Blender importer's test (headless, Cycles on the CPU)
   paraview xvfb xauth      # the ParaView script's test (pvbatch under xvfb-run)

@@ -59,6 +59,8 @@ void note_mass_scaling(const Scene& scene, Solver& solver, const Note& note, con
 void note_substep_cap(const Scene& scene, const FrameStats& row, bool& noted, const Note& note);
 /// Notes when the solver's neighbor lists grew since `noted` (then updated) while reaching `frame`.
 void note_neighbor_growth(const Solver& solver, int frame, std::uint32_t& noted, const Note& note);
+/// Across MPI ranks: the slabs (frame -1: at the start), and where they moved after `frame`.
+void note_partition(const Solver& solver, int frame, std::uint32_t& noted, const Note& note);
 
 // folder_ownership.cpp
 

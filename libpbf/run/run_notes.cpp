@@ -67,4 +67,21 @@ void note_neighbor_growth(const Solver& solver, int frame, std::uint32_t& noted,
                 " slots per particle (the frame was redone; nothing was truncated)");
 }
 
+// Across MPI ranks: the slabs at the start, and again each time the cuts move.
+void note_partition(const Solver& solver, int frame, std::uint32_t& noted, const Note& note) {
+  const PartitionStats p = solver.partition();
+  if (p.ranks <= 1 || (frame >= 0 && p.rebalances == noted)) return;
+  noted = p.rebalances;
+  std::string slabs;
+  for (std::size_t r = 0; r + 1 < p.first_layer.size(); ++r)
+    slabs += (r ? " | " : "") + std::to_string(p.first_layer[r]) + "-" + std::to_string(p.first_layer[r + 1]);
+  char balance[64];
+  std::snprintf(balance, sizeof balance, "%.2f", p.imbalance);
+  if (frame < 0)
+    say(note, "running on " + std::to_string(p.ranks) + " MPI ranks, slabs of the grid's z layers " + slabs);
+  else
+    say(note, "frame " + std::to_string(frame) + ": the ranks' slabs moved to z layers " + slabs +
+                  " (the busiest rank held " + balance + "x the mean)");
+}
+
 }  // namespace pbf::run_detail

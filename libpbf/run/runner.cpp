@@ -134,7 +134,8 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   simulate_up_to(span.first, summary.resumed_from, solver, cl, options.stop, checkpoints);
   ParticleFrame frame = solver.read_frame(span.first);
   FrameSolveStats solve = span.first > 0 ? solver.last_frame_stats() : FrameSolveStats{};  // how `frame` was reached
-  std::uint32_t neighbors_noted = solver.neighbor_capacity();
+  std::uint32_t neighbors_noted = solver.neighbor_capacity(), rebalances_noted = 0;
+  note_partition(solver, -1, rebalances_noted, note);
   bool cap_noted = false;
   auto frame_started = Clock::now();
   try {
@@ -158,6 +159,7 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
         solve = solver.last_frame_stats();
       }
       note_neighbor_growth(solver, f + 1, neighbors_noted, note);
+      note_partition(solver, f + 1, rebalances_noted, note);
       row.seconds = seconds_since(frame_started);
       sequence.add(row, !more);
       ++summary.frames_written;
@@ -178,7 +180,15 @@ RunSummary run_scene(const Scene& input_scene, const RunOptions& options) {
   summary.steps = solver.steps_taken() - steps_at_start;
   summary.particles = solver.num_particles();  // at the last frame: emitters and sinks change it
   summary.seconds = seconds_since(started);
+  summary.partition = solver.partition();
   return summary;
+}
+
+void serve_scene(const Scene& input_scene, const RunOptions& options) {
+  using namespace run_detail;
+  const Scene scene = resolve_solver_defaults(input_scene);
+  ClContext cl(options.device, options.profile);
+  make_solver(scene, cl)->serve();
 }
 
 }  // namespace pbf

@@ -10,7 +10,8 @@ add_library(pbf_solver STATIC
   whitewater.cpp
   kernel_args.cpp
   prefix_sum.cpp
+  decomposition.cpp  # slabs across MPI ranks: migration, halos
   bench_scenes.cpp  # the benchmarks' block in a tank
 )
 target_include_directories(pbf_solver PUBLIC ${PROJECT_SOURCE_DIR}/libpbf/include ${PROJECT_SOURCE_DIR}/kernels)
-target_link_libraries(pbf_solver PUBLIC pbf_scene pbf_cl)
+target_link_libraries(pbf_solver PUBLIC pbf_scene pbf_cl pbf_mpi)

@@ -1,6 +1,7 @@
 // The density constraint's solve (lines 8-19 of Algorithm 1): a fixed iteration count, or iterations to an error target.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "solver_impl.hpp"
 
@@ -26,14 +27,28 @@ double chebyshev_omega(int k, double rho, double previous_omega) {
 
 // Lines 9-11: density and lambda of the current positions (the error reads this density).
 void Solver::Impl::compute_lambda(const Solids& solids) {
-  launch(n_bound, kernels->compute_lambda(params_buffer, predicted, neighbor_header, neighbors, ids, density, lambda,
-                                          boundary_gradient, solids));
+  launch_owned(kernels->compute_lambda(params_buffer, predicted, neighbor_header, neighbors, ids, density, lambda,
+                                       boundary_gradient, solids));
+  exchange_halo({{&lambda, sizeof(float)}, {&density, sizeof(float)}});
 }
 
 // Lines 12-13: the position correction, from compute_lambda's lambda and solids' gradients.
 void Solver::Impl::compute_delta_p() {
-  launch(n_bound, kernels->compute_delta_p(params_buffer, predicted, neighbor_header, neighbors, ids,
-                                           boundary_gradient, lambda, delta()));
+  launch_owned(kernels->compute_delta_p(params_buffer, predicted, neighbor_header, neighbors, ids, boundary_gradient,
+                                        lambda, delta()));
+}
+
+// Lines 14, 16-18: the correction applied (Chebyshev-accelerated with weight omega from the
+// second accelerated iteration on; 0: plain), then the halo's new positions from their owners.
+void Solver::Impl::apply_delta_p(const Solids& solids, double omega, bool first_accelerated) {
+  if (omega > 0) {
+    if (first_accelerated) copy(predicted, previous(), kFloat4 * n_bound);
+    launch_owned(kernels->apply_delta_p_accelerated(params_buffer, predicted, delta(), previous(),
+                                                    static_cast<float>(omega), solids));
+  } else {
+    launch_owned(kernels->apply_delta_p(params_buffer, predicted, delta(), solids));
+  }
+  exchange_halo({{&predicted, kFloat4}});
 }
 
 Solver::Impl::DensitySolve Solver::Impl::solve_density(const Solids& solids) {
@@ -49,7 +64,7 @@ Solver::Impl::DensitySolve Solver::Impl::solve_fixed_count(const Solids& solids)
   for (int iteration = 1; iteration <= count; ++iteration) {
     compute_lambda(solids);
     compute_delta_p();
-    launch(n_bound, kernels->apply_delta_p(params_buffer, predicted, delta(), solids));
+    apply_delta_p(solids, 0, false);
     if (iteration < count && iteration % kIterationsPerNeighborGrid == 0) build_neighbor_grid();
   }
   return {count, 0};
@@ -90,44 +105,57 @@ Solver::Impl::DensitySolve Solver::Impl::solve_to_error(const Solids& solids) {
     const int k = solve.iterations - settings.min_iterations;
     if (accelerate && k >= 0) {
       omega = chebyshev_omega(k, settings.chebyshev, omega);
-      if (k == 0) copy(predicted, previous(), kFloat4 * n_bound);
-      launch(n_bound, kernels->apply_delta_p_accelerated(params_buffer, predicted, delta(), previous(),
-                                                         static_cast<float>(omega), solids));
+      apply_delta_p(solids, omega, k == 0);
     } else {
-      launch(n_bound, kernels->apply_delta_p(params_buffer, predicted, delta(), solids));
+      apply_delta_p(solids, 0, false);
     }
     ++solve.iterations;
   }
   return solve;
 }
 
-// Mean compression of the last density evaluation and the top speed, finished on the host in
-// work-group order (deterministic). One small blocking read: the solve's only host round trip.
+// Mean compression of the last density evaluation and the top speed, over every rank's own
+// particles: the compression sums in fixed point (an integer, the same whatever the split over
+// work-groups and ranks), the maxima exact. One small blocking read: the solve's only host
+// round trip (and, across ranks, two small collectives).
 Solver::Impl::Reduced Solver::Impl::reduce() {
-  launch(n_bound, kernels->reduce_solver_error(params_buffer, density, velocity, error_partials, work_group));
+  launch_owned(kernels->reduce_solver_error(params_buffer, density, velocity, error_partials, work_group));
   // Sinks may have taken particles this frame: the live count comes with the partials.
-  cl_uint live = n_bound;
-  if (num_sinks > 0)
+  cl_uint live = ranks.parallel() ? n_own : n_bound;
+  if (num_sinks > 0 && !ranks.parallel())
     cl.queue().enqueueReadBuffer(params_buffer, CL_FALSE, offsetof(PbfParams, num_particles), sizeof live, &live);
-  const std::size_t groups = (n_bound + work_group - 1) / work_group;
+  const std::uint32_t items = ranks.parallel() ? n_own : n_bound;
+  const std::size_t groups = (items + work_group - 1) / work_group;
   if (groups > 0)
-    cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_float4) * groups, partials_host.data());
+    cl.queue().enqueueReadBuffer(error_partials, CL_TRUE, 0, sizeof(cl_uint4) * groups, partials_host.data());
   else
     cl.queue().finish();
-  double sum = 0, speed2 = 0, peak = 0;
+  std::vector<std::uint64_t> sums{0, live};
+  std::vector<double> maxima{0, 0};
   for (std::size_t g = 0; g < groups; ++g) {
-    sum += partials_host[g].s[0];
-    speed2 = std::max(speed2, static_cast<double>(partials_host[g].s[1]));
-    peak = std::max(peak, static_cast<double>(partials_host[g].s[2]));
+    const cl_uint4& partial = partials_host[g];
+    sums[0] += partial.s[0] | static_cast<std::uint64_t>(partial.s[1]) << 32;
+    float speed2 = 0, peak = 0;
+    std::memcpy(&speed2, &partial.s[2], sizeof speed2);
+    std::memcpy(&peak, &partial.s[3], sizeof peak);
+    maxima[0] = std::max(maxima[0], static_cast<double>(speed2));
+    maxima[1] = std::max(maxima[1], static_cast<double>(peak));
   }
-  return {live ? sum / live : 0, std::sqrt(speed2), peak};
+  ranks.sum(sums);
+  ranks.max(maxima);
+  const double sum = static_cast<double>(sums[0]) / PBF_COMPRESSION_SCALE;
+  return {sums[1] ? sum / static_cast<double>(sums[1]) : 0, std::sqrt(maxima[0]), maxima[1]};
 }
 
 // Frame 0's densities, as every later frame's: from the neighbor grid of the initial positions.
 void Solver::Impl::compute_initial_density() {
   const Box walls = domain_box_at(scene, 0);
   copy(position, predicted, kFloat4 * n);
-  build_neighbor_grid();
+  // Across ranks rank 0 holds every particle until the first step distributes them: it alone
+  // sorts and evaluates them, as one process does.
+  sort_particles_into_cells();
+  n_own = n_bound;
+  find_neighbors();
   compute_lambda(Solids{to_float4(walls.min), to_float4(walls.max), poses, distance_grids});
   fill_zero(counters, sizeof(PbfCounters));
 }

@@ -25,7 +25,7 @@ void Solver::Impl::allocate() {
   cell_start = buffer(sizeof(std::uint32_t) * cells);
   cell_fill = buffer(sizeof(std::uint32_t) * cells);
   const std::size_t groups = (capacity + work_group - 1) / work_group;
-  error_partials = buffer(sizeof(cl_float4) * groups);
+  error_partials = buffer(sizeof(cl_uint4) * groups);
   partials_host.resize(groups);
   prefix_sum = std::make_unique<PrefixSum>(cl, static_cast<std::uint32_t>(cells));
   fill_zero(counters, sizeof(PbfCounters));
@@ -58,6 +58,16 @@ void Solver::Impl::copy(const cl::Buffer& from, cl::Buffer& to, std::size_t byte
   if (bytes == 0) return;
   cl::Event event;
   cl.queue().enqueueCopyBuffer(from, to, 0, 0, bytes, nullptr, cl.profiling() ? &event : nullptr);
+  if (cl.profiling()) profile.record("copy_buffer", event);
+}
+
+// Elements [first, first + count) of `from` to [0, count) of `to`, each `per_particle` bytes.
+void Solver::Impl::copy_range(const cl::Buffer& from, cl::Buffer& to, std::size_t per_particle, std::uint32_t first,
+                              std::uint32_t count) {
+  if (count == 0) return;
+  cl::Event event;
+  cl.queue().enqueueCopyBuffer(from, to, per_particle * first, 0, per_particle * count, nullptr,
+                               cl.profiling() ? &event : nullptr);
   if (cl.profiling()) profile.record("copy_buffer", event);
 }
 
@@ -167,10 +177,31 @@ void Solver::Impl::read_frame_particles(std::uint32_t count, ParticleFrame& fram
   });
 }
 
+// The frame from particles already on the host (every rank's, gathered), in id order as
+// read_frame_particles gives them.
+void frame_from_state(const SolverState& state, ParticleFrame& frame) {
+  const std::vector<std::uint32_t> order = id_order(state.ids);
+  const std::size_t count = order.size();
+  frame.ids.resize(count);
+  frame.positions.resize(3 * count);
+  frame.velocities.resize(3 * count);
+  frame.densities.resize(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t from = order[i];
+    frame.ids[i] = state.ids[from];
+    for (std::size_t a = 0; a < 3; ++a) {
+      frame.positions[3 * i + a] = state.positions[4 * from + a];
+      frame.velocities[3 * i + a] = state.velocities[4 * from + a];
+    }
+    frame.densities[i] = state.densities[from];
+  }
+}
+
 // The lattice fill, with ids 0..n-1 in fill order, in chunks; densities (zero since allocate)
 // follow from compute_initial_density.
 void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
   cl::CommandQueue& q = cl.queue();
+  next_id = static_cast<std::uint32_t>(fill.positions.size());  // on every rank; rank 0 holds them
   std::vector<float> positions, velocities;
   std::vector<std::uint32_t> id;
   for (std::uint32_t first = 0; first < n; first += kChunk) {
@@ -189,7 +220,6 @@ void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
     q.enqueueWriteBuffer(velocity, CL_TRUE, kFloat4 * first, kFloat4 * m, velocities.data());
     q.enqueueWriteBuffer(ids, CL_TRUE, sizeof(std::uint32_t) * first, sizeof(std::uint32_t) * m, id.data());
   }
-  next_id = n;
 }
 
 }  // namespace pbf

@@ -28,6 +28,7 @@ SolverKernels::SolverKernels(const cl::Program& program)
       apply_surface_tension_(program, "apply_surface_tension"),
       reduce_solver_error_(program, "reduce_solver_error"),
       count_particles_per_cell_(program, "count_particles_per_cell"),
+      count_particles_per_layer_(program, "count_particles_per_layer"),
       scatter_particles_to_cells_(program, "scatter_particles_to_cells"),
       sort_cells_by_id_(program, "sort_cells_by_id"),
       reorder_particles_(program, "reorder_particles"),
@@ -115,7 +116,14 @@ cl::Kernel& SolverKernels::apply_surface_tension(const cl::Buffer& params, const
 cl::Kernel& SolverKernels::reduce_solver_error(const cl::Buffer& params, const cl::Buffer& density,
                                                const cl::Buffer& velocity, const cl::Buffer& partial,
                                                std::size_t work_group) {
-  return bind(reduce_solver_error_, params, density, velocity, partial, cl::Local(sizeof(cl_float4) * work_group));
+  return bind(reduce_solver_error_, params, density, velocity, partial, cl::Local(sizeof(cl_ulong) * work_group),
+              cl::Local(sizeof(cl_float2) * work_group));
+}
+
+cl::Kernel& SolverKernels::count_particles_per_layer(const cl::Buffer& params, const cl::Buffer& predicted,
+                                                     const cl::Buffer& sinks, cl_uint num_sinks,
+                                                     const cl::Buffer& bucket, const cl::Buffer& layer_count) {
+  return bind(count_particles_per_layer_, params, predicted, sinks, num_sinks, bucket, layer_count);
 }
 
 cl::Kernel& SolverKernels::count_particles_per_cell(const cl::Buffer& params, const cl::Buffer& predicted,

@@ -59,7 +59,7 @@ class SolverKernels {
                                     const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                     const cl::Buffer& normal, const cl::Buffer& velocity,
                                     const cl::Buffer& predicted_out, const Solids& solids);
-  /// `work_group` sizes the local scratch: one float4 per work-item.
+  /// `work_group` sizes the local scratch: a ulong and a float2 per work-item.
   cl::Kernel& reduce_solver_error(const cl::Buffer& params, const cl::Buffer& density, const cl::Buffer& velocity,
                                   const cl::Buffer& partial, std::size_t work_group);
 
@@ -67,6 +67,9 @@ class SolverKernels {
   cl::Kernel& count_particles_per_cell(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& sinks,
                                        cl_uint num_sinks, const cl::Buffer& particle_cell,
                                        const cl::Buffer& cell_start);
+  /// Runs across ranks: each particle's z layer (or the sinks' bucket) and the count per layer.
+  cl::Kernel& count_particles_per_layer(const cl::Buffer& params, const cl::Buffer& predicted, const cl::Buffer& sinks,
+                                        cl_uint num_sinks, const cl::Buffer& bucket, const cl::Buffer& layer_count);
   cl::Kernel& scatter_particles_to_cells(const cl::Buffer& params, const cl::Buffer& particle_cell,
                                          const cl::Buffer& cell_start, const cl::Buffer& cell_fill,
                                          const cl::Buffer& sorted_index);
@@ -90,7 +93,7 @@ class SolverKernels {
   cl::Kernel predict_positions_, compute_lambda_, compute_delta_p_, apply_delta_p_, apply_delta_p_accelerated_,
       update_velocity_, compute_vorticity_, apply_vorticity_and_viscosity_, compute_surface_normals_,
       apply_surface_tension_, reduce_solver_error_,
-      count_particles_per_cell_, scatter_particles_to_cells_, sort_cells_by_id_, reorder_particles_, find_neighbors_,
+      count_particles_per_cell_, count_particles_per_layer_, scatter_particles_to_cells_, sort_cells_by_id_, reorder_particles_, find_neighbors_,
       emit_particles_, set_live_count_;
 };
 

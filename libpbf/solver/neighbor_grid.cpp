@@ -7,10 +7,23 @@
 namespace pbf {
 
 // Line 6 of Algorithm 1, by counting sort: histogram -> prefix sum -> scatter -> canonical
-// order inside cells -> reorder all particle arrays -> neighbor lists.
+// order inside cells -> reorder all particle arrays -> neighbor lists. Across ranks the
+// particles first go to the rank whose slab holds them, with copies of the layers next to
+// each slab (distribute_particles).
+void Solver::Impl::build_neighbor_grid() {
+  if (ranks.parallel()) {
+    if (halo_held) drop_halo();  // a fixed iteration count's rebuild inside a step
+    distribute_particles();
+  }
+  sort_particles_into_cells();
+  if (ranks.parallel()) write_count(n_low + n_own);  // the kernels stop at the end of this rank's own
+  find_neighbors();
+}
+
 // Particles inside a sink go to a cell past the last one and are left out of the reorder: the
 // live count becomes cell_start[num_cells], copied on the device into the kernels' parameters.
-void Solver::Impl::build_neighbor_grid() {
+// (Across ranks distribute_particles has already left them out.)
+void Solver::Impl::sort_particles_into_cells() {
   const std::size_t cells = params.num_cells + 2;
   fill_zero(cell_start, sizeof(std::uint32_t) * cells);
   fill_zero(cell_fill, sizeof(std::uint32_t) * cells);
@@ -18,7 +31,7 @@ void Solver::Impl::build_neighbor_grid() {
                                                     particle_cell, cell_start));
   prefix_sum->enqueue(cell_start, cl.profiling() ? &profile : nullptr);
   launch(n_bound, kernels->scatter_particles_to_cells(params_buffer, particle_cell, cell_start, cell_fill, sorted_index));
-  if (num_sinks > 0) copy_count(cell_start, sizeof(std::uint32_t) * params.num_cells);
+  if (num_sinks > 0 && !halo_held) copy_count(cell_start, sizeof(std::uint32_t) * params.num_cells);
   launch(params.num_cells, kernels->sort_cells_by_id(params_buffer, cell_start, ids, sorted_index));
   launch(n_bound, kernels->reorder_particles(params_buffer, sorted_index, position, velocity, predicted, ids,
                                              position_next, velocity_next, predicted_next, ids_next));
@@ -26,14 +39,18 @@ void Solver::Impl::build_neighbor_grid() {
   std::swap(velocity, velocity_next);
   std::swap(predicted, predicted_next);
   std::swap(ids, ids_next);
-  launch(n_bound, kernels->find_neighbors(params_buffer, cell_start, predicted, neighbor_header, neighbors, counters));
+}
+
+void Solver::Impl::find_neighbors() {
+  launch_owned(kernels->find_neighbors(params_buffer, cell_start, predicted, neighbor_header, neighbors, counters));
 }
 
 // How many neighbors the frame's lists could not hold (0: none overflowed). Waits for the queue.
+// Every rank's count: a frame is redone on all ranks or on none.
 std::uint32_t Solver::Impl::read_overflow() {
   PbfCounters c{};
   cl.queue().enqueueReadBuffer(counters, CL_TRUE, 0, sizeof(PbfCounters), &c);
-  return c.neighbor_overflow;
+  return static_cast<std::uint32_t>(ranks.sum(std::uint64_t{c.neighbor_overflow}));
 }
 
 // Half as many slots again. Lists hold the same neighbors in the same order at any capacity
@@ -69,7 +86,9 @@ void Solver::Impl::return_to_frame_start(const FrameStart& start) {
   copy(frame_velocity, velocity, kFloat4 * start.n);
   copy(frame_ids, ids, sizeof(std::uint32_t) * start.n);
   steps = start.steps;
-  n = n_bound = start.n;
+  n = n_bound = n_own = start.n;
+  n_low = n_high = 0;
+  halo_held = false;
   next_id = start.next_id;
   emitted = start.emitted;
 }

@@ -2,6 +2,7 @@
 // Solver::Impl, private to libpbf/solver: the device state and the parts of the step, one file per purpose.
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <vector>
 
@@ -9,6 +10,7 @@
 #include "pbf/emission.hpp"
 #include "pbf/lattice.hpp"
 #include "pbf/prefix_sum.hpp"
+#include "pbf/ranks.hpp"
 #include "pbf/solver.hpp"
 
 namespace pbf {
@@ -16,6 +18,8 @@ namespace pbf {
 /// The indices of `ids` in rising id order: frames list particles by id (the device holds them in
 /// the grid's order); ids are unique, so the order is the same every run.
 std::vector<std::uint32_t> id_order(const std::vector<std::uint32_t>& ids);
+/// `state`'s particles as a frame, in id order.
+void frame_from_state(const SolverState& state, ParticleFrame& frame);
 
 constexpr std::size_t kFloat4 = 4 * sizeof(float);
 
@@ -66,13 +70,13 @@ struct Solver::Impl {
   cl::Buffer& vorticity() { return predicted_next; }
   cl::Buffer& velocity_smoothed() { return velocity_next; }
   cl::Buffer cell_start, cell_fill;  // num_cells + 1 entries: cell_start[num_cells] = n
-  cl::Buffer error_partials;         // per work-group (compression sum, max speed^2, max compression)
+  cl::Buffer error_partials;         // per work-group (fixed-point compression sum, max speed^2, max compression)
   cl::Buffer poses, distance_grids;  // colliders where they are at the step's end; SDF colliders' grids
   std::vector<std::vector<PbfPose>> step_poses;  // the frame's, per step: written before each step
   bool colliders_move = false;
   bool colliders_grip = false;  // some collider has friction (applied with viscosity)
   cl::Buffer emitter_points, sinks, live_count;  // every plan's batch (float4); PbfSink[]; one uint
-  std::vector<cl_float4> partials_host;
+  std::vector<cl_uint4> partials_host;
   std::unique_ptr<PrefixSum> prefix_sum;
   std::unique_ptr<SolverKernels> kernels;
 
@@ -90,6 +94,28 @@ struct Solver::Impl {
     std::unique_ptr<WhitewaterKernels> kernels;
   } white;
 
+  // Across MPI ranks (decomposition.cpp): rank r owns the particles whose predicted position
+  // lies in the grid's z layers [first_layer[r], first_layer[r + 1]). Between steps a rank holds
+  // its own particles at [0, n); inside a step, after distribute_particles and the grid's sort,
+  // [0, n_low) is the layer below its slab (the halo, owned by rank - 1), [n_low, n_low + n_own)
+  // its own particles and the next n_high the layer above (rank + 1's). Each array in the same
+  // order as one process would hold it, so every sum runs over the same neighbors in the same
+  // order and the results are the same bytes whatever the number of ranks.
+  Ranks& ranks = Ranks::world();
+  std::vector<std::uint32_t> first_layer;
+  std::vector<std::uint64_t> layer_count;  // every rank's particles per layer, at the last distribution
+  std::uint32_t n_low = 0, n_own = 0, n_high = 0;
+  bool halo_held = false;  // inside a step: the halo layers are in the arrays
+  std::uint64_t n_global = 0;  // every rank's particles after the last frame (rank 0's count before the first)
+  PartitionStats partition;  // rank 0's view of the slabs and of its exchanges
+  cl::Buffer layer_start, layer_fill;  // grid_dims[2] + 2 entries: the per-layer buckets
+  std::vector<cl_uint> layer_host;
+  struct Staging {
+    std::vector<cl_float4> position, velocity, predicted;
+    std::vector<cl_uint> ids;
+  } outgoing, incoming;
+  std::vector<unsigned char> halo_out_low, halo_out_high, halo_in_low, halo_in_high;
+
   Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
 
   // Enqueues `k` (its arguments set by SolverKernels) over `items` work-items, padded to the
@@ -103,12 +129,45 @@ struct Solver::Impl {
     if (cl.profiling()) profile.record(k.getInfo<CL_KERNEL_FUNCTION_NAME>(), event);
   }
 
+  // Enqueues `k` over this rank's own particles: all of them on one rank (n_bound); across
+  // ranks the n_own after the halo below, by a global offset (the kernels' get_global_id).
+  void launch_owned(cl::Kernel& k) {
+    if (!ranks.parallel()) return launch(n_bound, k);
+    if (n_own == 0) return;
+    const std::size_t global = (n_own + work_group - 1) / work_group * work_group;
+    cl::Event event;
+    cl.queue().enqueueNDRangeKernel(k, cl::NDRange(n_low), cl::NDRange(global), cl::NDRange(work_group), nullptr,
+                                    cl.profiling() ? &event : nullptr);
+    if (cl.profiling()) profile.record(k.getInfo<CL_KERNEL_FUNCTION_NAME>(), event);
+  }
+
+  // decomposition.cpp: the slabs across ranks.
+  void allocate_decomposition();
+  void check_decomposition() const;
+  void distribute_particles();
+  bool balance_cuts(const std::vector<std::uint64_t>& per_layer);
+  struct HaloArray {
+    cl::Buffer* buffer;
+    std::size_t bytes_per_particle;
+  };
+  void exchange_halo(std::initializer_list<HaloArray> arrays);
+  void drop_halo();
+  void gather_state(SolverState& state);  // every rank's particles on rank 0, in rank order
+  void load_on_every_rank(const SolverState* state);  // rank 0 passes the state, the others nullptr
+  void advance_frame();
+  // Runs `body`; across ranks, an error on one rank ends every rank (after saying which), as the
+  // others would wait for it forever.
+  template <class F>
+  void on_every_rank(F&& body);
+
   // device_arrays.cpp: buffers, device-side copies, and the particle arrays to and from the host.
   cl::Buffer buffer(std::size_t bytes);
   void allocate();
   void allocate_neighbor_lists();
   void fill_zero(cl::Buffer& b, std::size_t bytes);
   void copy(const cl::Buffer& from, cl::Buffer& to, std::size_t bytes);
+  void copy_range(const cl::Buffer& from, cl::Buffer& to, std::size_t per_particle, std::uint32_t first,
+                  std::uint32_t count);
   void copy_count(const cl::Buffer& from, std::size_t offset);
   void write_count(std::uint32_t count);
   std::uint32_t read_live_count();
@@ -121,6 +180,8 @@ struct Solver::Impl {
 
   // neighbor_grid.cpp: the grid, and the frame redone with longer lists when one overflowed.
   void build_neighbor_grid();
+  void sort_particles_into_cells();
+  void find_neighbors();
   std::uint32_t read_overflow();
   void grow_neighbor_lists();
   struct FrameStart {
@@ -150,6 +211,7 @@ struct Solver::Impl {
   DensitySolve solve_to_error(const Solids& solids);
   void compute_lambda(const Solids& solids);
   void compute_delta_p();
+  void apply_delta_p(const Solids& solids, double omega, bool first_accelerated);
   void compute_initial_density();
 
   // time_step.cpp: substeps, the step's dt and what the solids are during a step.

@@ -44,9 +44,9 @@ void Solver::Impl::check_frame_injections() const {
   std::uint64_t injected = 0;
   for (std::size_t e = 0; e < plans.size(); ++e)
     injected += (plans[e].batches_until(frame_end) - emitted[e]) * plans[e].points.size();
-  if (n + injected > capacity)
+  if (n_global + injected > capacity)
     throw DivergenceError("frame " + std::to_string(frame + 1) + ": the emitters would bring the fluid to " +
-                          std::to_string(n + injected) + " particles, more than solver.max_particles (" +
+                          std::to_string(n_global + injected) + " particles, more than solver.max_particles (" +
                           std::to_string(capacity) + "): raise it, or leave it auto");
   if (next_id + injected > 0xffffffffull)
     throw DivergenceError("frame " + std::to_string(frame + 1) + ": the emitters have given out all 2^32 " +
@@ -55,8 +55,11 @@ void Solver::Impl::check_frame_injections() const {
 
 // Injects every batch born by simulated time t (the start of a step) into the slots after the
 // live particles, each moved on from its emitter by velocity x its age, so that batches born
-// within one step still lie a batch apart. The host knows the counts: no read back.
+// within one step still lie a batch apart. The host knows the counts: no read back. Across
+// ranks, rank 0 injects them (every rank counts the ids given out) and the grid's distribution
+// sends them to their slabs.
 void Solver::Impl::emit(double t) {
+  const bool here = ranks.root();
   std::uint32_t added = 0;
   for (std::size_t e = 0; e < plans.size(); ++e) {
     const EmitterPlan& plan = plans[e];
@@ -65,15 +68,17 @@ void Solver::Impl::emit(double t) {
     for (std::uint64_t j = emitted[e]; j < due; ++j) {
       const double age = t - plan.birth(j);
       const Vec3 shift{plan.velocity[0] * age, plan.velocity[1] * age, plan.velocity[2] * age};
-      launch(count, kernels->emit_particles(params_buffer, emitter_points, static_cast<cl_uint>(first_point[e]), count,
-                                            static_cast<cl_uint>(added), to_float4(shift), to_float4(plan.velocity),
-                                            static_cast<cl_uint>(next_id), position, velocity, ids));
+      if (here)
+        launch(count, kernels->emit_particles(params_buffer, emitter_points, static_cast<cl_uint>(first_point[e]),
+                                              count, static_cast<cl_uint>(added), to_float4(shift),
+                                              to_float4(plan.velocity), static_cast<cl_uint>(next_id), position,
+                                              velocity, ids));
       next_id += count;
       added += count;
     }
     emitted[e] = std::max(emitted[e], due);
   }
-  if (added == 0) return;
+  if (added == 0 || !here) return;
   launch(1, kernels->set_live_count(params_buffer, static_cast<cl_uint>(added), live_count));
   copy_count(live_count, 0);
   n_bound += added;

@@ -11,6 +11,7 @@
 
 #include "pbf/io.hpp"
 #include "pbf/scene.hpp"
+#include "pbf/solver.hpp"
 
 namespace pbf {
 
@@ -58,6 +59,7 @@ struct RunSummary {
   double seconds = 0;
   std::string device;
   std::filesystem::path output_dir;
+  PartitionStats partition;  ///< across MPI ranks: the slabs and the exchanges' cost
 };
 
 /// The run stopped on request after writing a checkpoint; exit status 1.
@@ -84,5 +86,10 @@ FrameStats compute_stats(const ParticleFrame& frame, double rest_density, double
 /// checkpoint of another device), DeviceError, DivergenceError (frames already written are
 /// kept), IoError, Interrupted.
 RunSummary run_scene(const Scene& scene, const RunOptions& options);
+
+/// The part of run_scene that MPI ranks other than 0 play: the same solver on their own device,
+/// taking part in each step, frame read and checkpoint that rank 0's run_scene asks for, until
+/// rank 0's run ends. Rank 0 alone writes files and reports progress.
+void serve_scene(const Scene& scene, const RunOptions& options);
 
 }  // namespace pbf

@@ -136,6 +136,23 @@ struct SolverTotals {
   std::uint32_t max_iterations = 0;
 };
 
+/// A run across MPI ranks (Ranks): how the slabs divide the fluid and what dividing it costs.
+/// On one rank: ranks = 1, no slabs, the rest zero.
+struct PartitionStats {
+  int ranks = 1;
+  /// Rank r's slab: the grid's z layers [first_layer[r], first_layer[r + 1]).
+  std::vector<std::uint32_t> first_layer;
+  std::uint32_t rebalances = 0;  ///< times the cuts moved to even out the ranks' particles
+  double imbalance = 1;          ///< the busiest rank's particles over the mean, after the last frame
+  std::uint64_t bytes_sent = 0;  ///< by rank 0 to the others: migrating particles and halo layers
+  std::uint64_t exchanges = 0;   ///< rank 0's distributions and halo exchanges
+  double exchange_seconds = 0;   ///< rank 0's wall time in them: staging, messages, waiting for the others
+};
+
+/// Refuses (InputError) a run on `ranks` MPI ranks that the scene cannot be cut into: more ranks
+/// than the grid has layers along z, or whitewater (one rank only).
+void check_ranks_fit(const Scene& scene, int ranks);
+
 /// The PBF solver. Owns the device buffers; the host sees particles only through read_frame().
 class Solver {
  public:
@@ -165,11 +182,17 @@ class Solver {
   std::uint32_t neighbor_capacity() const;  ///< slots per particle now
 
   KernelProfile& profile();  ///< filled when the ClContext was created with profiling
+  PartitionStats partition() const;
 
   /// Complete solver state for checkpoints (waits for the queue).
   SolverState save_state();
   /// Restores a state saved from a solver of the same scene; throws InputError on a mismatch.
   void load_state(const SolverState& state, int frame);
+
+  /// Across MPI ranks (Ranks): rank 0 drives the run with the calls above, each of which it
+  /// tells the other ranks to take part in; they call serve(), which does so until rank 0's
+  /// solver is destroyed. On one rank serve() is never called.
+  void serve();
 
  private:
   struct Impl;
