@@ -1,5 +1,5 @@
 # The benchmarks' dam break at production depth: a 0.8 x 1 x 1 m block of water collapses in a
-# 2 x 1.5 x 1 m tank, 93,639 particles, 50 layers deep. Runs on one process or across MPI ranks
+# 2 x 1.5 x 1 m tank, 100,000 particles, 50 layers deep. Runs on one process or across MPI ranks
 # (README, "Across machines"): the same files either way.
 name: dam_break_100k
 

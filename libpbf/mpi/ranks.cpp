@@ -160,6 +160,20 @@ void Ranks::gather(const void* data, std::size_t bytes, std::vector<unsigned cha
               MPI_BYTE, 0, MPI_COMM_WORLD);
 }
 
+void Ranks::scatter(const void* data, const std::vector<std::uint64_t>& bytes, std::vector<unsigned char>& out) const {
+  const auto n = static_cast<std::size_t>(size_);
+  std::vector<int> counts(n), displacements(n);
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < n; ++r) {
+    counts[r] = count(bytes[r]);
+    displacements[r] = count(total);
+    total += bytes[r];
+  }
+  out.resize(bytes[static_cast<std::size_t>(rank_)]);
+  MPI_Scatterv(data, counts.data(), displacements.data(), MPI_BYTE, out.data(), count(out.size()), MPI_BYTE, 0,
+               MPI_COMM_WORLD);
+}
+
 void Ranks::abort(int status) const {
   if (joined) MPI_Abort(MPI_COMM_WORLD, status);
   std::exit(status);
@@ -181,6 +195,9 @@ void Ranks::all_to_all(const void* send, const std::vector<std::uint64_t>& send_
 void Ranks::send_receive(const void*, std::size_t, int, void*, std::size_t, int) const {}
 void Ranks::gather(const void* data, std::size_t bytes, std::vector<unsigned char>& out) const {
   out.assign(static_cast<const unsigned char*>(data), static_cast<const unsigned char*>(data) + bytes);
+}
+void Ranks::scatter(const void* data, const std::vector<std::uint64_t>& bytes, std::vector<unsigned char>& out) const {
+  out.assign(static_cast<const unsigned char*>(data), static_cast<const unsigned char*>(data) + bytes[0]);
 }
 void Ranks::abort(int status) const { std::exit(status); }
 

@@ -156,10 +156,7 @@ void Solver::Impl::distribute_particles() {
   }
   const std::vector<std::uint64_t> recv_count = ranks.all_to_all(send_count);
   const std::uint64_t total = std::accumulate(recv_count.begin(), recv_count.end(), std::uint64_t{0});
-  if (total > capacity)
-    throw DivergenceError("frame " + std::to_string(frame + 1) + ": MPI rank " + std::to_string(me) + " would hold " +
-                          std::to_string(total) + " particles with its halo, more than solver.max_particles (" +
-                          std::to_string(capacity) + ")");
+  ensure_capacity(total);
   const auto count = static_cast<cl_uint>(total);
   incoming.position.resize(count);
   incoming.velocity.resize(count);
@@ -267,6 +264,29 @@ void Solver::Impl::gather_state(SolverState& state) {
   gather(mine.velocities, state.velocities);
   gather(mine.densities, state.densities);
   gather(mine.ids, state.ids);
+}
+
+// This rank's even share (by order) of rank 0's `state` of `count` particles (`state`: rank 0's
+// only): rank r takes particles [count r / size, count (r + 1) / size).
+SolverState Solver::Impl::share_of_state(const SolverState* state, std::uint64_t count) {
+  SolverState share;
+  if (!ranks.parallel()) return share;
+  const auto size = static_cast<std::uint64_t>(ranks.size());
+  std::vector<std::uint64_t> particles(size);
+  for (std::uint64_t r = 0; r < size; ++r) particles[r] = count * (r + 1) / size - count * r / size;
+  auto scatter = [&](const auto* all, auto& mine, std::size_t per_particle) {
+    std::vector<std::uint64_t> bytes(size);
+    for (std::uint64_t r = 0; r < size; ++r) bytes[r] = particles[r] * per_particle;
+    std::vector<unsigned char> piece;
+    ranks.scatter(all, bytes, piece);
+    mine.resize(piece.size() / sizeof(mine[0]));
+    if (!piece.empty()) std::memcpy(mine.data(), piece.data(), piece.size());
+  };
+  scatter(state ? state->positions.data() : nullptr, share.positions, kFloat4);
+  scatter(state ? state->velocities.data() : nullptr, share.velocities, kFloat4);
+  scatter(state ? state->densities.data() : nullptr, share.densities, sizeof(float));
+  scatter(state ? state->ids.data() : nullptr, share.ids, sizeof(cl_uint));
+  return share;
 }
 
 }  // namespace pbf

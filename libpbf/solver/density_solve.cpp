@@ -147,16 +147,20 @@ Solver::Impl::Reduced Solver::Impl::reduce() {
   return {sums[1] ? sum / static_cast<double>(sums[1]) : 0, std::sqrt(maxima[0]), maxima[1]};
 }
 
-// Frame 0's densities, as every later frame's: from the neighbor grid of the initial positions.
+// Frame 0's densities, as every later frame's: from the neighbor grid of the initial positions
+// (across ranks, after the particles went to their slabs).
 void Solver::Impl::compute_initial_density() {
   const Box walls = domain_box_at(scene, 0);
   copy(position, predicted, kFloat4 * n);
-  // Across ranks rank 0 holds every particle until the first step distributes them: it alone
-  // sorts and evaluates them, as one process does.
+  if (ranks.parallel()) distribute_particles();
   sort_particles_into_cells();
-  n_own = n_bound;
+  if (ranks.parallel())
+    write_count(n_low + n_own);
+  else
+    n_own = n_bound;
   find_neighbors();
   compute_lambda(Solids{to_float4(walls.min), to_float4(walls.max), poses, distance_grids});
+  if (ranks.parallel()) drop_halo();
   fill_zero(counters, sizeof(PbfCounters));
 }
 

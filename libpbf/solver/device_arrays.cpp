@@ -15,18 +15,9 @@ void Solver::Impl::allocate() {
   const std::size_t cells = params.num_cells + 2;  // + the end of the last cell, + the sinks' cell
   params_buffer = cl::Buffer(cl.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(PbfParams), &params);
   counters = buffer(sizeof(PbfCounters));
-  for (cl::Buffer* b : {&position, &velocity, &predicted, &position_next, &velocity_next, &predicted_next,
-                        &frame_position, &frame_velocity, &boundary_gradient})
-    *b = buffer(kFloat4 * capacity);
-  for (cl::Buffer* b : {&ids, &ids_next, &frame_ids, &density, &lambda, &particle_cell, &sorted_index})
-    *b = buffer(sizeof(std::uint32_t) * capacity);
-  neighbor_header = buffer(sizeof(cl_uint2) * capacity);
-  allocate_neighbor_lists();
+  allocate_particle_arrays();
   cell_start = buffer(sizeof(std::uint32_t) * cells);
   cell_fill = buffer(sizeof(std::uint32_t) * cells);
-  const std::size_t groups = (capacity + work_group - 1) / work_group;
-  error_partials = buffer(sizeof(cl_uint4) * groups);
-  partials_host.resize(groups);
   prefix_sum = std::make_unique<PrefixSum>(cl, static_cast<std::uint32_t>(cells));
   fill_zero(counters, sizeof(PbfCounters));
   fill_zero(density, sizeof(float) * capacity);
@@ -42,6 +33,53 @@ void Solver::Impl::allocate() {
   }
   live_count = buffer(sizeof(cl_uint));
   kernels = std::make_unique<SolverKernels>(cl.program());
+}
+
+// Every per-particle array, `capacity` long. The arrays that hold particles from one step (or
+// frame) to the next come first: grow_particle_arrays keeps their contents.
+std::vector<std::pair<cl::Buffer*, std::size_t>> Solver::Impl::particle_arrays(bool kept) {
+  if (kept)
+    return {{&position, kFloat4},      {&velocity, kFloat4},       {&ids, sizeof(cl_uint)},
+            {&density, sizeof(float)}, {&frame_position, kFloat4}, {&frame_velocity, kFloat4},
+            {&frame_ids, sizeof(cl_uint)}};
+  return {{&predicted, kFloat4},         {&position_next, kFloat4},      {&velocity_next, kFloat4},
+          {&predicted_next, kFloat4},    {&boundary_gradient, kFloat4},  {&ids_next, sizeof(cl_uint)},
+          {&lambda, sizeof(float)},      {&particle_cell, sizeof(cl_uint)}, {&sorted_index, sizeof(cl_uint)},
+          {&neighbor_header, sizeof(cl_uint2)}};
+}
+
+void Solver::Impl::allocate_particle_arrays() {
+  for (bool kept : {true, false})
+    for (auto& [array, per_particle] : particle_arrays(kept)) *array = buffer(per_particle * capacity);
+  allocate_neighbor_lists();
+  const std::size_t groups = (capacity + work_group - 1) / work_group;
+  error_partials = buffer(sizeof(cl_uint4) * groups);
+  partials_host.resize(groups);
+}
+
+// Across ranks each rank's arrays hold its share of the fluid with room to spare; where the flow
+// brings a rank more (or rank 0 takes a checkpoint's particles, or an emitter's), they grow, by a
+// quarter more than asked, up to the scene's capacity. The particles the arrays hold between steps
+// are kept; what a step recomputes is not.
+void Solver::Impl::ensure_capacity(std::uint64_t particles) {
+  if (particles <= capacity) return;
+  if (particles > max_particles)
+    throw DivergenceError("frame " + std::to_string(frame + 1) + ": MPI rank " + std::to_string(ranks.rank()) +
+                          " would hold " + std::to_string(particles) + " particles with its halo, more than " +
+                          "solver.max_particles (" + std::to_string(max_particles) + ")");
+  const auto grown = static_cast<std::uint32_t>(std::min<std::uint64_t>(particles + particles / 4, max_particles));
+  std::vector<cl::Buffer> old;
+  for (auto& [array, per_particle] : particle_arrays(true)) old.push_back(*array);
+  const std::uint32_t old_capacity = capacity;
+  capacity = grown;
+  allocate_particle_arrays();
+  std::size_t k = 0;
+  for (auto& [array, per_particle] : particle_arrays(true)) copy(old[k++], *array, per_particle * old_capacity);
+  if (params.neighbor_stride_k != 1) {  // neighbor-major lists (GPUs): a slot's stride is the capacity
+    params.neighbor_stride_k = capacity;
+    cl.queue().enqueueWriteBuffer(params_buffer, CL_TRUE, 0, sizeof(PbfParams), &params);
+  }
+  cl.queue().finish();
 }
 
 void Solver::Impl::allocate_neighbor_lists() {
@@ -199,9 +237,11 @@ void frame_from_state(const SolverState& state, ParticleFrame& frame) {
 
 // The lattice fill, with ids 0..n-1 in fill order, in chunks; densities (zero since allocate)
 // follow from compute_initial_density.
-void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
+// Across ranks each rank takes the fill's particles [fill_first, fill_first + n), its even share
+// by fill order: the first grid build sends each to the rank whose slab holds it.
+void Solver::Impl::upload_initial_particles(const LatticeFill& fill, std::uint32_t fill_first) {
   cl::CommandQueue& q = cl.queue();
-  next_id = static_cast<std::uint32_t>(fill.positions.size());  // on every rank; rank 0 holds them
+  next_id = static_cast<std::uint32_t>(fill.positions.size());  // on every rank
   std::vector<float> positions, velocities;
   std::vector<std::uint32_t> id;
   for (std::uint32_t first = 0; first < n; first += kChunk) {
@@ -210,11 +250,12 @@ void Solver::Impl::upload_initial_particles(const LatticeFill& fill) {
     velocities.assign(4 * static_cast<std::size_t>(m), 0.0f);
     id.resize(m);
     for (std::uint32_t k = 0; k < m; ++k) {
+      const std::size_t from = static_cast<std::size_t>(fill_first) + first + k;
       for (int a = 0; a < 3; ++a) {
-        positions[4 * k + a] = static_cast<float>(fill.positions[first + k][a]);
-        velocities[4 * k + a] = static_cast<float>(fill.velocities[first + k][a]);
+        positions[4 * k + a] = static_cast<float>(fill.positions[from][a]);
+        velocities[4 * k + a] = static_cast<float>(fill.velocities[from][a]);
       }
-      id[k] = first + k;
+      id[k] = static_cast<std::uint32_t>(from);
     }
     q.enqueueWriteBuffer(position, CL_TRUE, kFloat4 * first, kFloat4 * m, positions.data());
     q.enqueueWriteBuffer(velocity, CL_TRUE, kFloat4 * first, kFloat4 * m, velocities.data());

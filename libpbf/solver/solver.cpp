@@ -85,13 +85,16 @@ void Solver::Impl::on_every_rank(F&& body) {
 Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>(scene, cl)) {
   Impl& s = *impl_;
   const LatticeFill fill = fill_lattice_for_device(scene, cl.info());
-  // Across ranks rank 0 starts with every particle; the first step distributes them.
-  s.n = s.n_bound = s.ranks.root() ? static_cast<std::uint32_t>(fill.positions.size()) : 0;
+  const auto filled = static_cast<std::uint64_t>(fill.positions.size());
   s.plans = plan_emitters(scene);
   s.emitted.assign(s.plans.size(), 0);
-  const std::uint64_t capacity =
-      device_capacity(scene, s.plans, static_cast<std::uint32_t>(fill.positions.size()), cl.info());
-  s.capacity = static_cast<std::uint32_t>(capacity);
+  s.max_particles = static_cast<std::uint32_t>(device_capacity(scene, s.plans, static_cast<std::uint32_t>(filled), cl.info()));
+  // Across ranks each rank starts with an even share of the fill (the first grid build sends the
+  // particles to their slabs) and buffers for a quarter more than an even share of the capacity.
+  const auto size = static_cast<std::uint64_t>(s.ranks.size()), rank = static_cast<std::uint64_t>(s.ranks.rank());
+  const auto fill_first = static_cast<std::uint32_t>(filled * rank / size);
+  s.n = s.n_bound = static_cast<std::uint32_t>(filled * (rank + 1) / size) - fill_first;
+  s.capacity = static_cast<std::uint32_t>(std::min<std::uint64_t>(s.max_particles, (5 * s.max_particles + 4 * size - 1) / (4 * size)));
   s.constants = derive_constants(scene);
   s.params = make_params(scene, s.constants, s.n);
   s.check_decomposition();
@@ -111,14 +114,14 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
     s.allocate_decomposition();
     s.work_group = work_group_for(s.kernels->sizing_work_group(), cl.device(), s.work_group);
     s.upload_emitters_and_sinks();
-    s.upload_initial_particles(fill);
+    s.upload_initial_particles(fill, fill_first);
     s.compute_initial_density();
     if (s.num_sinks > 0) s.n = s.n_bound = s.params.num_particles = s.read_live_count();  // fluid a sink holds at t = 0
   } catch (const cl::Error& e) {
     throw_device_error(e, "allocating the solver's device buffers");
   }
   s.n_own = s.n;
-  s.n_global = s.n;
+  s.n_global = s.ranks.sum(std::uint64_t{s.n});
 }
 
 // Rank 0's solver lets the other ranks go when it is done.
@@ -162,6 +165,7 @@ void Solver::advance_frame() {
 void Solver::Impl::advance_frame() {
   try {
     const int substeps = choose_substeps();
+    if (ranks.parallel() && ranks.root()) ensure_capacity(n + frame_injections());  // rank 0 injects them
     const FrameStart start = keep_frame_start();
     keep_whitewater_frame_start();
     for (;;) {
@@ -226,7 +230,7 @@ ParticleFrame Solver::read_frame(int frame_index) {
 }
 
 std::size_t Solver::num_particles() const { return impl_->n_global; }
-std::size_t Solver::capacity() const { return impl_->capacity; }
+std::size_t Solver::capacity() const { return impl_->max_particles; }
 std::uint64_t Solver::steps_taken() const { return impl_->steps; }
 double Solver::time() const { return impl_->frame * impl_->frame_dt; }
 const SolverConstants& Solver::constants() const { return impl_->constants; }
@@ -257,10 +261,10 @@ SolverState Solver::save_state() {
 void Solver::load_state(const SolverState& state, int frame) {
   Impl& s = *impl_;
   const std::size_t n = state.ids.size();
-  if (n > s.capacity || state.positions.size() != 4 * n || state.velocities.size() != 4 * n ||
+  if (n > s.max_particles || state.positions.size() != 4 * n || state.velocities.size() != 4 * n ||
       state.densities.size() != n)
     throw InputError("checkpoint holds " + std::to_string(n) + " particles, the scene holds at most " +
-                     std::to_string(s.capacity) + " (solver.max_particles)");
+                     std::to_string(s.max_particles) + " (solver.max_particles)");
   if (state.emitted.size() != s.plans.size())
     throw InputError("checkpoint holds the progress of " + std::to_string(state.emitted.size()) +
                      " emitters, the scene has " + std::to_string(s.plans.size()));
@@ -272,25 +276,26 @@ void Solver::load_state(const SolverState& state, int frame) {
   s.on_every_rank([&] { s.load_on_every_rank(&state); });
 }
 
-// Rank 0 takes every particle of the state (the first step distributes them, whatever the
-// number of ranks that wrote it); the counters come to every rank.
+// Every rank takes an even share of the state's particles, in their order (the first step sends
+// them to their slabs, whatever the number of ranks that wrote it); the counters come to every rank.
 void Solver::Impl::load_on_every_rank(const SolverState* state) {
-  std::uint64_t header[3] = {steps, next_id, static_cast<std::uint64_t>(frame)};
+  std::uint64_t header[4] = {steps, next_id, static_cast<std::uint64_t>(frame), state ? state->ids.size() : 0};
   ranks.broadcast(header, sizeof header);
   steps = header[0];
   next_id = static_cast<std::uint32_t>(header[1]);
   frame = static_cast<int>(header[2]);
   emitted.resize(plans.size());
   ranks.broadcast(emitted.data(), sizeof(std::uint64_t) * emitted.size());
-  n = n_bound = n_own = state ? static_cast<std::uint32_t>(state->ids.size()) : 0;
+  const SolverState share = share_of_state(state, header[3]);
+  const SolverState& mine = ranks.parallel() ? share : *state;
+  n = n_bound = n_own = static_cast<std::uint32_t>(mine.ids.size());
   n_low = n_high = 0;
   halo_held = false;
-  n_global = n;
+  n_global = header[3];
   try {
-    if (state) {
-      write_particles(n, *state);
-      write_whitewater_state(*state);
-    }
+    ensure_capacity(n);
+    write_particles(n, mine);
+    if (!ranks.parallel()) write_whitewater_state(mine);
     write_count(n);
   } catch (const cl::Error& e) {
     throw_device_error(e, "restoring the solver state");

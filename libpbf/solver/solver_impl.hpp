@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "kernel_args.hpp"
@@ -35,7 +36,8 @@ struct Solver::Impl {
   // The particle count: `n` is exact between frames (read back once per frame); inside a frame
   // the device holds the live count in params_buffer's num_particles, and the host launches
   // over `n_bound` >= it (n plus what the emitters injected since). Buffers hold `capacity`.
-  std::uint32_t n = 0, n_bound = 0, capacity = 0;
+  // `capacity` is this rank's buffers' (all of max_particles on one rank).
+  std::uint32_t n = 0, n_bound = 0, capacity = 0, max_particles = 0;
   std::vector<EmitterPlan> plans;
   std::vector<std::uint64_t> emitted;  // batches injected per emitter
   std::vector<std::uint32_t> first_point;  // each plan's first point in emitter_points
@@ -153,6 +155,7 @@ struct Solver::Impl {
   void exchange_halo(std::initializer_list<HaloArray> arrays);
   void drop_halo();
   void gather_state(SolverState& state);  // every rank's particles on rank 0, in rank order
+  SolverState share_of_state(const SolverState* state, std::uint64_t count);
   void load_on_every_rank(const SolverState* state);  // rank 0 passes the state, the others nullptr
   void advance_frame();
   // Runs `body`; across ranks, an error on one rank ends every rank (after saying which), as the
@@ -163,6 +166,9 @@ struct Solver::Impl {
   // device_arrays.cpp: buffers, device-side copies, and the particle arrays to and from the host.
   cl::Buffer buffer(std::size_t bytes);
   void allocate();
+  void allocate_particle_arrays();
+  std::vector<std::pair<cl::Buffer*, std::size_t>> particle_arrays(bool kept);
+  void ensure_capacity(std::uint64_t particles);
   void allocate_neighbor_lists();
   void fill_zero(cl::Buffer& b, std::size_t bytes);
   void copy(const cl::Buffer& from, cl::Buffer& to, std::size_t bytes);
@@ -171,7 +177,7 @@ struct Solver::Impl {
   void copy_count(const cl::Buffer& from, std::size_t offset);
   void write_count(std::uint32_t count);
   std::uint32_t read_live_count();
-  void upload_initial_particles(const LatticeFill& fill);
+  void upload_initial_particles(const LatticeFill& fill, std::uint32_t fill_first);
   void read_frame_particles(std::uint32_t count, ParticleFrame& frame);
   void read_particles(std::uint32_t count, SolverState& host);
   void write_particles(std::uint32_t count, const SolverState& host);
@@ -195,6 +201,7 @@ struct Solver::Impl {
   // sources.cpp: emitters and sinks.
   void upload_emitters_and_sinks();
   void check_frame_injections() const;
+  std::uint64_t frame_injections() const;  // particles the emitters inject in the next frame
   void emit(double t);
 
   // density_solve.cpp: the density constraint's iterations.

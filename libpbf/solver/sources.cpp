@@ -39,15 +39,20 @@ void Solver::Impl::upload_emitters_and_sinks() {
 
 // The next frame's injections are known before it runs; the count can only fall below this
 // bound (sinks). Refuses a frame that would overfill the buffers or run out of particle ids.
-void Solver::Impl::check_frame_injections() const {
+std::uint64_t Solver::Impl::frame_injections() const {
   const double frame_end = (frame + 1) * frame_dt;
   std::uint64_t injected = 0;
   for (std::size_t e = 0; e < plans.size(); ++e)
     injected += (plans[e].batches_until(frame_end) - emitted[e]) * plans[e].points.size();
-  if (n_global + injected > capacity)
+  return injected;
+}
+
+void Solver::Impl::check_frame_injections() const {
+  const std::uint64_t injected = frame_injections();
+  if (n_global + injected > max_particles)
     throw DivergenceError("frame " + std::to_string(frame + 1) + ": the emitters would bring the fluid to " +
                           std::to_string(n_global + injected) + " particles, more than solver.max_particles (" +
-                          std::to_string(capacity) + "): raise it, or leave it auto");
+                          std::to_string(max_particles) + "): raise it, or leave it auto");
   if (next_id + injected > 0xffffffffull)
     throw DivergenceError("frame " + std::to_string(frame + 1) + ": the emitters have given out all 2^32 " +
                           "particle ids (ids are never reused); split the shot into shorter runs");

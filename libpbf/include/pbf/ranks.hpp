@@ -40,6 +40,9 @@ class Ranks {
                     int from) const;
   /// Every rank's `bytes` to rank 0, concatenated in rank order into `out` (rank 0 only; sized there).
   void gather(const void* data, std::size_t bytes, std::vector<unsigned char>& out) const;
+  /// Rank 0's `data`, cut into consecutive pieces of bytes[r] (bytes: rank 0's, every rank's
+  /// size), piece r to rank r's `out`.
+  void scatter(const void* data, const std::vector<std::uint64_t>& bytes, std::vector<unsigned char>& out) const;
   /// Ends every rank at once with `status` (a rank that cannot go on must not leave others waiting).
   [[noreturn]] void abort(int status) const;
 
