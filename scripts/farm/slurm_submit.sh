@@ -4,6 +4,10 @@
 #
 #   scripts/farm/slurm_submit.sh SCENE.yaml OUTDIR [options]
 #     --chunk N         frames per simulation job (default 100)
+#     --ranks N         MPI ranks each simulation job runs on (default 1: no MPI); the same
+#                       files as one process, and a chunk may resume on another number of ranks
+#     --nodes M         nodes those ranks spread over (default: as Slurm places them)
+#     --launcher "…"    how a job starts its ranks (default "srun --mpi=pmix"; e.g. "mpirun")
 #     --post-chunk M    frames per surface / preview array task (default 10)
 #     --pbf PATH        the pbf binary the jobs run (default: pbf on PATH, else the installed
 #                       PREFIX/bin/pbf beside this recipe, else build/apps/pbf)
@@ -19,7 +23,7 @@ set -euo pipefail
 usage() { sed -n '2,/^set /{/^#/p}' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 2 ] || usage
 scene=$(realpath "$1"); out=$(realpath -m "$2"); shift 2
-chunk=100 post_chunk=10 surface=1 preview=1 dry=0 extra=""
+chunk=100 post_chunk=10 surface=1 preview=1 dry=0 extra="" ranks=1 nodes="" launcher="srun --mpi=pmix"
 # pbf on PATH, else the installed one beside this recipe (PREFIX/share/pbf/farm -> PREFIX/bin),
 # else the source tree's build.
 here=$(dirname "$(realpath "$0")")
@@ -29,6 +33,9 @@ pbf=$(command -v pbf || true)
 while [ $# -gt 0 ]; do
   case "$1" in
     --chunk) chunk=$2; shift 2 ;;
+    --ranks) ranks=$2; shift 2 ;;
+    --nodes) nodes=$2; shift 2 ;;
+    --launcher) launcher=$2; shift 2 ;;
     --post-chunk) post_chunk=$2; shift 2 ;;
     --pbf) pbf=$(realpath "$2"); shift 2 ;;
     --no-surface) surface=0; shift ;;
@@ -38,7 +45,16 @@ while [ $# -gt 0 ]; do
     *) echo "slurm_submit.sh: unknown option $1" >&2; usage ;;
   esac
 done
-[[ "$chunk" =~ ^[1-9][0-9]*$ && "$post_chunk" =~ ^[1-9][0-9]*$ ]] || { echo "slurm_submit.sh: --chunk and --post-chunk take positive integers" >&2; exit 2; }
+[[ "$chunk" =~ ^[1-9][0-9]*$ && "$post_chunk" =~ ^[1-9][0-9]*$ && "$ranks" =~ ^[1-9][0-9]*$ ]] || { echo "slurm_submit.sh: --chunk, --post-chunk and --ranks take positive integers" >&2; exit 2; }
+[ -z "$nodes" ] || [[ "$nodes" =~ ^[1-9][0-9]*$ ]] || { echo "slurm_submit.sh: --nodes takes a positive integer" >&2; exit 2; }
+# A job on several ranks asks Slurm for a task per rank and starts pbf on each through the launcher.
+sim_args=() start=""
+if [ "$ranks" -gt 1 ]; then
+  "$pbf" --version | grep -q "MPI ranks: yes" || { echo "slurm_submit.sh: $pbf was built without MPI (--ranks needs it)" >&2; exit 2; }
+  sim_args=(--ntasks="$ranks")
+  [ -z "$nodes" ] || sim_args+=(--nodes="$nodes")
+  start="$launcher "
+fi
 [ -x "$pbf" ] || { echo "slurm_submit.sh: no pbf binary at $pbf (use --pbf)" >&2; exit 2; }
 
 # The scene's last frame, as pbf itself reads it (a bad scene stops here with its message).
@@ -62,8 +78,8 @@ while :; do
   last=$(( first + chunk < frames ? first + chunk : frames ))
   resume=""; depend=()
   if [ -n "$previous" ]; then resume="--resume"; depend=(--dependency="afterok:$previous"); fi
-  previous=$(submit "${depend[@]}" --job-name="pbf-sim-$first" --output="$out/logs/sim-$first-$last.log" \
-    --wrap="'$pbf' run '$scene' -o '$out' --frames $first:$last $resume")
+  previous=$(submit "${depend[@]}" "${sim_args[@]}" --job-name="pbf-sim-$first" --output="$out/logs/sim-$first-$last.log" \
+    --wrap="$start'$pbf' run '$scene' -o '$out' --frames $first:$last $resume")
   echo "simulation frames $first..$last: job $previous"
   [ "$last" -lt "$frames" ] || break
   first=$last

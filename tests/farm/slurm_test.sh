@@ -2,7 +2,8 @@
 # Exercises scripts/farm/slurm_submit.sh against a real single-node Slurm started here: munge,
 # slurmctld and slurmd with a throwaway configuration, stopped again by PID on exit. Checks the
 # chained chunks give the same particle files as one uninterrupted run, and that surfaces and
-# previews were made for every frame. Exit 77 (CTest: skipped) when Slurm is not installed or
+# previews were made for every frame, and that a chain on 2 MPI ranks (srun --mpi=pmix), its
+# second chunk resumed from the first's checkpoint, writes the same bytes. Exit 77 (CTest: skipped) when Slurm is not installed or
 # this is not root.
 set -euo pipefail
 pbf=${1:?usage: slurm_test.sh PBF_BINARY SOURCE_DIR}
@@ -131,4 +132,27 @@ for f in $(seq -f %04g 0 12); do
   done
 done
 [ $status = 0 ] || { cat "$work/out/logs/"*.log; exit 1; }
-echo "slurm: $(grep -c job "$work/jobs.txt") submissions, 13 frames equal to the uninterrupted run, complete: ${kinds[*]:-particles only}"
+
+# The same chain on 2 MPI ranks, where the build has MPI and Slurm its PMIx plugin.
+ranks_note="no MPI chain (pbf without MPI or Slurm without PMIx)"
+if "$pbf" --version | grep -q "MPI ranks: yes" && srun --mpi=list 2>&1 | grep -q pmix; then
+  "$src/scripts/farm/slurm_submit.sh" "$work/scene.yaml" "$work/ranks" --chunk 6 --ranks 2 --pbf "$pbf" \
+    --no-surface --no-preview | tee "$work/ranks_jobs.txt"
+  jobs=$(sed -n 's/.*: job \([0-9][0-9]*\)$/\1/p' "$work/ranks_jobs.txt")
+  for _ in $(seq 300); do
+    [ -z "$(squeue -h 2>/dev/null)" ] && break
+    bad=$(failed)
+    [ -z "$bad" ] || { echo "2-rank jobs failed: $bad"; tail -n 20 "$work/ranks/logs/"*.log; exit 1; }
+    sleep 1
+  done
+  [ -z "$(squeue -h)" ] || { echo "2-rank jobs did not finish"; squeue; exit 1; }
+  bad=$(failed)
+  [ -z "$bad" ] || { echo "2-rank jobs failed: $bad"; tail -n 20 "$work/ranks/logs/"*.log; exit 1; }
+  grep -q "running on 2 MPI ranks" "$work/ranks/logs/sim-0-6.log" || { echo "the chain did not run on 2 ranks"; cat "$work/ranks/logs/"*.log; exit 1; }
+  for f in $(seq -f %04g 0 12); do
+    cmp -s "$work/ranks/particles/farm.$f.vtu" "$work/whole/particles/farm.$f.vtu" || { echo "frame $f of the 2-rank chain differs from the one-process run"; status=1; }
+  done
+  [ $status = 0 ] || { cat "$work/ranks/logs/"*.log; exit 1; }
+  ranks_note="a 2-rank chain (srun --mpi=pmix) equal too"
+fi
+echo "slurm: $(grep -c job "$work/jobs.txt") submissions, 13 frames equal to the uninterrupted run, complete: ${kinds[*]:-particles only}; $ranks_note"
