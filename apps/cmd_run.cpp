@@ -162,6 +162,8 @@ void add_run_command(CLI::App& app, Commands& commands) {
       "Farm use: --frames A:B simulates up to B and writes A..B; with --resume it starts from the newest valid\n"
       "checkpoint at or before A. SIGTERM/SIGINT/SIGHUP finish the frame in flight, write a checkpoint and\n"
       "exit 1. A run locks DIR; it never overwrites or deletes a file pbf did not write there (DIR/.pbf/ lists them).\n"
+      "Across machines: mpirun -np N pbf run ... (srun --mpi=pmix in Slurm) runs one simulation on N MPI ranks and\n"
+      "writes the same files as one process; --device 0:0,0:1 gives a node's ranks one device each (docs/farm.md).\n"
       "Exit status: 0 done, 2 invalid scene or arguments, DIR busy (another run holds its lock), a file in the way,\n"
       "frames of another version of the scene in DIR with --frames/--resume, or a checkpoint of another device\n"
       "(nothing written); 1 device error, divergence, I/O error or interrupted.\n"
@@ -173,7 +175,8 @@ void add_run_command(CLI::App& app, Commands& commands) {
   sub->add_option("-o,--output", args->output, "Output folder (default: out/<scene name>)");
   sub->add_option("--frames", args->frames, "Frame range A:B to write (default: 0:output.frames)");
   sub->add_flag("--resume", args->resume, "Start from the newest valid checkpoint at or before the range's start");
-  sub->add_option("--device", args->device, "OpenCL device id as `pbf devices` lists it, e.g. 0:0");
+  sub->add_option("--device", args->device,
+                  "OpenCL device id as `pbf devices` lists it, e.g. 0:0; across MPI ranks a list, one per rank on a node");
   sub->add_option("--log-format", args->log_format, "Progress format on stderr: text, or json (one object per frame)")
       ->check(CLI::IsMember({"text", "json"}));
   sub->add_flag("--allow-device-change", args->allow_device_change,

@@ -93,8 +93,17 @@ int run_command(int argc, char** argv) {
   }
 
   try {
-    for (const pbf::app::Command& c : commands)
-      if (c.sub->parsed()) return c.run();
+    for (const pbf::app::Command& c : commands) {
+      if (!c.sub->parsed()) continue;
+      // The others would each do the whole job, into the same files.
+      const std::string name = c.sub->get_name();
+      if (pbf::Ranks::world().parallel() && name != "run")
+        throw pbf::InputError("only `pbf run` runs across MPI ranks: start `pbf " + name + "` as one process" +
+                              (name == "surface" || name == "preview"
+                                   ? " (jobs on different --frames ranges split a folder's frames)"
+                                   : ""));
+      return c.run();
+    }
     return print_error("no sub-command given (see pbf --help)", 2);
   } catch (const pbf::SceneError& e) {
     hold_back_input_error();
