@@ -20,11 +20,11 @@ typedef uint32_t pbf_uint;
 #define PBF_MAX_COLLIDERS 32
 #define PBF_MAX_NEIGHBORS 4096  /* neighbor lists grow up to this many slots per particle */
 
-/* The solve's mean compression is summed in fixed point, 2^-28 a unit, each particle's
- * compression capped at 16 (far past any flow that has not diverged): 2^31 particles sum
- * below 2^64 (reduce_solver_error). */
-#define PBF_COMPRESSION_SCALE 268435456.0f
-#define PBF_MAX_COMPRESSION 16.0f
+/* The solve's mean compression is summed in fixed point, 2^-20 a unit, each particle's
+ * compression capped at 15 (far past any flow that has not diverged): a work-group of 256 sums
+ * below 2^32 in 32-bit integers, and the host adds the groups in 64 bits (reduce_solver_error). */
+#define PBF_COMPRESSION_SCALE 1048576.0f
+#define PBF_MAX_COMPRESSION 15.0f
 
 /* Solids' density and its gradient are tabulated against the distance to the solid, at
  * PBF_WALL_SAMPLES + 1 points over [0, h]. */

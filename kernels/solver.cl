@@ -316,20 +316,20 @@ __kernel void apply_vorticity_and_viscosity(Params p, __global const float4* pos
 }
 
 /* The solve's error and the flow's top speed, as per work-group partials the host finishes:
- * the sum of compression max(rho / rho_0 - 1, 0) in fixed point (PBF_COMPRESSION_SCALE units, a
- * 64-bit integer: integer sums are exact, so the total is the same whatever the order or the
- * split of the particles over work-groups and MPI ranks), the max speed^2 and the largest
- * compression. partial[g] = (sum low 32 bits, sum high 32 bits, speed^2 bits, peak bits).
- * The auto solve reads them after compute_lambda to decide whether to stop, and the top speed
- * picks the next frame's substeps (CFL). The work-group size must be a power of two. */
+ * the sum of compression max(rho / rho_0 - 1, 0) in fixed point (PBF_COMPRESSION_SCALE units,
+ * an integer: integer sums are exact, so the total is the same whatever the order or the split
+ * of the particles over work-groups and MPI ranks), the max speed^2 and the largest
+ * compression. partial[g] = (sum, 0, speed^2 bits, peak bits). The auto solve reads them after
+ * compute_lambda to decide whether to stop, and the top speed picks the next frame's substeps
+ * (CFL). The work-group size must be a power of two, at most 256 (the sum's bound). */
 __kernel void reduce_solver_error(Params p, __global const float* density, __global const float4* velocity,
-                                  __global uint4* partial, __local ulong* sums, __local float2* maxima) {
+                                  __global uint4* partial, __local uint* sums, __local float2* maxima) {
   const uint i = get_global_id(0), l = get_local_id(0);
-  ulong sum = 0;
+  uint sum = 0;
   float2 top = (float2)(0.0f);
   if (i < p->num_particles) {
     const float compression = fmin(fmax(density[i] * p->inv_rest_density - 1.0f, 0.0f), PBF_MAX_COMPRESSION);
-    sum = convert_ulong_rte(compression * PBF_COMPRESSION_SCALE);
+    sum = (uint)(compression * PBF_COMPRESSION_SCALE + 0.5f);  /* rounded: a plain cast truncates */
     const float3 v = velocity[i].xyz;
     top = (float2)(dot(v, v), compression);
   }
@@ -343,7 +343,5 @@ __kernel void reduce_solver_error(Params p, __global const float* density, __glo
     }
     barrier(CLK_LOCAL_MEM_FENCE);
   }
-  if (l == 0)
-    partial[get_group_id(0)] =
-        (uint4)((uint)sums[0], (uint)(sums[0] >> 32), as_uint(maxima[0].x), as_uint(maxima[0].y));
+  if (l == 0) partial[get_group_id(0)] = (uint4)(sums[0], 0u, as_uint(maxima[0].x), as_uint(maxima[0].y));
 }

@@ -116,7 +116,7 @@ cl::Kernel& SolverKernels::apply_surface_tension(const cl::Buffer& params, const
 cl::Kernel& SolverKernels::reduce_solver_error(const cl::Buffer& params, const cl::Buffer& density,
                                                const cl::Buffer& velocity, const cl::Buffer& partial,
                                                std::size_t work_group) {
-  return bind(reduce_solver_error_, params, density, velocity, partial, cl::Local(sizeof(cl_ulong) * work_group),
+  return bind(reduce_solver_error_, params, density, velocity, partial, cl::Local(sizeof(cl_uint) * work_group),
               cl::Local(sizeof(cl_float2) * work_group));
 }
 

@@ -59,7 +59,7 @@ class SolverKernels {
                                     const cl::Buffer& neighbor_header, const cl::Buffer& neighbors,
                                     const cl::Buffer& normal, const cl::Buffer& velocity,
                                     const cl::Buffer& predicted_out, const Solids& solids);
-  /// `work_group` sizes the local scratch: a ulong and a float2 per work-item.
+  /// `work_group` sizes the local scratch: a uint and a float2 per work-item (at most 256).
   cl::Kernel& reduce_solver_error(const cl::Buffer& params, const cl::Buffer& density, const cl::Buffer& velocity,
                                   const cl::Buffer& partial, std::size_t work_group);
 
