@@ -38,7 +38,7 @@ void Solver::Impl::allocate_decomposition() {
   layer_start = buffer(sizeof(cl_uint) * (layers + 2));
   layer_fill = buffer(sizeof(cl_uint) * (layers + 2));
   layer_host.assign(layers + 2, 0);
-  // Until the first distribution, equal slabs (rank 0 holds every particle then anyway).
+  // Until the first distribution moves them, equal slabs.
   const auto size = static_cast<std::size_t>(ranks.size());
   first_layer.resize(size + 1);
   for (std::size_t r = 0; r <= size; ++r) first_layer[r] = static_cast<std::uint32_t>(layers * r / size);
@@ -99,7 +99,7 @@ bool Solver::Impl::balance_cuts(const std::vector<std::uint64_t>& per_layer) {
 
 // Sends every particle this rank holds (its own, and any an emitter or a checkpoint put here) to
 // each rank whose slab or halo layers hold its predicted position, and takes in what the others
-// send. Particles inside a sink leave the run here. On return the arrays hold, in no particular
+// send: what stays here stays on the device. Particles inside a sink leave the run here. On return the arrays hold, in no particular
 // order, the particles of this rank's slab and of one layer on each side; the grid's sort
 // orders them.
 void Solver::Impl::distribute_particles() {
@@ -133,45 +133,65 @@ void Solver::Impl::distribute_particles() {
   std::swap(predicted, predicted_next);
   std::swap(ids, ids_next);
 
-  const cl_uint held = start[layers];  // all but the sunk
-  outgoing.position.resize(held);
-  outgoing.velocity.resize(held);
-  outgoing.predicted.resize(held);
-  outgoing.ids.resize(held);
-  if (held > 0) {
-    q.enqueueReadBuffer(position, CL_FALSE, 0, kFloat4 * held, outgoing.position.data());
-    q.enqueueReadBuffer(velocity, CL_FALSE, 0, kFloat4 * held, outgoing.velocity.data());
-    q.enqueueReadBuffer(predicted, CL_FALSE, 0, kFloat4 * held, outgoing.predicted.data());
-    q.enqueueReadBuffer(ids, CL_FALSE, 0, sizeof(cl_uint) * held, outgoing.ids.data());
-  }
-  q.finish();
-
   // Rank r takes the layers of its slab and one on each side: one run of the grouped particles.
-  std::vector<std::uint64_t> send_first(size), send_count(size);
+  // This rank's own run stays on the device; only the runs for the others (their halo layers
+  // and the particles that crossed into their slabs) go through the host.
+  std::vector<std::uint64_t> run_first(size), send_first(size), send_count(size);
+  std::uint64_t packed = 0;
   for (std::size_t r = 0; r < size; ++r) {
     const std::uint32_t lo = first_layer[r] > 0 ? first_layer[r] - 1 : 0;
     const std::uint32_t hi = std::min(first_layer[r + 1] + 1, layers);
-    send_first[r] = start[lo];
+    run_first[r] = start[lo];
     send_count[r] = start[hi] - start[lo];
   }
+  const std::uint64_t kept = send_count[me];
+  send_count[me] = 0;
+  for (std::size_t r = 0; r < size; ++r) {
+    send_first[r] = packed;
+    packed += send_count[r];
+  }
+  outgoing.position.resize(packed);
+  outgoing.velocity.resize(packed);
+  outgoing.predicted.resize(packed);
+  outgoing.ids.resize(packed);
+  for (std::size_t r = 0; r < size; ++r) {
+    if (send_count[r] == 0) continue;
+    const std::size_t from = run_first[r], m = send_count[r], to = send_first[r];
+    q.enqueueReadBuffer(position, CL_FALSE, kFloat4 * from, kFloat4 * m, &outgoing.position[to]);
+    q.enqueueReadBuffer(velocity, CL_FALSE, kFloat4 * from, kFloat4 * m, &outgoing.velocity[to]);
+    q.enqueueReadBuffer(predicted, CL_FALSE, kFloat4 * from, kFloat4 * m, &outgoing.predicted[to]);
+    q.enqueueReadBuffer(ids, CL_FALSE, sizeof(cl_uint) * from, sizeof(cl_uint) * m, &outgoing.ids[to]);
+  }
+  q.finish();
   const std::vector<std::uint64_t> recv_count = ranks.all_to_all(send_count);
-  const std::uint64_t total = std::accumulate(recv_count.begin(), recv_count.end(), std::uint64_t{0});
-  ensure_capacity(total);
-  const auto count = static_cast<cl_uint>(total);
-  incoming.position.resize(count);
-  incoming.velocity.resize(count);
-  incoming.predicted.resize(count);
-  incoming.ids.resize(count);
+  const std::uint64_t received = std::accumulate(recv_count.begin(), recv_count.end(), std::uint64_t{0});
+  ensure_capacity(kept + received);  // keeps the grouped arrays
+  incoming.position.resize(received);
+  incoming.velocity.resize(received);
+  incoming.predicted.resize(received);
+  incoming.ids.resize(received);
   ranks.all_to_all(outgoing.position.data(), send_first, send_count, incoming.position.data(), recv_count, kFloat4);
   ranks.all_to_all(outgoing.velocity.data(), send_first, send_count, incoming.velocity.data(), recv_count, kFloat4);
   ranks.all_to_all(outgoing.predicted.data(), send_first, send_count, incoming.predicted.data(), recv_count, kFloat4);
   ranks.all_to_all(outgoing.ids.data(), send_first, send_count, incoming.ids.data(), recv_count, sizeof(cl_uint));
-  if (count > 0) {
-    q.enqueueWriteBuffer(position, CL_FALSE, 0, kFloat4 * count, incoming.position.data());
-    q.enqueueWriteBuffer(velocity, CL_FALSE, 0, kFloat4 * count, incoming.velocity.data());
-    q.enqueueWriteBuffer(predicted, CL_FALSE, 0, kFloat4 * count, incoming.predicted.data());
-    q.enqueueWriteBuffer(ids, CL_FALSE, 0, sizeof(cl_uint) * count, incoming.ids.data());
+  // [this rank's own run | what the others sent], into the reorder targets.
+  const auto own_run = static_cast<std::uint32_t>(kept);
+  copy_range(position, position_next, kFloat4, static_cast<std::uint32_t>(run_first[me]), own_run);
+  copy_range(velocity, velocity_next, kFloat4, static_cast<std::uint32_t>(run_first[me]), own_run);
+  copy_range(predicted, predicted_next, kFloat4, static_cast<std::uint32_t>(run_first[me]), own_run);
+  copy_range(ids, ids_next, sizeof(cl_uint), static_cast<std::uint32_t>(run_first[me]), own_run);
+  if (received > 0) {
+    q.enqueueWriteBuffer(position_next, CL_FALSE, kFloat4 * kept, kFloat4 * received, incoming.position.data());
+    q.enqueueWriteBuffer(velocity_next, CL_FALSE, kFloat4 * kept, kFloat4 * received, incoming.velocity.data());
+    q.enqueueWriteBuffer(predicted_next, CL_FALSE, kFloat4 * kept, kFloat4 * received, incoming.predicted.data());
+    q.enqueueWriteBuffer(ids_next, CL_FALSE, sizeof(cl_uint) * kept, sizeof(cl_uint) * received,
+                         incoming.ids.data());
   }
+  std::swap(position, position_next);
+  std::swap(velocity, velocity_next);
+  std::swap(predicted, predicted_next);
+  std::swap(ids, ids_next);
+  const auto count = static_cast<cl_uint>(kept + received);
   n_bound = count;
   write_count(count);  // blocking: the writes above are done too
 
@@ -180,8 +200,7 @@ void Solver::Impl::distribute_particles() {
   n_high = z1 < layers ? static_cast<std::uint32_t>(per_layer[z1]) : 0;
   n_own = count - n_low - n_high;
   halo_held = true;
-  const std::uint64_t sent = std::accumulate(send_count.begin(), send_count.end(), std::uint64_t{0}) - send_count[me];
-  count_exchange(partition, started, sent * (3 * kFloat4 + sizeof(cl_uint)));
+  count_exchange(partition, started, packed * (3 * kFloat4 + sizeof(cl_uint)));
 }
 
 // Refreshes the halo layers of `arrays` from their owners, after a kernel changed them on the

@@ -36,13 +36,13 @@ void Solver::Impl::allocate() {
 }
 
 // Every per-particle array, `capacity` long. The arrays that hold particles from one step (or
-// frame) to the next come first: grow_particle_arrays keeps their contents.
+// frame) to the next come first: ensure_capacity keeps their contents.
 std::vector<std::pair<cl::Buffer*, std::size_t>> Solver::Impl::particle_arrays(bool kept) {
-  if (kept)
-    return {{&position, kFloat4},      {&velocity, kFloat4},       {&ids, sizeof(cl_uint)},
-            {&density, sizeof(float)}, {&frame_position, kFloat4}, {&frame_velocity, kFloat4},
-            {&frame_ids, sizeof(cl_uint)}};
-  return {{&predicted, kFloat4},         {&position_next, kFloat4},      {&velocity_next, kFloat4},
+  if (kept)  // predicted too: distribute_particles grows the arrays with its particles in them
+    return {{&position, kFloat4},      {&velocity, kFloat4},       {&predicted, kFloat4},
+            {&ids, sizeof(cl_uint)},   {&density, sizeof(float)},  {&frame_position, kFloat4},
+            {&frame_velocity, kFloat4}, {&frame_ids, sizeof(cl_uint)}};
+  return {{&position_next, kFloat4},      {&velocity_next, kFloat4},
           {&predicted_next, kFloat4},    {&boundary_gradient, kFloat4},  {&ids_next, sizeof(cl_uint)},
           {&lambda, sizeof(float)},      {&particle_cell, sizeof(cl_uint)}, {&sorted_index, sizeof(cl_uint)},
           {&neighbor_header, sizeof(cl_uint2)}};

@@ -2,7 +2,8 @@
 # One simulation across MPI ranks gives the bytes of the single-process run: a dam break with a
 # collider, an emitter and a sink on 1, 2 and 3 ranks (frames, checkpoints, stats.csv but its
 # seconds), a resume on another number of ranks, a rank killed mid-run (the others end within
-# seconds; the last checkpoint resumes), and too many ranks for the domain (exit 2).
+# seconds; the last checkpoint resumes), SIGTERM to one rank (every rank checkpoints and exits 1),
+# and too many ranks for the domain (exit 2).
 # Exit 77 (CTest: skipped) where mpirun is missing or pbf was built without MPI.
 set -euo pipefail
 pbf=${1:?usage: mpi_test.sh PBF_BINARY}
@@ -100,6 +101,33 @@ if [ -n "$last" ]; then
     fail "frame $to of the killed run, resumed from frame $last, differs from the uninterrupted run"
 fi
 
+# SIGTERM to one rank (not rank 0) stops every rank after the frame in flight: a checkpoint,
+# exit 1, the command that resumes; the run resumes (on one process) to the same frames.
+"${mpi[@]}" -np 2 "$pbf" run "$work/long.yaml" -o "$work/stopped" -q > "$work/stopped.log" 2>&1 &
+launcher=$!
+for _ in $(seq 600); do
+  [ -n "$(ls "$work/stopped/checkpoints" 2>/dev/null)" ] && break
+  sleep 0.1
+done
+worker=$(pgrep -f "^$pbf run $work/long.yaml" | sort -n | tail -1)
+[ -n "$worker" ] && kill -TERM "$worker"
+code=0
+wait $launcher || code=$?
+[ $code = 1 ] || fail "SIGTERM to rank 1: mpirun exited $code, not 1"
+grep -q "resume with: mpirun -np 2 pbf run" "$work/stopped.log" || { fail "SIGTERM to rank 1: no resume command"; cat "$work/stopped.log"; }
+stopped=$(sed -n 's/.*checkpoint at frame \([0-9]*\).*/\1/p' "$work/stopped.log" | head -1)
+if [ -n "$stopped" ]; then
+  to=$((stopped + 2))
+  "$pbf" run "$work/long.yaml" -o "$work/stopped" --frames $stopped:$to --resume -q || fail "the stopped run did not resume"
+  rm -rf "$work/whole"
+  "$pbf" run "$work/long.yaml" -o "$work/whole" --frames 0:$to -q
+  f=$(printf %04d $to)
+  cmp -s "$work/whole/particles/ranks.$f.vtu" "$work/stopped/particles/ranks.$f.vtu" ||
+    fail "frame $to of the stopped run, resumed from frame $stopped, differs from the uninterrupted run"
+else
+  fail "SIGTERM to rank 1: no checkpoint frame named"
+fi
+
 # More ranks than the domain has layers along z (0.12 m / 0.04 m cells = 3): exit 2, one message.
 sed 's/max: \[0.5, 0.6, 1.0\]/max: [0.5, 0.6, 0.12]/; s/max: \[0.5, 0.4, 0.35\]/max: [0.5, 0.4, 0.12]/' "$work/scene.yaml" |
   sed '/^colliders:/,$d' > "$work/thin.yaml"
@@ -111,5 +139,5 @@ set -e
 grep -q "run at most 3 ranks" "$work/np4.log" || { fail "4 ranks: no message naming the limit"; cat "$work/np4.log"; }
 [ "$(grep -c "run at most" "$work/np4.log")" = 1 ] || fail "4 ranks: the refusal was printed more than once"
 
-[ $status = 0 ] && echo "mpi: 1, 2 and 3 ranks and a resume on 3 give the single-process bytes; a killed rank ends the run, which resumes; 4 ranks for 3 layers refused"
+[ $status = 0 ] && echo "mpi: 1, 2 and 3 ranks and a resume on 3 give the single-process bytes; a killed rank ends the run, which resumes; SIGTERM to one rank checkpoints all; 4 ranks for 3 layers refused"
 exit $status
