@@ -176,7 +176,8 @@ void add_run_command(CLI::App& app, Commands& commands) {
   sub->add_option("--frames", args->frames, "Frame range A:B to write (default: 0:output.frames)");
   sub->add_flag("--resume", args->resume, "Start from the newest valid checkpoint at or before the range's start");
   sub->add_option("--device", args->device,
-                  "OpenCL device id as `pbf devices` lists it, e.g. 0:0; across MPI ranks a list, one per rank on a node");
+                  "OpenCL device id as `pbf devices` lists it, e.g. 0:0; across MPI ranks a list, one per rank "
+                  "on a node");
   sub->add_option("--log-format", args->log_format, "Progress format on stderr: text, or json (one object per frame)")
       ->check(CLI::IsMember({"text", "json"}));
   sub->add_flag("--allow-device-change", args->allow_device_change,

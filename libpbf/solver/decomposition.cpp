@@ -99,9 +99,9 @@ bool Solver::Impl::balance_cuts(const std::vector<std::uint64_t>& per_layer) {
 
 // Sends every particle this rank holds (its own, and any an emitter or a checkpoint put here) to
 // each rank whose slab or halo layers hold its predicted position, and takes in what the others
-// send: what stays here stays on the device. Particles inside a sink leave the run here. On return the arrays hold, in no particular
-// order, the particles of this rank's slab and of one layer on each side; the grid's sort
-// orders them.
+// send; what stays here stays on the device. Particles inside a sink leave the run here. On
+// return the arrays hold, in no particular order, the particles of this rank's slab and of one
+// layer on each side; the grid's sort orders them.
 void Solver::Impl::distribute_particles() {
   const auto layers = static_cast<std::uint32_t>(params.grid_dims[2]);
   const auto size = static_cast<std::size_t>(ranks.size());
@@ -125,7 +125,8 @@ void Solver::Impl::distribute_particles() {
   for (std::uint32_t z = 0; z <= layers; ++z) start[z + 1] = start[z] + layer_host[z];
   q.enqueueWriteBuffer(layer_start, CL_TRUE, 0, sizeof(cl_uint) * (layers + 2), start.data());
   fill_zero(layer_fill, sizeof(cl_uint) * (layers + 2));
-  launch(n_bound, kernels->scatter_particles_to_cells(params_buffer, particle_cell, layer_start, layer_fill, sorted_index));
+  launch(n_bound,
+         kernels->scatter_particles_to_cells(params_buffer, particle_cell, layer_start, layer_fill, sorted_index));
   launch(n_bound, kernels->reorder_particles(params_buffer, sorted_index, position, velocity, predicted, ids,
                                              position_next, velocity_next, predicted_next, ids_next));
   std::swap(position, position_next);

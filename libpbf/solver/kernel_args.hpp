@@ -93,7 +93,8 @@ class SolverKernels {
   cl::Kernel predict_positions_, compute_lambda_, compute_delta_p_, apply_delta_p_, apply_delta_p_accelerated_,
       update_velocity_, compute_vorticity_, apply_vorticity_and_viscosity_, compute_surface_normals_,
       apply_surface_tension_, reduce_solver_error_,
-      count_particles_per_cell_, count_particles_per_layer_, scatter_particles_to_cells_, sort_cells_by_id_, reorder_particles_, find_neighbors_,
+      count_particles_per_cell_, count_particles_per_layer_, scatter_particles_to_cells_, sort_cells_by_id_,
+      reorder_particles_, find_neighbors_,
       emit_particles_, set_live_count_;
 };
 

@@ -88,13 +88,15 @@ Solver::Solver(const Scene& scene, ClContext& cl) : impl_(std::make_unique<Impl>
   const auto filled = static_cast<std::uint64_t>(fill.positions.size());
   s.plans = plan_emitters(scene);
   s.emitted.assign(s.plans.size(), 0);
-  s.max_particles = static_cast<std::uint32_t>(device_capacity(scene, s.plans, static_cast<std::uint32_t>(filled), cl.info()));
+  s.max_particles =
+      static_cast<std::uint32_t>(device_capacity(scene, s.plans, static_cast<std::uint32_t>(filled), cl.info()));
   // Across ranks each rank starts with an even share of the fill (the first grid build sends the
   // particles to their slabs) and buffers for a quarter more than an even share of the capacity.
   const auto size = static_cast<std::uint64_t>(s.ranks.size()), rank = static_cast<std::uint64_t>(s.ranks.rank());
   const auto fill_first = static_cast<std::uint32_t>(filled * rank / size);
   s.n = s.n_bound = static_cast<std::uint32_t>(filled * (rank + 1) / size) - fill_first;
-  s.capacity = static_cast<std::uint32_t>(std::min<std::uint64_t>(s.max_particles, (5 * s.max_particles + 4 * size - 1) / (4 * size)));
+  const std::uint64_t share = (5 * std::uint64_t{s.max_particles} + 4 * size - 1) / (4 * size);
+  s.capacity = static_cast<std::uint32_t>(std::min<std::uint64_t>(s.max_particles, share));
   s.constants = derive_constants(scene);
   s.params = make_params(scene, s.constants, s.n);
   s.check_decomposition();
