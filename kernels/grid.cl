@@ -22,6 +22,12 @@ static inline bool inside_sink(__global const PbfSink* s, float3 x) {
   return x.x > s->a[0] && x.y > s->a[1] && x.z > s->a[2] && x.x < s->b[0] && x.y < s->b[1] && x.z < s->b[2];
 }
 
+static inline bool inside_any_sink(__global const PbfSink* sinks, uint num_sinks, float3 x) {
+  for (uint k = 0; k < num_sinks; ++k)
+    if (inside_sink(&sinks[k], x)) return true;
+  return false;
+}
+
 /* cell_start[] holds counts on exit (zeroed before); the prefix sum turns them into starts.
  * A particle whose predicted position is inside a sink goes to the extra cell num_cells, past
  * every real one: cell_start[num_cells] is then the count of particles that stay, and the
@@ -31,8 +37,7 @@ __kernel void count_particles_per_cell(Params p, __global const float4* predicte
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
   const float3 x = predicted[i].xyz;
-  bool sunk = false;
-  for (uint k = 0; k < num_sinks && !sunk; ++k) sunk = inside_sink(&sinks[k], x);
+  const bool sunk = inside_any_sink(sinks, num_sinks, x);
   const uint c = sunk ? p->num_cells : cell_index(p, cell_of_position(p, x));
   particle_cell[i] = c;
   atomic_inc(&cell_start[c]);
@@ -47,8 +52,7 @@ __kernel void count_particles_per_layer(Params p, __global const float4* predict
   const uint i = get_global_id(0);
   if (i >= p->num_particles) return;
   const float3 x = predicted[i].xyz;
-  bool sunk = false;
-  for (uint k = 0; k < num_sinks && !sunk; ++k) sunk = inside_sink(&sinks[k], x);
+  const bool sunk = inside_any_sink(sinks, num_sinks, x);
   const uint layer = sunk ? (uint)p->grid_dims[2] : (uint)cell_of_position(p, x).z;
   bucket[i] = layer;
   atomic_inc(&layer_count[layer]);

@@ -43,7 +43,6 @@ void Solver::Impl::allocate_decomposition() {
   first_layer.resize(size + 1);
   for (std::size_t r = 0; r <= size; ++r) first_layer[r] = static_cast<std::uint32_t>(layers * r / size);
   partition.ranks = ranks.size();
-  if (ranks.parallel()) partition.first_layer = first_layer;
 }
 
 // Each rank's slab holds at least one layer, and a halo layer is one rank's: more ranks than
@@ -92,7 +91,6 @@ bool Solver::Impl::balance_cuts(const std::vector<std::uint64_t>& per_layer) {
   }
   if (cuts == first_layer || busiest(cuts) >= busiest(first_layer)) return false;
   first_layer = cuts;
-  partition.first_layer = cuts;
   ++partition.rebalances;
   return true;
 }
@@ -127,12 +125,7 @@ void Solver::Impl::distribute_particles() {
   fill_zero(layer_fill, sizeof(cl_uint) * (layers + 2));
   launch(n_bound,
          kernels->scatter_particles_to_cells(params_buffer, particle_cell, layer_start, layer_fill, sorted_index));
-  launch(n_bound, kernels->reorder_particles(params_buffer, sorted_index, position, velocity, predicted, ids,
-                                             position_next, velocity_next, predicted_next, ids_next));
-  std::swap(position, position_next);
-  std::swap(velocity, velocity_next);
-  std::swap(predicted, predicted_next);
-  std::swap(ids, ids_next);
+  reorder_particles();
 
   // Rank r takes the layers of its slab and one on each side: one run of the grouped particles.
   // This rank's own run stays on the device; only the runs for the others (their halo layers
@@ -151,47 +144,29 @@ void Solver::Impl::distribute_particles() {
     send_first[r] = packed;
     packed += send_count[r];
   }
-  outgoing.position.resize(packed);
-  outgoing.velocity.resize(packed);
-  outgoing.predicted.resize(packed);
-  outgoing.ids.resize(packed);
-  for (std::size_t r = 0; r < size; ++r) {
-    if (send_count[r] == 0) continue;
-    const std::size_t from = run_first[r], m = send_count[r], to = send_first[r];
-    q.enqueueReadBuffer(position, CL_FALSE, kFloat4 * from, kFloat4 * m, &outgoing.position[to]);
-    q.enqueueReadBuffer(velocity, CL_FALSE, kFloat4 * from, kFloat4 * m, &outgoing.velocity[to]);
-    q.enqueueReadBuffer(predicted, CL_FALSE, kFloat4 * from, kFloat4 * m, &outgoing.predicted[to]);
-    q.enqueueReadBuffer(ids, CL_FALSE, sizeof(cl_uint) * from, sizeof(cl_uint) * m, &outgoing.ids[to]);
+  const std::array<MovingArray, 4> moving = moving_arrays();
+  for (std::size_t k = 0; k < moving.size(); ++k) {
+    const std::size_t b = moving[k].bytes_per_particle;
+    outgoing[k].resize(b * packed);
+    for (std::size_t r = 0; r < size; ++r)
+      if (send_count[r] > 0)
+        q.enqueueReadBuffer(*moving[k].array, CL_FALSE, b * run_first[r], b * send_count[r],
+                            &outgoing[k][b * send_first[r]]);
   }
   q.finish();
   const std::vector<std::uint64_t> recv_count = ranks.all_to_all(send_count);
   const std::uint64_t received = std::accumulate(recv_count.begin(), recv_count.end(), std::uint64_t{0});
   ensure_capacity(kept + received);  // keeps the grouped arrays
-  incoming.position.resize(received);
-  incoming.velocity.resize(received);
-  incoming.predicted.resize(received);
-  incoming.ids.resize(received);
-  ranks.all_to_all(outgoing.position.data(), send_first, send_count, incoming.position.data(), recv_count, kFloat4);
-  ranks.all_to_all(outgoing.velocity.data(), send_first, send_count, incoming.velocity.data(), recv_count, kFloat4);
-  ranks.all_to_all(outgoing.predicted.data(), send_first, send_count, incoming.predicted.data(), recv_count, kFloat4);
-  ranks.all_to_all(outgoing.ids.data(), send_first, send_count, incoming.ids.data(), recv_count, sizeof(cl_uint));
   // [this rank's own run | what the others sent], into the reorder targets.
-  const auto own_run = static_cast<std::uint32_t>(kept);
-  copy_range(position, position_next, kFloat4, static_cast<std::uint32_t>(run_first[me]), own_run);
-  copy_range(velocity, velocity_next, kFloat4, static_cast<std::uint32_t>(run_first[me]), own_run);
-  copy_range(predicted, predicted_next, kFloat4, static_cast<std::uint32_t>(run_first[me]), own_run);
-  copy_range(ids, ids_next, sizeof(cl_uint), static_cast<std::uint32_t>(run_first[me]), own_run);
-  if (received > 0) {
-    q.enqueueWriteBuffer(position_next, CL_FALSE, kFloat4 * kept, kFloat4 * received, incoming.position.data());
-    q.enqueueWriteBuffer(velocity_next, CL_FALSE, kFloat4 * kept, kFloat4 * received, incoming.velocity.data());
-    q.enqueueWriteBuffer(predicted_next, CL_FALSE, kFloat4 * kept, kFloat4 * received, incoming.predicted.data());
-    q.enqueueWriteBuffer(ids_next, CL_FALSE, sizeof(cl_uint) * kept, sizeof(cl_uint) * received,
-                         incoming.ids.data());
+  for (std::size_t k = 0; k < moving.size(); ++k) {
+    const MovingArray& m = moving[k];
+    const std::size_t b = m.bytes_per_particle;
+    incoming[k].resize(b * received);
+    ranks.all_to_all(outgoing[k].data(), send_first, send_count, incoming[k].data(), recv_count, b);
+    copy_range(*m.array, *m.next, b, static_cast<std::uint32_t>(run_first[me]), static_cast<std::uint32_t>(kept));
+    if (received > 0) q.enqueueWriteBuffer(*m.next, CL_FALSE, b * kept, b * received, incoming[k].data());
   }
-  std::swap(position, position_next);
-  std::swap(velocity, velocity_next);
-  std::swap(predicted, predicted_next);
-  std::swap(ids, ids_next);
+  swap_in_next_arrays();
   const auto count = static_cast<cl_uint>(kept + received);
   n_bound = count;
   write_count(count);  // blocking: the writes above are done too
@@ -252,15 +227,9 @@ void Solver::Impl::exchange_halo(std::initializer_list<HaloArray> arrays) {
 // Keeps this rank's own particles only, moved to the front of the arrays, as between steps.
 void Solver::Impl::drop_halo() {
   if (n_low > 0) {
-    copy_range(position, position_next, kFloat4, n_low, n_own);
-    copy_range(velocity, velocity_next, kFloat4, n_low, n_own);
-    copy_range(predicted, predicted_next, kFloat4, n_low, n_own);
-    copy_range(ids, ids_next, sizeof(cl_uint), n_low, n_own);
+    for (const MovingArray& m : moving_arrays()) copy_range(*m.array, *m.next, m.bytes_per_particle, n_low, n_own);
     copy_range(density, lambda, sizeof(float), n_low, n_own);
-    std::swap(position, position_next);
-    std::swap(velocity, velocity_next);
-    std::swap(predicted, predicted_next);
-    std::swap(ids, ids_next);
+    swap_in_next_arrays();
     std::swap(density, lambda);
   }
   n = n_bound = n_own;

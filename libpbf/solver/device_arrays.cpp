@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <numeric>
 #include <type_traits>
+#include <utility>
 
 #include "solver_impl.hpp"
 
@@ -107,6 +108,23 @@ void Solver::Impl::copy_range(const cl::Buffer& from, cl::Buffer& to, std::size_
   cl.queue().enqueueCopyBuffer(from, to, per_particle * first, 0, per_particle * count, nullptr,
                                cl.profiling() ? &event : nullptr);
   if (cl.profiling()) profile.record("copy_buffer", event);
+}
+
+std::array<Solver::Impl::MovingArray, 4> Solver::Impl::moving_arrays() {
+  return {{{&position, &position_next, kFloat4},
+           {&velocity, &velocity_next, kFloat4},
+           {&predicted, &predicted_next, kFloat4},
+           {&ids, &ids_next, sizeof(cl_uint)}}};
+}
+
+void Solver::Impl::reorder_particles() {
+  launch(n_bound, kernels->reorder_particles(params_buffer, sorted_index, position, velocity, predicted, ids,
+                                             position_next, velocity_next, predicted_next, ids_next));
+  swap_in_next_arrays();
+}
+
+void Solver::Impl::swap_in_next_arrays() {
+  for (const MovingArray& m : moving_arrays()) std::swap(*m.array, *m.next);
 }
 
 // The device's live count (PbfParams.num_particles) from a uint in a device buffer, on the device.

@@ -33,12 +33,7 @@ void Solver::Impl::sort_particles_into_cells() {
   launch(n_bound, kernels->scatter_particles_to_cells(params_buffer, particle_cell, cell_start, cell_fill, sorted_index));
   if (num_sinks > 0 && !halo_held) copy_count(cell_start, sizeof(std::uint32_t) * params.num_cells);
   launch(params.num_cells, kernels->sort_cells_by_id(params_buffer, cell_start, ids, sorted_index));
-  launch(n_bound, kernels->reorder_particles(params_buffer, sorted_index, position, velocity, predicted, ids,
-                                             position_next, velocity_next, predicted_next, ids_next));
-  std::swap(position, position_next);
-  std::swap(velocity, velocity_next);
-  std::swap(predicted, predicted_next);
-  std::swap(ids, ids_next);
+  reorder_particles();
 }
 
 void Solver::Impl::find_neighbors() {

@@ -238,7 +238,11 @@ double Solver::time() const { return impl_->frame * impl_->frame_dt; }
 const SolverConstants& Solver::constants() const { return impl_->constants; }
 std::uint32_t Solver::neighbor_lists_grown() const { return impl_->overflow_seen; }
 KernelProfile& Solver::profile() { return impl_->profile; }
-PartitionStats Solver::partition() const { return impl_->partition; }
+PartitionStats Solver::partition() const {
+  PartitionStats p = impl_->partition;
+  if (impl_->ranks.parallel()) p.first_layer = impl_->first_layer;
+  return p;
+}
 
 SolverState Solver::save_state() {
   Impl& s = *impl_;

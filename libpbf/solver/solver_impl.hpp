@@ -1,5 +1,6 @@
 #pragma once
 // Solver::Impl, private to libpbf/solver: the device state and the parts of the step, one file per purpose.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
@@ -109,13 +110,10 @@ struct Solver::Impl {
   std::uint32_t n_low = 0, n_own = 0, n_high = 0;
   bool halo_held = false;  // inside a step: the halo layers are in the arrays
   std::uint64_t n_global = 0;  // every rank's particles after the last frame (rank 0's count before the first)
-  PartitionStats partition;  // rank 0's view of the slabs and of its exchanges
+  PartitionStats partition;  // the exchanges' cost (rank 0's); the slabs are first_layer
   cl::Buffer layer_start, layer_fill;  // grid_dims[2] + 2 entries: the per-layer buckets
   std::vector<cl_uint> layer_host;
-  struct Staging {
-    std::vector<cl_float4> position, velocity, predicted;
-    std::vector<cl_uint> ids;
-  } outgoing, incoming;
+  std::array<std::vector<unsigned char>, 4> outgoing, incoming;  // per moving_arrays() entry
   std::vector<unsigned char> halo_out_low, halo_out_high, halo_in_low, halo_in_high;
 
   Impl(const Scene& s, ClContext& context) : scene(s), cl(context) {}
@@ -174,6 +172,15 @@ struct Solver::Impl {
   void copy(const cl::Buffer& from, cl::Buffer& to, std::size_t bytes);
   void copy_range(const cl::Buffer& from, cl::Buffer& to, std::size_t per_particle, std::uint32_t first,
                   std::uint32_t count);
+  // The arrays a grid build reorders (and ranks send one another), each with its reorder target.
+  struct MovingArray {
+    cl::Buffer* array;
+    cl::Buffer* next;
+    std::size_t bytes_per_particle;
+  };
+  std::array<MovingArray, 4> moving_arrays();
+  void reorder_particles();     // the moving arrays into sorted_index's order, through their targets
+  void swap_in_next_arrays();   // each moving array's target becomes the array
   void copy_count(const cl::Buffer& from, std::size_t offset);
   void write_count(std::uint32_t count);
   std::uint32_t read_live_count();

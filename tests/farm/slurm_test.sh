@@ -100,12 +100,9 @@ post_args=() kinds=()
 if "$pbf" --version | grep -q "surfaces: OpenVDB"; then kinds+=(surface/farm.@.vdb); else post_args+=(--no-surface); fi
 if "$pbf" --version | grep -q "previews: OSMesa"; then kinds+=(preview/farm.@.png); else post_args+=(--no-preview); fi
 "$src/scripts/farm/slurm_submit.sh" "$work/scene.yaml" "$work/out" --chunk 5 --post-chunk 4 --pbf "$pbf" "${post_args[@]}" | tee "$work/jobs.txt"
-# Wait for the jobs; a failed job fails the test at once (its dependants would wait forever).
-jobs=$(sed -n 's/.*: job \([0-9][0-9]*\)$/\1/p' "$work/jobs.txt")
-[ -n "$jobs" ] || { echo "no job ids in the submit script's output"; exit 1; }
-failed() {  # prints "JOB STATE" for each job that ended without success
+failed() {  # failed JOBS...: prints "JOB STATE" for each job that ended without success
   local job state
-  for job in $jobs; do  # an array job gives one line per task
+  for job in "$@"; do  # an array job gives one line per task
     for state in $(scontrol show job -o "$job" 2>/dev/null | sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' || true); do
       case "$state" in
         FAILED|CANCELLED|TIMEOUT|NODE_FAIL|OUT_OF_MEMORY|BOOT_FAIL|DEADLINE|PREEMPTED) echo "$job $state" ;;
@@ -113,15 +110,25 @@ failed() {  # prints "JOB STATE" for each job that ended without success
     done
   done
 }
-for _ in $(seq 300); do
-  [ -z "$(squeue -h 2>/dev/null)" ] && break
-  bad=$(failed)
-  [ -z "$bad" ] || { echo "jobs failed: $bad"; tail -n 5 "$work/out/logs/"*.log; exit 1; }
-  sleep 1
-done
-[ -z "$(squeue -h)" ] || { echo "jobs did not finish"; squeue; exit 1; }
-bad=$(failed)
-[ -z "$bad" ] || { echo "jobs failed: $bad"; tail -n 5 "$work/out/logs/"*.log; exit 1; }
+# wait_for_jobs JOBS_TXT OUTDIR: waits for the jobs the submit script printed; a failed job fails
+# the test at once (its dependants would wait forever), showing the logs' tails.
+wait_for_jobs() {
+  local jobs bad
+  jobs=$(sed -n 's/.*: job \([0-9][0-9]*\)$/\1/p' "$1")
+  [ -n "$jobs" ] || { echo "no job ids in the submit script's output"; exit 1; }
+  for _ in $(seq 300); do
+    [ -z "$(squeue -h 2>/dev/null)" ] && break
+    # shellcheck disable=SC2086
+    bad=$(failed $jobs)
+    [ -z "$bad" ] || { echo "jobs failed: $bad"; tail -n 20 "$2/logs/"*.log; exit 1; }
+    sleep 1
+  done
+  [ -z "$(squeue -h)" ] || { echo "jobs did not finish"; squeue; exit 1; }
+  # shellcheck disable=SC2086
+  bad=$(failed $jobs)
+  [ -z "$bad" ] || { echo "jobs failed: $bad"; tail -n 20 "$2/logs/"*.log; exit 1; }
+}
+wait_for_jobs "$work/jobs.txt" "$work/out"
 
 "$pbf" run "$work/scene.yaml" -o "$work/whole" -q
 status=0
@@ -138,16 +145,7 @@ ranks_note="no MPI chain (pbf without MPI or Slurm without PMIx)"
 if "$pbf" --version | grep -q "MPI ranks: yes" && srun --mpi=list 2>&1 | grep -q pmix; then
   "$src/scripts/farm/slurm_submit.sh" "$work/scene.yaml" "$work/ranks" --chunk 6 --ranks 2 --pbf "$pbf" \
     --no-surface --no-preview | tee "$work/ranks_jobs.txt"
-  jobs=$(sed -n 's/.*: job \([0-9][0-9]*\)$/\1/p' "$work/ranks_jobs.txt")
-  for _ in $(seq 300); do
-    [ -z "$(squeue -h 2>/dev/null)" ] && break
-    bad=$(failed)
-    [ -z "$bad" ] || { echo "2-rank jobs failed: $bad"; tail -n 20 "$work/ranks/logs/"*.log; exit 1; }
-    sleep 1
-  done
-  [ -z "$(squeue -h)" ] || { echo "2-rank jobs did not finish"; squeue; exit 1; }
-  bad=$(failed)
-  [ -z "$bad" ] || { echo "2-rank jobs failed: $bad"; tail -n 20 "$work/ranks/logs/"*.log; exit 1; }
+  wait_for_jobs "$work/ranks_jobs.txt" "$work/ranks"
   grep -q "running on 2 MPI ranks" "$work/ranks/logs/sim-0-6.log" || { echo "the chain did not run on 2 ranks"; cat "$work/ranks/logs/"*.log; exit 1; }
   for f in $(seq -f %04g 0 12); do
     cmp -s "$work/ranks/particles/farm.$f.vtu" "$work/whole/particles/farm.$f.vtu" || { echo "frame $f of the 2-rank chain differs from the one-process run"; status=1; }

@@ -67,18 +67,35 @@ done
 cmp -s "$work/one/checkpoints/ranks.0012.pbfck" "$work/resumed/checkpoints/ranks.0012.pbfck" ||
   fail "the last checkpoint of the run resumed on 3 ranks differs"
 
+# The long run on 2 ranks, for a kill and a stop: start_long_run DIR starts it into DIR in the
+# background (its mpirun: $launcher; its log: DIR.log) and returns once it wrote a checkpoint,
+# with rank 1's pid in $rank_1. resumes_to_same DIR FRAME WHAT: DIR resumed on one process from
+# its checkpoint FRAME writes frame FRAME + 2 as the uninterrupted run does.
+sed 's/frames: 12, checkpoint_every: 4/frames: 400, checkpoint_every: 2/' "$work/scene.yaml" > "$work/long.yaml"
+start_long_run() {
+  "${mpi[@]}" -np 2 "$pbf" run "$work/long.yaml" -o "$1" -q > "$1.log" 2>&1 &
+  launcher=$!
+  for _ in $(seq 600); do
+    [ -n "$(ls "$1/checkpoints" 2>/dev/null)" ] && break
+    sleep 0.1
+  done
+  rank_1=$(pgrep -f "^$pbf run $work/long.yaml" | sort -n | tail -1)
+}
+resumes_to_same() {
+  local to=$((10#$2 + 2)) f
+  "$pbf" run "$work/long.yaml" -o "$1" --frames $((10#$2)):$to --resume -q || { fail "$3 did not resume"; return; }
+  rm -rf "$work/whole"
+  "$pbf" run "$work/long.yaml" -o "$work/whole" --frames 0:$to -q
+  f=$(printf %04d $to)
+  cmp -s "$work/whole/particles/ranks.$f.vtu" "$1/particles/ranks.$f.vtu" ||
+    fail "frame $to of $3, resumed from frame $2, differs from the uninterrupted run"
+}
+
 # A rank killed mid-run: mpirun ends the others within seconds and fails; the run resumes from
 # its last complete checkpoint (here on one process) to the same frames.
-sed 's/frames: 12, checkpoint_every: 4/frames: 400, checkpoint_every: 2/' "$work/scene.yaml" > "$work/long.yaml"
-"${mpi[@]}" -np 2 "$pbf" run "$work/long.yaml" -o "$work/killed" -q > "$work/killed.log" 2>&1 &
-launcher=$!
-for _ in $(seq 600); do
-  [ -n "$(ls "$work/killed/checkpoints" 2>/dev/null)" ] && break
-  sleep 0.1
-done
-victim=$(pgrep -f "^$pbf run $work/long.yaml" | sort -n | tail -1)
-[ -n "$victim" ] || fail "no rank of the long run to kill"
-kill -KILL "$victim"
+start_long_run "$work/killed"
+[ -n "$rank_1" ] || fail "no rank of the long run to kill"
+kill -KILL "$rank_1"
 ended=0
 for _ in $(seq 100); do
   kill -0 $launcher 2>/dev/null || { ended=1; break; }
@@ -91,42 +108,18 @@ fi
 if wait $launcher; then fail "mpirun exited 0 after a rank was killed"; fi
 pgrep -f "^$pbf run $work/long.yaml" >/dev/null && { fail "ranks left running after the kill"; pkill -KILL -f "^$pbf run $work/long.yaml"; }
 last=$(ls "$work/killed/checkpoints" | sed -n 's/^ranks\.\([0-9]*\)\.pbfck$/\1/p' | sort -n | tail -1)
-[ -n "$last" ] || fail "no checkpoint left by the killed run"
-if [ -n "$last" ]; then
-  to=$((10#$last + 2))
-  "$pbf" run "$work/long.yaml" -o "$work/killed" --frames $((10#$last)):$to --resume -q || fail "the killed run did not resume"
-  "$pbf" run "$work/long.yaml" -o "$work/whole" --frames 0:$to -q
-  f=$(printf %04d $to)
-  cmp -s "$work/whole/particles/ranks.$f.vtu" "$work/killed/particles/ranks.$f.vtu" ||
-    fail "frame $to of the killed run, resumed from frame $last, differs from the uninterrupted run"
-fi
+if [ -n "$last" ]; then resumes_to_same "$work/killed" "$last" "the killed run"; else fail "no checkpoint left by the killed run"; fi
 
 # SIGTERM to one rank (not rank 0) stops every rank after the frame in flight: a checkpoint,
 # exit 1, the command that resumes; the run resumes (on one process) to the same frames.
-"${mpi[@]}" -np 2 "$pbf" run "$work/long.yaml" -o "$work/stopped" -q > "$work/stopped.log" 2>&1 &
-launcher=$!
-for _ in $(seq 600); do
-  [ -n "$(ls "$work/stopped/checkpoints" 2>/dev/null)" ] && break
-  sleep 0.1
-done
-worker=$(pgrep -f "^$pbf run $work/long.yaml" | sort -n | tail -1)
-[ -n "$worker" ] && kill -TERM "$worker"
+start_long_run "$work/stopped"
+[ -n "$rank_1" ] && kill -TERM "$rank_1"
 code=0
 wait $launcher || code=$?
 [ $code = 1 ] || fail "SIGTERM to rank 1: mpirun exited $code, not 1"
 grep -q "resume with: mpirun -np 2 pbf run" "$work/stopped.log" || { fail "SIGTERM to rank 1: no resume command"; cat "$work/stopped.log"; }
 stopped=$(sed -n 's/.*checkpoint at frame \([0-9]*\).*/\1/p' "$work/stopped.log" | head -1)
-if [ -n "$stopped" ]; then
-  to=$((stopped + 2))
-  "$pbf" run "$work/long.yaml" -o "$work/stopped" --frames $stopped:$to --resume -q || fail "the stopped run did not resume"
-  rm -rf "$work/whole"
-  "$pbf" run "$work/long.yaml" -o "$work/whole" --frames 0:$to -q
-  f=$(printf %04d $to)
-  cmp -s "$work/whole/particles/ranks.$f.vtu" "$work/stopped/particles/ranks.$f.vtu" ||
-    fail "frame $to of the stopped run, resumed from frame $stopped, differs from the uninterrupted run"
-else
-  fail "SIGTERM to rank 1: no checkpoint frame named"
-fi
+if [ -n "$stopped" ]; then resumes_to_same "$work/stopped" "$stopped" "the stopped run"; else fail "SIGTERM to rank 1: no checkpoint frame named"; fi
 
 # More ranks than the domain has layers along z (0.12 m / 0.04 m cells = 3): exit 2, one message.
 sed 's/max: \[0.5, 0.6, 1.0\]/max: [0.5, 0.6, 0.12]/; s/max: \[0.5, 0.4, 0.35\]/max: [0.5, 0.4, 0.12]/' "$work/scene.yaml" |
